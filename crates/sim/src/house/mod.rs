@@ -1,0 +1,1 @@
+//! Procedural houses (being written).

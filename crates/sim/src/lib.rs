@@ -1,0 +1,24 @@
+//! tlo2m's indoor-home simulator: what the paper's agent sees and how it moves, without Habitat.
+//!
+//! Key types:
+//! - [`Scene`], built with [`SceneBuilder`]: triangles grouped into objects with classes and
+//!   materials; from procedural houses ([`house`]), OBJ/glTF files ([`import`]) or code.
+//! - [`Bvh`]: the ray-casting acceleration structure; [`Renderer`] casts panoramas with it.
+//! - [`NavGrid`]: what the agent's cylinder can stand on, geodesic distances, collisions.
+//! - [`Agent`] motion with actuation noise ([`NoiseModel`]), the shortest-path [`Expert`], and
+//!   outbound [`Episode`]s.
+//!
+//! Ground truth lives here and only here: the homing agent's crate does not depend on this one.
+#![deny(missing_docs)]
+
+pub mod detector;
+mod error;
+pub mod house;
+pub mod import;
+mod scene;
+
+pub use error::{Result, SimError};
+pub use scene::{
+    Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
+    linear_to_srgb, srgb_to_linear,
+};
