@@ -11,13 +11,17 @@
 //! Ground truth lives here and only here: the homing agent's crate does not depend on this one.
 #![deny(missing_docs)]
 
+mod bvh;
 pub mod detector;
 mod error;
 pub mod house;
 pub mod import;
+mod render;
 mod scene;
 
+pub use bvh::{Bvh, Hit, MAX_LEAF_TRIANGLES, Ray};
 pub use error::{Result, SimError};
+pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, texture_color};
 pub use scene::{
     Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
     linear_to_srgb, srgb_to_linear,

@@ -1,0 +1,433 @@
+//! A bounding-volume hierarchy over a scene's triangles for ray casting.
+//!
+//! Binned-SAH build (Wald 2007), flattened depth-first so that a node's left child follows it,
+//! leaves of at most [`MAX_LEAF_TRIANGLES`], triangles stored in leaf order as (v0, e1, e2) for the
+//! Möller–Trumbore test, and an ordered, stack-based traversal. It replaces parry3d here because
+//! the benchmark `bvh` (`cargo bench -p tlo2m-sim`) shows several times parry's 1 Mray/s per thread
+//! measured on this machine (shared/DEPENDENCIES.md), which the 5 ms panorama target needs.
+//! [`Bvh::cast_brute_force`] is the obvious reference that the tests check it against.
+
+use crate::scene::Scene;
+use glam::Vec3;
+
+/// Largest number of triangles in a leaf.
+pub const MAX_LEAF_TRIANGLES: usize = 4;
+/// SAH bins per axis.
+const SAH_BINS: usize = 16;
+/// Cost of one traversal step relative to one triangle test, in the SAH.
+const TRAVERSAL_COST: f32 = 1.0;
+/// Deepest tree the traversal stack can hold; the build stops splitting beyond it.
+const MAX_DEPTH: usize = 60;
+
+/// A ray: origin and direction (not necessarily unit; hit distances are in units of it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Origin, world frame.
+    pub origin: Vec3,
+    /// Direction, world frame.
+    pub dir: Vec3,
+}
+
+/// The nearest intersection of a ray with the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit (distance when the direction is unit).
+    pub t: f32,
+    /// Index of the triangle in [`Scene::triangles`].
+    pub triangle: u32,
+    /// Barycentric coordinate of vertex 1.
+    pub u: f32,
+    /// Barycentric coordinate of vertex 2.
+    pub v: f32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Aabb {
+    min: Vec3,
+    max: Vec3,
+}
+
+impl Aabb {
+    const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+
+    fn grow(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    fn union(&mut self, o: &Aabb) {
+        self.min = self.min.min(o.min);
+        self.max = self.max.max(o.max);
+    }
+
+    fn half_area(&self) -> f32 {
+        let d = (self.max - self.min).max(Vec3::ZERO);
+        d.x * d.y + d.y * d.z + d.z * d.x
+    }
+}
+
+/// A flattened node. An interior node (`count == 0`) has its left child right after it and its
+/// right child at `first`; a leaf holds `count > 0` triangles from `first` in leaf order.
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    min: [f32; 3],
+    first: u32,
+    max: [f32; 3],
+    count: u32,
+}
+
+/// Ray-casting acceleration structure over one scene.
+#[derive(Clone, Debug)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    /// Triangle data in leaf order.
+    v0: Vec<Vec3>,
+    e1: Vec<Vec3>,
+    e2: Vec<Vec3>,
+    /// Scene triangle index of each leaf-order triangle.
+    original: Vec<u32>,
+}
+
+struct BuildTri {
+    bounds: Aabb,
+    centroid: Vec3,
+    index: u32,
+}
+
+impl Bvh {
+    /// Builds the hierarchy over all of `scene`'s triangles.
+    pub fn build(scene: &Scene) -> Self {
+        let mut tris: Vec<BuildTri> = (0..scene.triangles.len())
+            .map(|t| {
+                let [a, b, c] = scene.triangle(t);
+                let mut bounds = Aabb::EMPTY;
+                bounds.grow(a);
+                bounds.grow(b);
+                bounds.grow(c);
+                BuildTri { bounds, centroid: (a + b + c) / 3.0, index: t as u32 }
+            })
+            .collect();
+        let mut nodes = Vec::with_capacity(2 * tris.len() / MAX_LEAF_TRIANGLES + 1);
+        let n = tris.len();
+        build_recursive(&mut tris, 0, n, 0, &mut nodes);
+        let original: Vec<u32> = tris.iter().map(|t| t.index).collect();
+        let mut v0 = Vec::with_capacity(n);
+        let mut e1 = Vec::with_capacity(n);
+        let mut e2 = Vec::with_capacity(n);
+        for &t in &original {
+            let [a, b, c] = scene.triangle(t as usize);
+            v0.push(a);
+            e1.push(b - a);
+            e2.push(c - a);
+        }
+        Self { nodes, v0, e1, e2, original }
+    }
+
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.original.len()
+    }
+
+    /// The nearest hit with `t_min < t < t_max`, if any.
+    #[inline]
+    pub fn cast(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let inv = ray.dir.recip();
+        let mut best_t = t_max;
+        let mut best: Option<(u32, f32, f32)> = None;
+        let mut stack = [0u32; MAX_DEPTH + 4];
+        let mut sp = 0usize;
+        let mut node_index = 0u32;
+        if self.nodes.is_empty() {
+            return None;
+        }
+        if slab(&self.nodes[0], ray.origin, inv, t_min, best_t).is_none() {
+            return None;
+        }
+        loop {
+            let node = &self.nodes[node_index as usize];
+            if node.count > 0 {
+                let first = node.first as usize;
+                for i in first..first + node.count as usize {
+                    if let Some((t, u, v)) = moller_trumbore(ray, self.v0[i], self.e1[i], self.e2[i])
+                        && t > t_min
+                        && t < best_t
+                    {
+                        best_t = t;
+                        best = Some((i as u32, u, v));
+                    }
+                }
+            } else {
+                let left = node_index + 1;
+                let right = node.first;
+                let dl = slab(&self.nodes[left as usize], ray.origin, inv, t_min, best_t);
+                let dr = slab(&self.nodes[right as usize], ray.origin, inv, t_min, best_t);
+                match (dl, dr) {
+                    (Some(a), Some(b)) => {
+                        let (near, far) = if a <= b { (left, right) } else { (right, left) };
+                        stack[sp] = far;
+                        sp += 1;
+                        node_index = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        node_index = left;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        node_index = right;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop, skipping nodes that a closer hit has made irrelevant.
+            loop {
+                if sp == 0 {
+                    return best.map(|(i, u, v)| Hit { t: best_t, triangle: self.original[i as usize], u, v });
+                }
+                sp -= 1;
+                let candidate = stack[sp];
+                if slab(&self.nodes[candidate as usize], ray.origin, inv, t_min, best_t).is_some() {
+                    node_index = candidate;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// The nearest hit by testing every triangle: the reference for [`Bvh::cast`].
+    pub fn cast_brute_force(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        for i in 0..self.v0.len() {
+            if let Some((t, u, v)) = moller_trumbore(ray, self.v0[i], self.e1[i], self.e2[i])
+                && t > t_min
+                && t < best.map_or(t_max, |h| h.t)
+            {
+                best = Some(Hit { t, triangle: self.original[i], u, v });
+            }
+        }
+        best
+    }
+}
+
+/// Entry distance of the ray into a node's box within (t_min, t_max), `None` when it misses.
+#[inline(always)]
+fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
+    let lo = (Vec3::from(node.min) - origin) * inv;
+    let hi = (Vec3::from(node.max) - origin) * inv;
+    // min/max written so that a NaN (0 · ∞ on a slab edge) falls back to the other operand.
+    let t0 = lo.min(hi);
+    let t1 = lo.max(hi);
+    let enter = t0.max_element().max(t_min);
+    let exit = t1.min_element().min(t_max);
+    if enter <= exit { Some(enter) } else { None }
+}
+
+/// Möller–Trumbore ray/triangle test, both faces; (t, u, v).
+#[inline(always)]
+fn moller_trumbore(ray: &Ray, v0: Vec3, e1: Vec3, e2: Vec3) -> Option<(f32, f32, f32)> {
+    let p = ray.dir.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let s = ray.origin - v0;
+    let u = s.dot(p) * inv_det;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = ray.dir.dot(q) * inv_det;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    Some((e2.dot(q) * inv_det, u, v))
+}
+
+fn node_of(bounds: &Aabb, first: u32, count: u32) -> Node {
+    Node { min: bounds.min.to_array(), first, max: bounds.max.to_array(), count }
+}
+
+/// Builds the subtree over `tris[start..end]`, appending nodes depth-first; returns its index.
+fn build_recursive(tris: &mut [BuildTri], start: usize, end: usize, depth: usize, nodes: &mut Vec<Node>) -> u32 {
+    let mut bounds = Aabb::EMPTY;
+    let mut cbounds = Aabb::EMPTY;
+    for t in &tris[start..end] {
+        bounds.union(&t.bounds);
+        cbounds.grow(t.centroid);
+    }
+    let index = nodes.len() as u32;
+    let count = end - start;
+    nodes.push(node_of(&bounds, start as u32, count as u32));
+    if count <= MAX_LEAF_TRIANGLES || depth >= MAX_DEPTH {
+        return index;
+    }
+    let split = best_sah_split(&tris[start..end], &cbounds, bounds.half_area(), count);
+    let mid = match split {
+        Some((axis, threshold)) => {
+            let part = &mut tris[start..end];
+            let mut i = 0;
+            for j in 0..part.len() {
+                if part[j].centroid[axis] < threshold {
+                    part.swap(i, j);
+                    i += 1;
+                }
+            }
+            start + i
+        }
+        None => start,
+    };
+    // Fall back to a median split when the SAH finds nothing better or the partition is one-sided
+    // (many triangles sharing one centroid), unless a leaf is cheap enough.
+    let mid = if mid == start || mid == end {
+        if split.is_none() && count <= 2 * MAX_LEAF_TRIANGLES {
+            return index;
+        }
+        let axis = largest_axis(&cbounds);
+        tris[start..end].sort_by(|a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
+        start + count / 2
+    } else {
+        mid
+    };
+    build_recursive(tris, start, mid, depth + 1, nodes);
+    let right = build_recursive(tris, mid, end, depth + 1, nodes);
+    nodes[index as usize] = node_of(&bounds, right, 0);
+    index
+}
+
+fn largest_axis(b: &Aabb) -> usize {
+    let d = b.max - b.min;
+    if d.x >= d.y && d.x >= d.z {
+        0
+    } else if d.y >= d.z {
+        1
+    } else {
+        2
+    }
+}
+
+/// The (axis, centroid threshold) of the cheapest binned SAH split, `None` if no split beats a leaf.
+fn best_sah_split(tris: &[BuildTri], cbounds: &Aabb, parent_half_area: f32, count: usize) -> Option<(usize, f32)> {
+    let leaf_cost = count as f32;
+    let mut best: Option<(usize, f32)> = None;
+    let mut best_cost = leaf_cost;
+    for axis in 0..3 {
+        let lo = cbounds.min[axis];
+        let extent = cbounds.max[axis] - lo;
+        if extent <= 1e-9 {
+            continue;
+        }
+        let mut bins = [(Aabb::EMPTY, 0usize); SAH_BINS];
+        let scale = SAH_BINS as f32 / extent;
+        for t in tris {
+            let b = (((t.centroid[axis] - lo) * scale) as usize).min(SAH_BINS - 1);
+            bins[b].0.union(&t.bounds);
+            bins[b].1 += 1;
+        }
+        // Sweep from the right to get the cost of every right part, then from the left.
+        let mut right_area = [0f32; SAH_BINS];
+        let mut right_count = [0usize; SAH_BINS];
+        let mut acc = Aabb::EMPTY;
+        let mut n = 0;
+        for i in (1..SAH_BINS).rev() {
+            acc.union(&bins[i].0);
+            n += bins[i].1;
+            right_area[i] = acc.half_area();
+            right_count[i] = n;
+        }
+        let mut acc = Aabb::EMPTY;
+        let mut n = 0;
+        for i in 0..SAH_BINS - 1 {
+            acc.union(&bins[i].0);
+            n += bins[i].1;
+            let (nr, ar) = (right_count[i + 1], right_area[i + 1]);
+            if n == 0 || nr == 0 {
+                continue;
+            }
+            let cost = TRAVERSAL_COST + (acc.half_area() * n as f32 + ar * nr as f32) / parent_half_area.max(1e-12);
+            if cost < best_cost {
+                best_cost = cost;
+                best = Some((axis, lo + extent * (i + 1) as f32 / SAH_BINS as f32));
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Material, ObjectKind, SceneBuilder};
+    use glam::Affine3A;
+    use tlo2m_core::Rng;
+
+    fn random_scene(seed: u64, n: usize) -> Scene {
+        let mut rng = Rng::new(seed);
+        let mut b = SceneBuilder::new("random");
+        let m = b.material(Material::solid_srgb([128, 128, 128]));
+        let o = b.object("soup", None, ObjectKind::Clutter);
+        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+        for _ in 0..n {
+            let c = Vec3::new(r(-5.0, 5.0), r(0.0, 3.0), r(-5.0, 5.0));
+            let v = [c, c + Vec3::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5)), c + Vec3::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5))];
+            b.add_triangle(o, m, v);
+        }
+        // Some axis-aligned boxes too: the planar, slab-edge cases of real scenes.
+        for _ in 0..20 {
+            let lo = Vec3::new(r(-5.0, 4.0), r(0.0, 2.0), r(-5.0, 4.0));
+            b.add_box(o, m, &Affine3A::IDENTITY, lo, lo + Vec3::new(r(0.1, 1.0), r(0.1, 1.0), r(0.1, 1.0)));
+        }
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn seeded_bvh_equals_brute_force() {
+        for seed in 0..4 {
+            let scene = random_scene(seed, 300 + 200 * seed as usize);
+            let bvh = Bvh::build(&scene);
+            assert_eq!(bvh.triangle_count(), scene.triangles.len());
+            let mut rng = Rng::new(100 + seed);
+            let mut hits = 0;
+            for k in 0..3000 {
+                let origin = Vec3::new(rng.uniform(-6.0, 6.0) as f32, rng.uniform(-1.0, 4.0) as f32, rng.uniform(-6.0, 6.0) as f32);
+                // Every 10th ray is axis-aligned: zero direction components stress the slab test.
+                let dir = if k % 10 == 0 {
+                    [Vec3::X, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_X][k / 10 % 4]
+                } else {
+                    let target = Vec3::new(rng.uniform(-5.0, 5.0) as f32, rng.uniform(0.0, 3.0) as f32, rng.uniform(-5.0, 5.0) as f32);
+                    (target - origin).normalize()
+                };
+                let ray = Ray { origin, dir };
+                let a = bvh.cast(&ray, 0.0, 100.0);
+                let b = bvh.cast_brute_force(&ray, 0.0, 100.0);
+                match (a, b) {
+                    (Some(a), Some(b)) => {
+                        hits += 1;
+                        assert!((a.t - b.t).abs() < 1e-4, "seed {seed} ray {k}: {a:?} vs {b:?}");
+                    }
+                    (None, None) => {}
+                    _ => panic!("seed {seed} ray {k}: bvh {a:?} brute force {b:?}"),
+                }
+            }
+            assert!(hits > 1000, "too few hits to mean anything: {hits}");
+        }
+    }
+
+    #[test]
+    fn t_range_is_respected() {
+        let scene = random_scene(9, 200);
+        let bvh = Bvh::build(&scene);
+        let ray = Ray { origin: Vec3::new(-6.0, 1.0, 0.0), dir: Vec3::X };
+        if let Some(h) = bvh.cast(&ray, 0.0, 100.0) {
+            assert!(bvh.cast(&ray, 0.0, h.t * 0.999).is_none());
+            let later = bvh.cast(&ray, h.t + 1e-3, 100.0);
+            assert_eq!(later.map(|x| x.t), bvh.cast_brute_force(&ray, h.t + 1e-3, 100.0).map(|x| x.t));
+        }
+    }
+}

@@ -1,0 +1,322 @@
+//! The panoramic RGB-D-semantic renderer: one BVH ray per pixel, flat shading with a fixed sky
+//! light and a headlight, procedural textures, range depth, class and instance ids.
+
+use crate::bvh::{Bvh, Ray};
+use crate::scene::{Scene, Texture, linear_to_srgb};
+use glam::Vec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use tlo2m_core::{Equirect, Rng, Se2};
+
+/// Camera height above the floor, metres (PROTOCOL.md: 0.88 m).
+pub const CAMERA_HEIGHT_M: f32 = 0.88;
+
+/// Renderer settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RenderConfig {
+    /// The panorama: 64 × 256, ±45° by default.
+    pub camera: Equirect,
+    /// Camera height above the floor, metres.
+    pub camera_height_m: f32,
+    /// Nearest valid depth, metres; closer returns read 0.
+    pub min_depth_m: f32,
+    /// Farthest valid depth, metres; farther returns read 0 (RGB and masks still show the surface).
+    pub max_depth_m: f32,
+    /// Farthest surface the rays look for at all (RGB, masks), metres.
+    pub far_m: f32,
+    /// Standard deviation of multiplicative Gaussian depth noise (0 = exact), e.g. 0.01 for 1 %.
+    pub depth_noise_rel: f32,
+}
+
+impl Default for RenderConfig {
+    fn default() -> Self {
+        Self {
+            camera: Equirect::default(),
+            camera_height_m: CAMERA_HEIGHT_M,
+            min_depth_m: 0.1,
+            max_depth_m: 10.0,
+            far_m: 100.0,
+            depth_noise_rel: 0.0,
+        }
+    }
+}
+
+/// One rendered panorama with its ground truth. Row-major, `height × width`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// sRGB, 3 bytes per pixel.
+    pub rgb: Vec<u8>,
+    /// Range along the ray, metres; 0 = no valid return.
+    pub depth_m: Vec<f32>,
+    /// Ground-truth class id per pixel (0 none, 1..14).
+    pub class_id: Vec<u8>,
+    /// Ground-truth instance per pixel: object id + 1, 0 where nothing was hit.
+    pub instance: Vec<u32>,
+}
+
+/// Colour of rays that hit nothing (an imported scene may be open).
+const BACKGROUND_LINEAR: [f32; 3] = [0.55, 0.62, 0.72];
+/// Direction towards the fixed sky light (world frame, normalised at use).
+const LIGHT_DIR: Vec3 = Vec3::new(0.35, 0.85, 0.4);
+/// Shading weights: ambient, sky light, headlight.
+const AMBIENT: f32 = 0.32;
+const SKY: f32 = 0.38;
+const HEADLIGHT: f32 = 0.38;
+
+/// Renders panoramas of one scene.
+pub struct Renderer<'a> {
+    scene: &'a Scene,
+    bvh: &'a Bvh,
+    config: RenderConfig,
+    /// Per-pixel camera-frame rays, computed once.
+    rays: Vec<Vec3>,
+}
+
+impl<'a> Renderer<'a> {
+    /// A renderer of `scene` through its `bvh` (built from the same scene).
+    pub fn new(scene: &'a Scene, bvh: &'a Bvh, config: RenderConfig) -> Self {
+        let cam = config.camera;
+        let rays = (0..cam.height)
+            .flat_map(|v| (0..cam.width).map(move |u| cam.ray_at_pixel(u, v)))
+            .collect();
+        Self { scene, bvh, config, rays }
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &RenderConfig {
+        &self.config
+    }
+
+    /// Renders the panorama seen from floor pose `world_from_body`, rows in parallel on the
+    /// current rayon pool. Depth noise, when configured, is drawn from `seed` (per row streams, so
+    /// the image does not depend on the number of threads).
+    pub fn render(&self, world_from_body: &Se2, seed: u64) -> Frame {
+        self.render_impl(world_from_body, seed, true)
+    }
+
+    /// Renders on the calling thread only (for timing and for callers that parallelise outside).
+    pub fn render_serial(&self, world_from_body: &Se2, seed: u64) -> Frame {
+        self.render_impl(world_from_body, seed, false)
+    }
+
+    fn render_impl(&self, pose: &Se2, seed: u64, parallel: bool) -> Frame {
+        let (w, h) = (self.config.camera.width, self.config.camera.height);
+        let mut frame = Frame {
+            width: w,
+            height: h,
+            rgb: vec![0; 3 * w * h],
+            depth_m: vec![0.0; w * h],
+            class_id: vec![0; w * h],
+            instance: vec![0; w * h],
+        };
+        let origin = Vec3::new(pose.x as f32, self.config.camera_height_m, pose.z as f32);
+        let (s, c) = (pose.yaw as f32).sin_cos();
+        let row_job = |(v, (((rgb, depth), class), inst)): (usize, (((&mut [u8], &mut [f32]), &mut [u8]), &mut [u32]))| {
+            let mut rng = Rng::derived(seed, v as u64);
+            for u in 0..w {
+                let d = self.rays[v * w + u];
+                // Yaw about +Y: x' = x cos + z sin, z' = −x sin + z cos.
+                let dir = Vec3::new(d.x * c + d.z * s, d.y, -d.x * s + d.z * c);
+                let px = self.shade(&Ray { origin, dir }, &mut rng);
+                rgb[3 * u..3 * u + 3].copy_from_slice(&px.rgb);
+                depth[u] = px.depth_m;
+                class[u] = px.class_id;
+                inst[u] = px.instance;
+            }
+        };
+        let rows = frame
+            .rgb
+            .chunks_mut(3 * w)
+            .zip(frame.depth_m.chunks_mut(w))
+            .zip(frame.class_id.chunks_mut(w))
+            .zip(frame.instance.chunks_mut(w));
+        if parallel {
+            rows.enumerate().par_bridge().for_each(row_job);
+        } else {
+            rows.enumerate().for_each(row_job);
+        }
+        frame
+    }
+
+    fn shade(&self, ray: &Ray, rng: &mut Rng) -> Pixel {
+        let cfg = &self.config;
+        let Some(hit) = self.bvh.cast(ray, 1e-4, cfg.far_m) else {
+            return Pixel { rgb: linear_to_srgb(BACKGROUND_LINEAR), depth_m: 0.0, class_id: 0, instance: 0 };
+        };
+        let t = hit.triangle as usize;
+        let scene = self.scene;
+        let [a, b, c] = scene.triangle(t);
+        let mut n = (b - a).cross(c - a).normalize_or_zero();
+        if n.dot(ray.dir) > 0.0 {
+            n = -n;
+        }
+        let p = ray.origin + ray.dir * hit.t;
+        let material = &scene.materials[scene.triangle_material[t] as usize];
+        let albedo = texture_color(material.color, &material.texture, p, n);
+        let light = AMBIENT + SKY * n.dot(LIGHT_DIR.normalize()).max(0.0) + HEADLIGHT * (-n.dot(ray.dir)).max(0.0);
+        let rgb = linear_to_srgb(albedo.map(|x| x * light));
+        let mut depth = hit.t;
+        if cfg.depth_noise_rel > 0.0 {
+            depth *= 1.0 + cfg.depth_noise_rel * rng.standard_normal() as f32;
+        }
+        let depth_m = if depth >= cfg.min_depth_m && depth <= cfg.max_depth_m { depth } else { 0.0 };
+        let object = scene.triangle_object[t];
+        let class_id = scene.objects[object as usize].class.map_or(0, |c| c.id());
+        Pixel { rgb, depth_m, class_id, instance: object + 1 }
+    }
+}
+
+struct Pixel {
+    rgb: [u8; 3],
+    depth_m: f32,
+    class_id: u8,
+    instance: u32,
+}
+
+/// Integer lattice hash to [0, 1).
+fn hash2(i: i32, j: i32) -> f32 {
+    let mut h = (i as u32).wrapping_mul(0x8DA6_B343) ^ (j as u32).wrapping_mul(0xD816_3841);
+    h ^= h >> 13;
+    h = h.wrapping_mul(0x85EB_CA6B);
+    h ^= h >> 16;
+    (h & 0x00FF_FFFF) as f32 / 16_777_216.0
+}
+
+/// Smooth 2D value noise in [0, 1).
+fn value_noise(x: f32, y: f32) -> f32 {
+    let (xi, yi) = (x.floor(), y.floor());
+    let (fx, fy) = (x - xi, y - yi);
+    let (sx, sy) = (fx * fx * (3.0 - 2.0 * fx), fy * fy * (3.0 - 2.0 * fy));
+    let (i, j) = (xi as i32, yi as i32);
+    let a = hash2(i, j) + sx * (hash2(i + 1, j) - hash2(i, j));
+    let b = hash2(i, j + 1) + sx * (hash2(i + 1, j + 1) - hash2(i, j + 1));
+    a + sy * (b - a)
+}
+
+/// The albedo of a textured surface at world point `p` with normal `n`: the texture is laid on the
+/// plane the surface faces most.
+pub fn texture_color(base: [f32; 3], texture: &Texture, p: Vec3, n: Vec3) -> [f32; 3] {
+    let an = n.abs();
+    let (s, t) = if an.y >= an.x && an.y >= an.z {
+        (p.x, p.z)
+    } else if an.x >= an.z {
+        (p.z, p.y)
+    } else {
+        (p.x, p.y)
+    };
+    let scale = |f: f32| base.map(|c| c * f);
+    match *texture {
+        Texture::Solid => base,
+        Texture::Checker { size_m, other } => {
+            let k = (s / size_m).floor() as i64 + (t / size_m).floor() as i64;
+            if k.rem_euclid(2) == 0 { base } else { other }
+        }
+        Texture::Stripes { period_m, fraction, other } => {
+            if (s / period_m).rem_euclid(1.0) < fraction { other } else { base }
+        }
+        Texture::Planks { width_m, length_m, variation } => {
+            let row = (t / width_m).floor();
+            let offset = hash2(row as i32, 17) * length_m;
+            let along = (s + offset) / length_m;
+            let plank = along.floor();
+            let in_row = (t / width_m).rem_euclid(1.0);
+            let in_plank = along.rem_euclid(1.0);
+            let joint = in_row < 0.04 || in_plank < 0.01;
+            let grain = 0.93 + 0.07 * value_noise(s * 3.0, t * 40.0);
+            let shade = 1.0 + variation * (2.0 * hash2(row as i32, plank as i32) - 1.0);
+            scale(if joint { 0.55 } else { shade * grain })
+        }
+        Texture::Tiles { size_m, grout_m, grout } => {
+            let (fs, ft) = ((s / size_m).rem_euclid(1.0) * size_m, (t / size_m).rem_euclid(1.0) * size_m);
+            if fs < grout_m || ft < grout_m { grout } else { base }
+        }
+        Texture::Noise { scale_m, amplitude } => {
+            let v = 0.65 * value_noise(s / scale_m, t / scale_m) + 0.35 * value_noise(s / scale_m * 4.1, t / scale_m * 4.1);
+            scale(1.0 + amplitude * (2.0 * v - 1.0))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Material, ObjectKind, SceneBuilder};
+    use glam::Affine3A;
+    use tlo2m_core::ObjectClass;
+
+    /// A 4 m × 4 m room with a chair-sized box 1.5 m ahead of the origin.
+    fn room_with_box() -> Scene {
+        let mut b = SceneBuilder::new("box room");
+        let wall = b.material(Material::solid_srgb([200, 200, 200]));
+        let red = b.material(Material::solid_srgb([220, 20, 20]));
+        let s = b.object("room", None, ObjectKind::Structure);
+        b.add_box(s, wall, &Affine3A::IDENTITY, Vec3::new(-2.0, -0.1, -2.0), Vec3::new(2.0, 0.0, 2.0));
+        b.add_box(s, wall, &Affine3A::IDENTITY, Vec3::new(-2.0, 2.5, -2.0), Vec3::new(2.0, 2.6, 2.0));
+        for (lo, hi) in [
+            (Vec3::new(-2.1, 0.0, -2.1), Vec3::new(-2.0, 2.5, 2.1)),
+            (Vec3::new(2.0, 0.0, -2.1), Vec3::new(2.1, 2.5, 2.1)),
+            (Vec3::new(-2.1, 0.0, -2.1), Vec3::new(2.1, 2.5, -2.0)),
+            (Vec3::new(-2.1, 0.0, 2.0), Vec3::new(2.1, 2.5, 2.1)),
+        ] {
+            b.add_box(s, wall, &Affine3A::IDENTITY, lo, hi);
+        }
+        let c = b.object("chair_0", Some(ObjectClass::Chair), ObjectKind::Furniture);
+        b.add_box(c, red, &Affine3A::IDENTITY, Vec3::new(-0.3, 0.0, -1.8), Vec3::new(0.3, 1.0, -1.5));
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn depth_is_range_and_masks_follow_objects() {
+        let scene = room_with_box();
+        let bvh = Bvh::build(&scene);
+        let r = Renderer::new(&scene, &bvh, RenderConfig::default());
+        let f = r.render(&Se2::IDENTITY, 0);
+        let w = f.width;
+        // The middle rows of column 0 look straight ahead at the box's face 1.5 m away.
+        let v = f.height / 2;
+        let mid = v * w;
+        assert_eq!(f.class_id[mid], ObjectClass::Chair.id());
+        let elev = r.config().camera.elevation_of(v as f32);
+        assert!((f.depth_m[mid] - 1.5 / elev.cos()).abs() < 1e-3, "{}", f.depth_m[mid]);
+        // Column W/2 looks backwards at the wall 2 m behind.
+        let back = mid + w / 2;
+        assert_eq!(f.class_id[back], 0);
+        assert!((f.depth_m[back] - 2.0 / elev.cos()).abs() < 1e-3);
+        // Turning left by 90° brings the box to the right: column 3W/4.
+        let turned = r.render(&Se2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2), 0);
+        assert_eq!(turned.class_id[mid + 3 * w / 4], ObjectClass::Chair.id());
+        assert_eq!(turned.instance[mid + 3 * w / 4], f.instance[mid]);
+        // Red where the box is.
+        assert!(f.rgb[3 * mid] > 100 && f.rgb[3 * mid + 1] < 40);
+    }
+
+    #[test]
+    fn same_seed_same_image_and_serial_equals_parallel() {
+        let scene = room_with_box();
+        let bvh = Bvh::build(&scene);
+        let cfg = RenderConfig { depth_noise_rel: 0.02, ..Default::default() };
+        let r = Renderer::new(&scene, &bvh, cfg);
+        let pose = Se2::new(0.3, 0.2, 0.4);
+        let a = r.render(&pose, 5);
+        assert_eq!(a, r.render(&pose, 5));
+        assert_eq!(a, r.render_serial(&pose, 5));
+        assert_ne!(a.depth_m, r.render(&pose, 6).depth_m);
+    }
+
+    #[test]
+    fn out_of_range_depth_reads_zero() {
+        let scene = room_with_box();
+        let bvh = Bvh::build(&scene);
+        let cfg = RenderConfig { max_depth_m: 1.0, ..Default::default() };
+        let f = Renderer::new(&scene, &bvh, cfg).render(&Se2::IDENTITY, 0);
+        assert!(f.depth_m.iter().all(|&d| d == 0.0 || (0.1..=1.0).contains(&d)));
+        assert!(f.depth_m.iter().any(|&d| d == 0.0));
+        // The surface is still seen in the masks.
+        assert!(f.instance.iter().all(|&i| i > 0));
+    }
+}
