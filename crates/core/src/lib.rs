@@ -22,12 +22,14 @@
 //! ```
 #![deny(missing_docs)]
 
+mod action;
 mod camera;
 mod class;
 mod grid;
 mod pose;
 mod rng;
 
+pub use action::{Action, FORWARD_STEP_M, TURN_STEP_RAD};
 pub use camera::{Equirect, Pinhole};
 pub use class::{NUM_CLASSES, ObjectClass, class_from_object_name};
 pub use grid::GridSpec;

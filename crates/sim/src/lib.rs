@@ -16,11 +16,15 @@ pub mod detector;
 mod error;
 pub mod house;
 pub mod import;
+mod motion;
+mod nav_grid;
 mod render;
 mod scene;
 
 pub use bvh::{Bvh, Hit, MAX_LEAF_TRIANGLES, Ray};
 pub use error::{Result, SimError};
+pub use motion::{Agent, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
+pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
 pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, texture_color};
 pub use scene::{
     Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
