@@ -13,7 +13,9 @@
 
 mod bvh;
 pub mod detector;
+mod episode;
 mod error;
+mod expert;
 pub mod house;
 pub mod import;
 mod motion;
@@ -22,7 +24,9 @@ mod render;
 mod scene;
 
 pub use bvh::{Bvh, Hit, MAX_LEAF_TRIANGLES, Ray};
+pub use episode::{Episode, EpisodeConfig, generate_episode};
 pub use error::{Result, SimError};
+pub use expert::{Expert, ExpertConfig};
 pub use motion::{Agent, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
 pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
 pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, texture_color};
