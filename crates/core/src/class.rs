@@ -87,7 +87,13 @@ impl ObjectClass {
         let norm: String = name
             .trim()
             .chars()
-            .map(|c| if c == ' ' || c == '-' { '_' } else { c.to_ascii_lowercase() })
+            .map(|c| {
+                if c == ' ' || c == '-' {
+                    '_'
+                } else {
+                    c.to_ascii_lowercase()
+                }
+            })
             .collect();
         Self::ALL.into_iter().find(|c| c.name() == norm)
     }
@@ -107,20 +113,20 @@ impl ObjectClass {
     /// A distinct display colour (sRGB) for figures and colourised semantic images.
     pub fn color(self) -> [u8; 3] {
         const PALETTE: [[u8; 3]; NUM_CLASSES] = [
-            [230, 25, 75],   // chair
-            [60, 180, 75],   // couch
-            [34, 120, 34],   // potted plant
-            [67, 99, 216],   // bed
-            [245, 130, 48],  // dining table
-            [145, 30, 180],  // toilet
-            [70, 240, 240],  // tv
-            [240, 50, 230],  // laptop
-            [188, 246, 12],  // microwave
-            [128, 0, 0],     // oven
-            [0, 128, 128],   // sink
-            [154, 99, 36],   // refrigerator
-            [255, 225, 25],  // clock
-            [0, 0, 128],     // vase
+            [230, 25, 75],  // chair
+            [60, 180, 75],  // couch
+            [34, 120, 34],  // potted plant
+            [67, 99, 216],  // bed
+            [245, 130, 48], // dining table
+            [145, 30, 180], // toilet
+            [70, 240, 240], // tv
+            [240, 50, 230], // laptop
+            [188, 246, 12], // microwave
+            [128, 0, 0],    // oven
+            [0, 128, 128],  // sink
+            [154, 99, 36],  // refrigerator
+            [255, 225, 25], // clock
+            [0, 0, 128],    // vase
         ];
         PALETTE[self.index()]
     }
@@ -139,16 +145,23 @@ pub fn class_from_object_name(name: &str) -> Option<ObjectClass> {
     let norm: String = name
         .trim()
         .chars()
-        .map(|c| if c == ' ' { '_' } else { c.to_ascii_lowercase() })
+        .map(|c| {
+            if c == ' ' {
+                '_'
+            } else {
+                c.to_ascii_lowercase()
+            }
+        })
         .collect();
     // Longest name first, so that a class whose name prefixes another's could not shadow it.
     let mut classes = ObjectClass::ALL;
     classes.sort_by_key(|c| std::cmp::Reverse(c.name().len()));
     classes.into_iter().find(|c| {
-        norm.strip_prefix(c.name()).is_some_and(|rest| match rest.chars().next() {
-            None => true,
-            Some(ch) => matches!(ch, '_' | '.' | '-') || ch.is_ascii_digit(),
-        })
+        norm.strip_prefix(c.name())
+            .is_some_and(|rest| match rest.chars().next() {
+                None => true,
+                Some(ch) => matches!(ch, '_' | '.' | '-') || ch.is_ascii_digit(),
+            })
     })
 }
 
@@ -170,11 +183,20 @@ mod tests {
     #[test]
     fn naming_rule_of_the_protocol() {
         assert_eq!(class_from_object_name("chair_3"), Some(ObjectClass::Chair));
-        assert_eq!(class_from_object_name("Potted_Plant.001"), Some(ObjectClass::PottedPlant));
-        assert_eq!(class_from_object_name("potted plant"), Some(ObjectClass::PottedPlant));
+        assert_eq!(
+            class_from_object_name("Potted_Plant.001"),
+            Some(ObjectClass::PottedPlant)
+        );
+        assert_eq!(
+            class_from_object_name("potted plant"),
+            Some(ObjectClass::PottedPlant)
+        );
         assert_eq!(class_from_object_name("tv-living"), Some(ObjectClass::Tv));
         assert_eq!(class_from_object_name("TV2"), Some(ObjectClass::Tv));
-        assert_eq!(class_from_object_name("DINING_TABLE"), Some(ObjectClass::DiningTable));
+        assert_eq!(
+            class_from_object_name("DINING_TABLE"),
+            Some(ObjectClass::DiningTable)
+        );
         assert_eq!(class_from_object_name("tvstand"), None);
         assert_eq!(class_from_object_name("armchair"), None);
         assert_eq!(class_from_object_name("wall"), None);

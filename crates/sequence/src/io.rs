@@ -6,14 +6,23 @@ use std::io::Write;
 use std::path::Path;
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SequenceError + '_ {
-    move |source| SequenceError::Io { path: path.to_path_buf(), source }
+    move |source| SequenceError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced, then
 /// renamed over the target, so a reader never sees half a file.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
     f.write_all(bytes).map_err(io_err(&tmp))?;
@@ -22,67 +31,101 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(io_err(path))
 }
 
-fn encode<P: image::PixelWithColorType>(path: &Path, img: &ImageBuffer<P, Vec<P::Subpixel>>) -> Result<()>
+fn encode<P: image::PixelWithColorType>(
+    path: &Path,
+    img: &ImageBuffer<P, Vec<P::Subpixel>>,
+) -> Result<()>
 where
     [P::Subpixel]: image::EncodableLayout,
 {
     let mut bytes = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| SequenceError::Image { path: path.to_path_buf(), message: e.to_string() })?;
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| SequenceError::Image {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
     write_atomically(path, &bytes)
 }
 
 fn size_err(path: &Path, w: usize, h: usize, n: usize) -> SequenceError {
-    SequenceError::Image { path: path.to_path_buf(), message: format!("{n} values do not fill a {w} × {h} image") }
+    SequenceError::Image {
+        path: path.to_path_buf(),
+        message: format!("{n} values do not fill a {w} × {h} image"),
+    }
 }
 
 /// Writes an 8-bit RGB PNG from `3 · w · h` bytes.
 pub fn write_png_rgb8(path: &Path, w: usize, h: usize, rgb: &[u8]) -> Result<()> {
-    let img = ImageBuffer::<Rgb<u8>, _>::from_raw(w as u32, h as u32, rgb.to_vec()).ok_or_else(|| size_err(path, w, h, rgb.len()))?;
+    let img = ImageBuffer::<Rgb<u8>, _>::from_raw(w as u32, h as u32, rgb.to_vec())
+        .ok_or_else(|| size_err(path, w, h, rgb.len()))?;
     encode(path, &img)
 }
 
 /// Writes an 8-bit greyscale PNG.
 pub fn write_png_gray8(path: &Path, w: usize, h: usize, v: &[u8]) -> Result<()> {
-    let img = ImageBuffer::<Luma<u8>, _>::from_raw(w as u32, h as u32, v.to_vec()).ok_or_else(|| size_err(path, w, h, v.len()))?;
+    let img = ImageBuffer::<Luma<u8>, _>::from_raw(w as u32, h as u32, v.to_vec())
+        .ok_or_else(|| size_err(path, w, h, v.len()))?;
     encode(path, &img)
 }
 
 /// Writes a 16-bit greyscale PNG.
 pub fn write_png_u16(path: &Path, w: usize, h: usize, v: &[u16]) -> Result<()> {
-    let img = ImageBuffer::<Luma<u16>, _>::from_raw(w as u32, h as u32, v.to_vec()).ok_or_else(|| size_err(path, w, h, v.len()))?;
+    let img = ImageBuffer::<Luma<u16>, _>::from_raw(w as u32, h as u32, v.to_vec())
+        .ok_or_else(|| size_err(path, w, h, v.len()))?;
     encode(path, &img)
 }
 
 fn open(path: &Path) -> Result<image::DynamicImage> {
     let bytes = std::fs::read(path).map_err(io_err(path))?;
-    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
-        .map_err(|e| SequenceError::Image { path: path.to_path_buf(), message: format!("not a readable PNG: {e}") })
+    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| {
+        SequenceError::Image {
+            path: path.to_path_buf(),
+            message: format!("not a readable PNG: {e}"),
+        }
+    })
 }
 
 /// Reads an 8-bit RGB PNG: (width, height, bytes). Other layouts are refused.
 pub fn read_png_rgb8(path: &Path) -> Result<(usize, usize, Vec<u8>)> {
     match open(path)? {
-        image::DynamicImage::ImageRgb8(img) => Ok((img.width() as usize, img.height() as usize, img.into_raw())),
-        other => Err(SequenceError::Image { path: path.to_path_buf(), message: format!("expected an 8-bit RGB PNG, found {:?}", other.color()) }),
+        image::DynamicImage::ImageRgb8(img) => {
+            Ok((img.width() as usize, img.height() as usize, img.into_raw()))
+        }
+        other => Err(SequenceError::Image {
+            path: path.to_path_buf(),
+            message: format!("expected an 8-bit RGB PNG, found {:?}", other.color()),
+        }),
     }
 }
 
 /// Reads an 8-bit greyscale PNG.
 pub fn read_png_gray8(path: &Path) -> Result<(usize, usize, Vec<u8>)> {
     match open(path)? {
-        image::DynamicImage::ImageLuma8(img) => Ok((img.width() as usize, img.height() as usize, img.into_raw())),
-        other => Err(SequenceError::Image { path: path.to_path_buf(), message: format!("expected an 8-bit greyscale PNG, found {:?}", other.color()) }),
+        image::DynamicImage::ImageLuma8(img) => {
+            Ok((img.width() as usize, img.height() as usize, img.into_raw()))
+        }
+        other => Err(SequenceError::Image {
+            path: path.to_path_buf(),
+            message: format!("expected an 8-bit greyscale PNG, found {:?}", other.color()),
+        }),
     }
 }
 
 /// Reads a 16-bit greyscale PNG (depth). An 8-bit image is refused: its depth scale cannot be right.
 pub fn read_png_u16(path: &Path) -> Result<(usize, usize, Vec<u16>)> {
     match open(path)? {
-        image::DynamicImage::ImageLuma16(img) => Ok((img.width() as usize, img.height() as usize, img.into_raw())),
+        image::DynamicImage::ImageLuma16(img) => {
+            Ok((img.width() as usize, img.height() as usize, img.into_raw()))
+        }
         other => Err(SequenceError::Image {
             path: path.to_path_buf(),
-            message: format!("expected a 16-bit greyscale depth PNG (millimetres), found {:?}", other.color()),
+            message: format!(
+                "expected a 16-bit greyscale depth PNG (millimetres), found {:?}",
+                other.color()
+            ),
         }),
     }
 }

@@ -1,7 +1,10 @@
 //! The native sequence folder: writer and reader.
 
 use crate::error::{Result, SequenceError};
-use crate::io::{read_png_gray8, read_png_rgb8, read_png_u16, write_atomically, write_png_gray8, write_png_rgb8, write_png_u16};
+use crate::io::{
+    read_png_gray8, read_png_rgb8, read_png_u16, write_atomically, write_png_gray8, write_png_rgb8,
+    write_png_u16,
+};
 use crate::observation::{Observation, depth_m_from_mm, depth_mm_from_m};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -60,7 +63,10 @@ fn frame_name(k: usize) -> String {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SequenceError + '_ {
-    move |source| SequenceError::Io { path: path.to_path_buf(), source }
+    move |source| SequenceError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// Writes a sequence folder frame by frame; [`SequenceWriter::finish`] makes it readable.
@@ -82,7 +88,11 @@ impl SequenceWriter {
         if info.exists() {
             std::fs::remove_file(&info).map_err(io_err(&info))?;
         }
-        Ok(Self { dir: dir.to_path_buf(), camera, steps: Vec::new() })
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            camera,
+            steps: Vec::new(),
+        })
     }
 
     /// Appends the next frame.
@@ -92,7 +102,10 @@ impl SequenceWriter {
         if (w, h) != (self.camera.equirect.width, self.camera.equirect.height) {
             return Err(SequenceError::Format {
                 path: self.dir.clone(),
-                message: format!("frame {k} is {w} × {h}, the camera is {} × {}", self.camera.equirect.width, self.camera.equirect.height),
+                message: format!(
+                    "frame {k} is {w} × {h}, the camera is {} × {}",
+                    self.camera.equirect.width, self.camera.equirect.height
+                ),
             });
         }
         let name = frame_name(k);
@@ -100,7 +113,11 @@ impl SequenceWriter {
         let mm: Vec<u16> = obs.depth_m.iter().map(|&d| depth_mm_from_m(d)).collect();
         write_png_u16(&self.dir.join("depth").join(&name), w, h, &mm)?;
         write_png_gray8(&self.dir.join("semantic").join(&name), w, h, &obs.semantic)?;
-        self.steps.push(StepRecord { index: k, action, bumped });
+        self.steps.push(StepRecord {
+            index: k,
+            action,
+            bumped,
+        });
         Ok(())
     }
 
@@ -118,7 +135,12 @@ impl SequenceWriter {
     pub fn finish(self, frame_interval_s: f64, source: serde_json::Value) -> Result<SequenceInfo> {
         let mut text = String::from("# frame action bumped\n");
         for s in &self.steps {
-            text.push_str(&format!("{} {} {}\n", s.index, s.action.name(), u8::from(s.bumped)));
+            text.push_str(&format!(
+                "{} {} {}\n",
+                s.index,
+                s.action.name(),
+                u8::from(s.bumped)
+            ));
         }
         write_atomically(&self.dir.join("actions.txt"), text.as_bytes())?;
         let info = SequenceInfo {
@@ -130,8 +152,10 @@ impl SequenceWriter {
             source,
         };
         let path = self.dir.join("sequence.json");
-        let json = serde_json::to_vec_pretty(&info)
-            .map_err(|e| SequenceError::Format { path: path.clone(), message: e.to_string() })?;
+        let json = serde_json::to_vec_pretty(&info).map_err(|e| SequenceError::Format {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
         write_atomically(&path, &json)?;
         Ok(info)
     }
@@ -150,24 +174,39 @@ impl SequenceReader {
     pub fn open(dir: &Path) -> Result<Self> {
         let path = dir.join("sequence.json");
         if !dir.is_dir() {
-            return Err(SequenceError::Format { path: dir.to_path_buf(), message: "no such sequence folder".into() });
+            return Err(SequenceError::Format {
+                path: dir.to_path_buf(),
+                message: "no such sequence folder".into(),
+            });
         }
         let bytes = std::fs::read(&path).map_err(|source| match source.kind() {
             std::io::ErrorKind::NotFound => SequenceError::Format {
                 path: path.clone(),
                 message: "missing: not a tlo2m sequence, or an incomplete recording".into(),
             },
-            _ => SequenceError::Io { path: path.clone(), source },
+            _ => SequenceError::Io {
+                path: path.clone(),
+                source,
+            },
         })?;
-        let info: SequenceInfo = serde_json::from_slice(&bytes)
-            .map_err(|e| SequenceError::Format { path: path.clone(), message: format!("malformed: {e}") })?;
+        let info: SequenceInfo =
+            serde_json::from_slice(&bytes).map_err(|e| SequenceError::Format {
+                path: path.clone(),
+                message: format!("malformed: {e}"),
+            })?;
         if info.format != FORMAT_NAME {
-            return Err(SequenceError::Format { path, message: format!("format is {:?}, expected {FORMAT_NAME:?}", info.format) });
+            return Err(SequenceError::Format {
+                path,
+                message: format!("format is {:?}, expected {FORMAT_NAME:?}", info.format),
+            });
         }
         if info.version > FORMAT_VERSION {
             return Err(SequenceError::Format {
                 path,
-                message: format!("format version {} is newer than this reader's {FORMAT_VERSION}", info.version),
+                message: format!(
+                    "format version {} is newer than this reader's {FORMAT_VERSION}",
+                    info.version
+                ),
             });
         }
         let apath = dir.join("actions.txt");
@@ -176,10 +215,18 @@ impl SequenceReader {
         if steps.len() != info.frames {
             return Err(SequenceError::Format {
                 path: apath,
-                message: format!("{} lines, but sequence.json says {} frames", steps.len(), info.frames),
+                message: format!(
+                    "{} lines, but sequence.json says {} frames",
+                    steps.len(),
+                    info.frames
+                ),
             });
         }
-        Ok(Self { dir: dir.to_path_buf(), info, steps })
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            info,
+            steps,
+        })
     }
 
     /// The header.
@@ -211,12 +258,18 @@ impl SequenceReader {
             });
         }
         let name = frame_name(k);
-        let (w, h) = (self.info.camera.equirect.width, self.info.camera.equirect.height);
+        let (w, h) = (
+            self.info.camera.equirect.width,
+            self.info.camera.equirect.height,
+        );
         let check = |path: PathBuf, fw: usize, fh: usize| {
             if (fw, fh) == (w, h) {
                 Ok(())
             } else {
-                Err(SequenceError::Image { path, message: format!("is {fw} × {fh}, the camera is {w} × {h}") })
+                Err(SequenceError::Image {
+                    path,
+                    message: format!("is {fw} × {fh}, the camera is {w} × {h}"),
+                })
             }
         };
         let p = self.dir.join("rgb").join(&name);
@@ -230,10 +283,22 @@ impl SequenceReader {
         let p = self.dir.join("semantic").join(&name);
         let (fw, fh, semantic) = read_png_gray8(&p)?;
         check(p.clone(), fw, fh)?;
-        if let Some(bad) = semantic.iter().find(|&&c| c as usize > tlo2m_core::NUM_CLASSES) {
-            return Err(SequenceError::Image { path: p, message: format!("class id {bad} is not in 0..=14") });
+        if let Some(bad) = semantic
+            .iter()
+            .find(|&&c| c as usize > tlo2m_core::NUM_CLASSES)
+        {
+            return Err(SequenceError::Image {
+                path: p,
+                message: format!("class id {bad} is not in 0..=14"),
+            });
         }
-        Ok(Observation { width: w, height: h, rgb, depth_m, semantic })
+        Ok(Observation {
+            width: w,
+            height: h,
+            rgb,
+            depth_m,
+            semantic,
+        })
     }
 }
 
@@ -244,7 +309,10 @@ fn parse_actions(path: &Path, text: &str) -> Result<Vec<StepRecord>> {
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let bad = |why: &str| SequenceError::Format { path: path.to_path_buf(), message: format!("line {}: {why}: {line:?}", n + 1) };
+        let bad = |why: &str| SequenceError::Format {
+            path: path.to_path_buf(),
+            message: format!("line {}: {why}: {line:?}", n + 1),
+        };
         let f: Vec<&str> = line.split_whitespace().collect();
         if f.len() != 3 {
             return Err(bad("expected `index action bumped`"));
@@ -259,7 +327,11 @@ fn parse_actions(path: &Path, text: &str) -> Result<Vec<StepRecord>> {
             "1" => true,
             _ => return Err(bad("bumped must be 0 or 1")),
         };
-        out.push(StepRecord { index, action, bumped });
+        out.push(StepRecord {
+            index,
+            action,
+            bumped,
+        });
     }
     Ok(out)
 }
@@ -275,7 +347,13 @@ mod tests {
     }
 
     fn camera() -> CameraInfo {
-        CameraInfo { equirect: Equirect::new(8, 4, 0.7), height_m: 0.88, depth_units_per_m: 1000.0, min_depth_m: 0.1, max_depth_m: 10.0 }
+        CameraInfo {
+            equirect: Equirect::new(8, 4, 0.7),
+            height_m: 0.88,
+            depth_units_per_m: 1000.0,
+            min_depth_m: 0.1,
+            max_depth_m: 10.0,
+        }
     }
 
     fn obs(k: u8) -> Observation {
@@ -283,8 +361,14 @@ mod tests {
         for (i, d) in o.depth_m.iter_mut().enumerate() {
             *d = 0.5 + i as f32 * 0.25 + k as f32 * 0.001;
         }
-        o.rgb.iter_mut().enumerate().for_each(|(i, c)| *c = (i as u8).wrapping_mul(k + 1));
-        o.semantic.iter_mut().enumerate().for_each(|(i, c)| *c = (i % 15) as u8);
+        o.rgb
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| *c = (i as u8).wrapping_mul(k + 1));
+        o.semantic
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| *c = (i % 15) as u8);
         o
     }
 
@@ -293,12 +377,28 @@ mod tests {
         let dir = tmp("rt");
         let mut w = SequenceWriter::create(&dir, camera()).unwrap();
         for k in 0..3 {
-            w.push(&obs(k), if k == 2 { Action::Stop } else { Action::TurnLeft }, k == 1).unwrap();
+            w.push(
+                &obs(k),
+                if k == 2 {
+                    Action::Stop
+                } else {
+                    Action::TurnLeft
+                },
+                k == 1,
+            )
+            .unwrap();
         }
         w.finish(1.0, serde_json::json!({"scene": "test"})).unwrap();
         let r = SequenceReader::open(&dir).unwrap();
         assert_eq!(r.len(), 3);
-        assert_eq!(r.steps()[1], StepRecord { index: 1, action: Action::TurnLeft, bumped: true });
+        assert_eq!(
+            r.steps()[1],
+            StepRecord {
+                index: 1,
+                action: Action::TurnLeft,
+                bumped: true
+            }
+        );
         for k in 0..3 {
             let a = obs(k as u8);
             let b = r.frame(k).unwrap();
@@ -321,15 +421,26 @@ mod tests {
         w.push(&obs(0), Action::Stop, false).unwrap();
         // Not finished: no sequence.json.
         let e = SequenceReader::open(&dir).unwrap_err().to_string();
-        assert!(e.contains("sequence.json") && e.contains("incomplete"), "{e}");
+        assert!(
+            e.contains("sequence.json") && e.contains("incomplete"),
+            "{e}"
+        );
         w.finish(1.0, serde_json::Value::Null).unwrap();
         // An 8-bit depth image: wrong depth scale, refused.
         write_png_gray8(&dir.join("depth").join("000000.png"), 8, 4, &[0; 32]).unwrap();
-        let e = SequenceReader::open(&dir).unwrap().frame(0).unwrap_err().to_string();
+        let e = SequenceReader::open(&dir)
+            .unwrap()
+            .frame(0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("000000.png") && e.contains("16-bit"), "{e}");
         // A truncated PNG.
         std::fs::write(dir.join("rgb").join("000000.png"), b"\x89PNG\r\n").unwrap();
-        let e = SequenceReader::open(&dir).unwrap().frame(0).unwrap_err().to_string();
+        let e = SequenceReader::open(&dir)
+            .unwrap()
+            .frame(0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("rgb") && e.contains("PNG"), "{e}");
         // Corrupt header.
         std::fs::write(dir.join("sequence.json"), b"{ not json").unwrap();
@@ -341,8 +452,18 @@ mod tests {
     #[test]
     fn bad_action_lines_are_refused() {
         let p = Path::new("actions.txt");
-        assert!(parse_actions(p, "0 fly 0\n").unwrap_err().to_string().contains("unknown action"));
-        assert!(parse_actions(p, "1 stop 0\n").unwrap_err().to_string().contains("count up"));
+        assert!(
+            parse_actions(p, "0 fly 0\n")
+                .unwrap_err()
+                .to_string()
+                .contains("unknown action")
+        );
+        assert!(
+            parse_actions(p, "1 stop 0\n")
+                .unwrap_err()
+                .to_string()
+                .contains("count up")
+        );
         assert!(parse_actions(p, "0 stop 2\n").is_err());
         assert_eq!(parse_actions(p, "# c\n0 stop 1\n").unwrap().len(), 1);
     }

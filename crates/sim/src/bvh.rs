@@ -48,7 +48,10 @@ struct Aabb {
 }
 
 impl Aabb {
-    const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    const EMPTY: Aabb = Aabb {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
 
     fn grow(&mut self, p: Vec3) {
         self.min = self.min.min(p);
@@ -104,7 +107,11 @@ impl Bvh {
                 bounds.grow(a);
                 bounds.grow(b);
                 bounds.grow(c);
-                BuildTri { bounds, centroid: (a + b + c) / 3.0, index: t as u32 }
+                BuildTri {
+                    bounds,
+                    centroid: (a + b + c) / 3.0,
+                    index: t as u32,
+                }
             })
             .collect();
         let mut nodes = Vec::with_capacity(2 * tris.len() / MAX_LEAF_TRIANGLES + 1);
@@ -120,7 +127,13 @@ impl Bvh {
             e1.push(b - a);
             e2.push(c - a);
         }
-        Self { nodes, v0, e1, e2, original }
+        Self {
+            nodes,
+            v0,
+            e1,
+            e2,
+            original,
+        }
     }
 
     /// Number of nodes.
@@ -153,7 +166,8 @@ impl Bvh {
             if node.count > 0 {
                 let first = node.first as usize;
                 for i in first..first + node.count as usize {
-                    if let Some((t, u, v)) = moller_trumbore(ray, self.v0[i], self.e1[i], self.e2[i])
+                    if let Some((t, u, v)) =
+                        moller_trumbore(ray, self.v0[i], self.e1[i], self.e2[i])
                         && t > t_min
                         && t < best_t
                     {
@@ -188,11 +202,24 @@ impl Bvh {
             // Pop, skipping nodes that a closer hit has made irrelevant.
             loop {
                 if sp == 0 {
-                    return best.map(|(i, u, v)| Hit { t: best_t, triangle: self.original[i as usize], u, v });
+                    return best.map(|(i, u, v)| Hit {
+                        t: best_t,
+                        triangle: self.original[i as usize],
+                        u,
+                        v,
+                    });
                 }
                 sp -= 1;
                 let candidate = stack[sp];
-                if slab(&self.nodes[candidate as usize], ray.origin, inv, t_min, best_t).is_some() {
+                if slab(
+                    &self.nodes[candidate as usize],
+                    ray.origin,
+                    inv,
+                    t_min,
+                    best_t,
+                )
+                .is_some()
+                {
                     node_index = candidate;
                     break;
                 }
@@ -208,7 +235,12 @@ impl Bvh {
                 && t > t_min
                 && t < best.map_or(t_max, |h| h.t)
             {
-                best = Some(Hit { t, triangle: self.original[i], u, v });
+                best = Some(Hit {
+                    t,
+                    triangle: self.original[i],
+                    u,
+                    v,
+                });
             }
         }
         best
@@ -251,11 +283,22 @@ fn moller_trumbore(ray: &Ray, v0: Vec3, e1: Vec3, e2: Vec3) -> Option<(f32, f32,
 }
 
 fn node_of(bounds: &Aabb, first: u32, count: u32) -> Node {
-    Node { min: bounds.min.to_array(), first, max: bounds.max.to_array(), count }
+    Node {
+        min: bounds.min.to_array(),
+        first,
+        max: bounds.max.to_array(),
+        count,
+    }
 }
 
 /// Builds the subtree over `tris[start..end]`, appending nodes depth-first; returns its index.
-fn build_recursive(tris: &mut [BuildTri], start: usize, end: usize, depth: usize, nodes: &mut Vec<Node>) -> u32 {
+fn build_recursive(
+    tris: &mut [BuildTri],
+    start: usize,
+    end: usize,
+    depth: usize,
+    nodes: &mut Vec<Node>,
+) -> u32 {
     let mut bounds = Aabb::EMPTY;
     let mut cbounds = Aabb::EMPTY;
     for t in &tris[start..end] {
@@ -313,7 +356,12 @@ fn largest_axis(b: &Aabb) -> usize {
 }
 
 /// The (axis, centroid threshold) of the cheapest binned SAH split, `None` if no split beats a leaf.
-fn best_sah_split(tris: &[BuildTri], cbounds: &Aabb, parent_half_area: f32, count: usize) -> Option<(usize, f32)> {
+fn best_sah_split(
+    tris: &[BuildTri],
+    cbounds: &Aabb,
+    parent_half_area: f32,
+    count: usize,
+) -> Option<(usize, f32)> {
     let leaf_cost = count as f32;
     let mut best: Option<(usize, f32)> = None;
     let mut best_cost = leaf_cost;
@@ -350,7 +398,8 @@ fn best_sah_split(tris: &[BuildTri], cbounds: &Aabb, parent_half_area: f32, coun
             if n == 0 || nr == 0 {
                 continue;
             }
-            let cost = TRAVERSAL_COST + (acc.half_area() * n as f32 + ar * nr as f32) / parent_half_area.max(1e-12);
+            let cost = TRAVERSAL_COST
+                + (acc.half_area() * n as f32 + ar * nr as f32) / parent_half_area.max(1e-12);
             if cost < best_cost {
                 best_cost = cost;
                 best = Some((axis, lo + extent * (i + 1) as f32 / SAH_BINS as f32));
@@ -375,13 +424,23 @@ mod tests {
         let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
         for _ in 0..n {
             let c = Vec3::new(r(-5.0, 5.0), r(0.0, 3.0), r(-5.0, 5.0));
-            let v = [c, c + Vec3::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5)), c + Vec3::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5))];
+            let v = [
+                c,
+                c + Vec3::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5)),
+                c + Vec3::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5)),
+            ];
             b.add_triangle(o, m, v);
         }
         // Some axis-aligned boxes too: the planar, slab-edge cases of real scenes.
         for _ in 0..20 {
             let lo = Vec3::new(r(-5.0, 4.0), r(0.0, 2.0), r(-5.0, 4.0));
-            b.add_box(o, m, &Affine3A::IDENTITY, lo, lo + Vec3::new(r(0.1, 1.0), r(0.1, 1.0), r(0.1, 1.0)));
+            b.add_box(
+                o,
+                m,
+                &Affine3A::IDENTITY,
+                lo,
+                lo + Vec3::new(r(0.1, 1.0), r(0.1, 1.0), r(0.1, 1.0)),
+            );
         }
         b.build().unwrap()
     }
@@ -395,12 +454,20 @@ mod tests {
             let mut rng = Rng::new(100 + seed);
             let mut hits = 0;
             for k in 0..3000 {
-                let origin = Vec3::new(rng.uniform(-6.0, 6.0) as f32, rng.uniform(-1.0, 4.0) as f32, rng.uniform(-6.0, 6.0) as f32);
+                let origin = Vec3::new(
+                    rng.uniform(-6.0, 6.0) as f32,
+                    rng.uniform(-1.0, 4.0) as f32,
+                    rng.uniform(-6.0, 6.0) as f32,
+                );
                 // Every 10th ray is axis-aligned: zero direction components stress the slab test.
                 let dir = if k % 10 == 0 {
                     [Vec3::X, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_X][k / 10 % 4]
                 } else {
-                    let target = Vec3::new(rng.uniform(-5.0, 5.0) as f32, rng.uniform(0.0, 3.0) as f32, rng.uniform(-5.0, 5.0) as f32);
+                    let target = Vec3::new(
+                        rng.uniform(-5.0, 5.0) as f32,
+                        rng.uniform(0.0, 3.0) as f32,
+                        rng.uniform(-5.0, 5.0) as f32,
+                    );
                     (target - origin).normalize()
                 };
                 let ray = Ray { origin, dir };
@@ -409,7 +476,10 @@ mod tests {
                 match (a, b) {
                     (Some(a), Some(b)) => {
                         hits += 1;
-                        assert!((a.t - b.t).abs() < 1e-4, "seed {seed} ray {k}: {a:?} vs {b:?}");
+                        assert!(
+                            (a.t - b.t).abs() < 1e-4,
+                            "seed {seed} ray {k}: {a:?} vs {b:?}"
+                        );
                     }
                     (None, None) => {}
                     _ => panic!("seed {seed} ray {k}: bvh {a:?} brute force {b:?}"),
@@ -423,11 +493,17 @@ mod tests {
     fn t_range_is_respected() {
         let scene = random_scene(9, 200);
         let bvh = Bvh::build(&scene);
-        let ray = Ray { origin: Vec3::new(-6.0, 1.0, 0.0), dir: Vec3::X };
+        let ray = Ray {
+            origin: Vec3::new(-6.0, 1.0, 0.0),
+            dir: Vec3::X,
+        };
         if let Some(h) = bvh.cast(&ray, 0.0, 100.0) {
             assert!(bvh.cast(&ray, 0.0, h.t * 0.999).is_none());
             let later = bvh.cast(&ray, h.t + 1e-3, 100.0);
-            assert_eq!(later.map(|x| x.t), bvh.cast_brute_force(&ray, h.t + 1e-3, 100.0).map(|x| x.t));
+            assert_eq!(
+                later.map(|x| x.t),
+                bvh.cast_brute_force(&ray, h.t + 1e-3, 100.0).map(|x| x.t)
+            );
         }
     }
 }

@@ -79,14 +79,25 @@ impl Episode {
 }
 
 /// Draws the outbound episode of `seed` in a scene.
-pub fn generate_episode(grid: &NavGrid, scene_name: &str, config: &EpisodeConfig, seed: u64) -> Result<Episode> {
+pub fn generate_episode(
+    grid: &NavGrid,
+    scene_name: &str,
+    config: &EpisodeConfig,
+    seed: u64,
+) -> Result<Episode> {
     let mut rng = Rng::derived(seed, 0xE915);
     let mut metres_per_action = 0.8 * FORWARD_STEP_M;
-    let hi_target = (2 * config.mean_actions).saturating_sub(config.min_actions).min(config.max_actions);
+    let hi_target = (2 * config.mean_actions)
+        .saturating_sub(config.min_actions)
+        .min(config.max_actions);
     for attempt in 0..config.max_tries {
         let target = rng.range_inclusive(config.min_actions as i64, hi_target as i64) as usize;
         let (sx, sz) = grid.random_navigable_point(&mut rng);
-        let start = Se2::new(sx, sz, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI));
+        let start = Se2::new(
+            sx,
+            sz,
+            rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
+        );
         let from_start = grid.distances_from(sx, sz)?;
         let want = metres_per_action * target as f64;
         // Goals at about the wanted geodesic distance (±10 %).
@@ -99,7 +110,9 @@ pub fn generate_episode(grid: &NavGrid, scene_name: &str, config: &EpisodeConfig
                 (d - want).abs() <= 0.1 * want
             })
             .collect();
-        let Some(&goal_cell) = rng.choose(&candidates) else { continue };
+        let Some(&goal_cell) = rng.choose(&candidates) else {
+            continue;
+        };
         let (gc, gr) = grid.spec().cell_from_index(goal_cell as usize);
         let goal = grid.spec().center(gc, gr);
         let geodesic_m = from_start.at_index(goal_cell as usize) as f64;
@@ -130,7 +143,10 @@ pub fn generate_episode(grid: &NavGrid, scene_name: &str, config: &EpisodeConfig
             let rate = geodesic_m / n as f64;
             metres_per_action = 0.7 * metres_per_action + 0.3 * rate.clamp(0.05, FORWARD_STEP_M);
         }
-        if n < config.min_actions || n > config.max_actions || n.abs_diff(target) > config.length_tolerance {
+        if n < config.min_actions
+            || n > config.max_actions
+            || n.abs_diff(target) > config.length_tolerance
+        {
             continue;
         }
         let _ = attempt;
@@ -165,9 +181,18 @@ mod tests {
         let scene = two_rooms(0.9);
         let bvh = Bvh::build(&scene);
         let grid = NavGrid::build(&scene, &bvh, NavGridConfig::default()).unwrap();
-        let cfg = EpisodeConfig { min_actions: 10, max_actions: 40, mean_actions: 20, ..Default::default() };
+        let cfg = EpisodeConfig {
+            min_actions: 10,
+            max_actions: 40,
+            mean_actions: 20,
+            ..Default::default()
+        };
         let a = generate_episode(&grid, "two_rooms", &cfg, 3).unwrap();
-        assert_eq!(a, generate_episode(&grid, "two_rooms", &cfg, 3).unwrap(), "same seed, same episode");
+        assert_eq!(
+            a,
+            generate_episode(&grid, "two_rooms", &cfg, 3).unwrap(),
+            "same seed, same episode"
+        );
         assert_eq!(*a.actions.last().unwrap(), Action::Stop);
         assert_eq!(a.poses.len(), a.actions.len());
         assert!((10..=40).contains(&a.num_actions()));

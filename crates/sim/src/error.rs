@@ -31,7 +31,9 @@ pub enum SimError {
         message: String,
     },
     /// A scene name that is neither a built-in scene nor an existing file.
-    #[error("unknown scene {0:?}: expected house:train/0..19, house:test/0..11, house:seed/N, or a path to an .obj, .gltf or .glb file")]
+    #[error(
+        "unknown scene {0:?}: expected house:train/0..19, house:test/0..11, house:seed/N, or a path to an .obj, .gltf or .glb file"
+    )]
     UnknownScene(String),
     /// A pose the agent cannot stand at.
     #[error("pose ({x_m:.3}, {z_m:.3}) is not navigable in scene {scene}: {reason}")]

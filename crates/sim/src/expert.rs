@@ -19,7 +19,11 @@ pub struct ExpertConfig {
 
 impl Default for ExpertConfig {
     fn default() -> Self {
-        Self { goal_radius_m: 0.2, lookahead_m: 1.0, heading_tolerance_rad: TURN_STEP_RAD / 2.0 }
+        Self {
+            goal_radius_m: 0.2,
+            lookahead_m: 1.0,
+            heading_tolerance_rad: TURN_STEP_RAD / 2.0,
+        }
     }
 }
 
@@ -36,7 +40,12 @@ impl<'a> Expert<'a> {
     /// An expert towards `goal` (must be navigable).
     pub fn new(grid: &'a NavGrid, goal: (f64, f64), config: ExpertConfig) -> crate::Result<Self> {
         let to_goal = grid.distances_from(goal.0, goal.1)?;
-        Ok(Self { grid, to_goal, goal, config })
+        Ok(Self {
+            grid,
+            to_goal,
+            goal,
+            config,
+        })
     }
 
     /// Geodesic distance from (x, z) to the goal, metres.
@@ -51,12 +60,16 @@ impl<'a> Expert<'a> {
 
     /// The action the expert takes at true pose `pose`.
     pub fn act(&self, pose: &Se2) -> Action {
-        let Some(d) = self.to_goal.at(pose.x, pose.z) else { return Action::Stop };
+        let Some(d) = self.to_goal.at(pose.x, pose.z) else {
+            return Action::Stop;
+        };
         if d < self.config.goal_radius_m {
             return Action::Stop;
         }
         // The farthest point along the descent path, within the look-ahead, in straight view.
-        let path = self.to_goal.descent_path(pose.x, pose.z, self.config.lookahead_m);
+        let path = self
+            .to_goal
+            .descent_path(pose.x, pose.z, self.config.lookahead_m);
         let here = (pose.x, pose.z);
         let mut target = path.first().copied().unwrap_or(self.goal);
         for p in path.iter().rev() {

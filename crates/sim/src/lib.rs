@@ -16,21 +16,32 @@ pub mod detector;
 mod episode;
 mod error;
 mod expert;
+mod groundtruth;
 pub mod house;
 pub mod import;
 mod motion;
 mod nav_grid;
+mod record;
 mod render;
 mod scene;
+mod scenes;
+mod topdown;
+mod world;
 
 pub use bvh::{Bvh, Hit, MAX_LEAF_TRIANGLES, Ray};
+pub use detector::{Detector, DetectorConfig, DetectorStats, GroundTruthFrame, clutter_flags};
 pub use episode::{Episode, EpisodeConfig, generate_episode};
 pub use error::{Result, SimError};
 pub use expert::{Expert, ExpertConfig};
+pub use groundtruth::{StampedPose, read_groundtruth, tum_from_poses, write_groundtruth};
 pub use motion::{Agent, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
 pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
+pub use record::{FRAME_INTERVAL_S, Observer, RecordConfig, record_episode};
 pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, texture_color};
 pub use scene::{
-    Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
-    linear_to_srgb, srgb_to_linear,
+    Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject,
+    Texture, linear_to_srgb, srgb_to_linear,
 };
+pub use scenes::{Split, house_seed, load_scene, two_rooms};
+pub use topdown::TopDown;
+pub use world::{SceneInfo, World};

@@ -36,7 +36,13 @@ pub struct NavGridConfig {
 
 impl Default for NavGridConfig {
     fn default() -> Self {
-        Self { cell_m: 0.025, agent_radius_m: 0.18, agent_height_m: 0.88, step_height_m: 0.1, floor_tolerance_m: 0.05 }
+        Self {
+            cell_m: 0.025,
+            agent_radius_m: 0.18,
+            agent_height_m: 0.88,
+            step_height_m: 0.1,
+            floor_tolerance_m: 0.05,
+        }
     }
 }
 
@@ -83,7 +89,9 @@ impl DistanceField {
     /// `max_len_m` long.
     pub fn descent_path(&self, x: f64, z: f64, max_len_m: f64) -> Vec<(f64, f64)> {
         let mut out = Vec::new();
-        let Some((mut c, mut r)) = self.spec.cell_of(x, z) else { return out };
+        let Some((mut c, mut r)) = self.spec.cell_of(x, z) else {
+            return out;
+        };
         let mut len = 0.0;
         loop {
             let here = self.dist[self.spec.index(c, r)];
@@ -93,7 +101,11 @@ impl DistanceField {
             let mut best = (here, c, r);
             for (dc, dr) in NEIGHBOURS {
                 let (nc, nr) = (c as i64 + dc, r as i64 + dr);
-                if nc < 0 || nr < 0 || nc as usize >= self.spec.width || nr as usize >= self.spec.height {
+                if nc < 0
+                    || nr < 0
+                    || nc as usize >= self.spec.width
+                    || nr as usize >= self.spec.height
+                {
                     continue;
                 }
                 let d = self.dist[self.spec.index(nc as usize, nr as usize)];
@@ -116,15 +128,33 @@ impl DistanceField {
     }
 }
 
-const NEIGHBOURS: [(i64, i64); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
+const NEIGHBOURS: [(i64, i64); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
 
 impl NavGrid {
     /// Computes the navigability of `scene` (with its `bvh`). Fails when nothing is navigable.
     pub fn build(scene: &Scene, bvh: &Bvh, config: NavGridConfig) -> Result<Self> {
         let (lo, hi) = scene.bounds();
         let pad = 2.0 * config.cell_m;
-        let spec = GridSpec::covering(lo.x as f64 - pad, lo.z as f64 - pad, hi.x as f64 + pad, hi.z as f64 + pad, config.cell_m);
-        let invalid = |message: String| SimError::InvalidScene { scene: scene.name.clone(), message };
+        let spec = GridSpec::covering(
+            lo.x as f64 - pad,
+            lo.z as f64 - pad,
+            hi.x as f64 + pad,
+            hi.z as f64 + pad,
+            config.cell_m,
+        );
+        let invalid = |message: String| SimError::InvalidScene {
+            scene: scene.name.clone(),
+            message,
+        };
         if spec.len() > 64_000_000 {
             return Err(invalid(format!(
                 "floor extent {:.0} m × {:.0} m is too large for a {} m navigability grid (units not metres?)",
@@ -139,14 +169,21 @@ impl NavGrid {
         let radius = config.agent_radius_m as f32;
         let free: Vec<bool> = clearance_m.iter().map(|&c| c >= radius).collect();
         let (labels, sizes) = components(&spec, &free);
-        let Some((main, _)) = sizes.iter().enumerate().max_by_key(|(i, s)| (**s, Reverse(*i))) else {
+        let Some((main, _)) = sizes
+            .iter()
+            .enumerate()
+            .max_by_key(|(i, s)| (**s, Reverse(*i)))
+        else {
             return Err(invalid(
                 "no navigable floor: no horizontal surface near y = 0 with room for the agent (is the floor at y = 0, Y up, in metres?)"
                     .into(),
             ));
         };
         let navigable: Vec<bool> = labels.iter().map(|&l| l == main as u32 + 1).collect();
-        let navigable_cells = (0..navigable.len()).filter(|&i| navigable[i]).map(|i| i as u32).collect();
+        let navigable_cells = (0..navigable.len())
+            .filter(|&i| navigable[i])
+            .map(|i| i as u32)
+            .collect();
         Ok(Self {
             spec,
             config,
@@ -190,9 +227,16 @@ impl NavGrid {
         self.blocked[i]
     }
 
+    /// Clearance of cell `i` (flat index), metres.
+    pub fn clearance_at_index(&self, i: usize) -> f64 {
+        self.clearance_m[i] as f64
+    }
+
     /// Clearance at (x, z): distance to the nearest blocked cell, metres; 0 outside the grid.
     pub fn clearance_at(&self, x: f64, z: f64) -> f64 {
-        self.spec.cell_of(x, z).map_or(0.0, |(c, r)| self.clearance_m[self.spec.index(c, r)] as f64)
+        self.spec
+            .cell_of(x, z)
+            .map_or(0.0, |(c, r)| self.clearance_m[self.spec.index(c, r)] as f64)
     }
 
     /// Whether the agent's cylinder fits at (x, z).
@@ -202,20 +246,31 @@ impl NavGrid {
 
     /// Whether (x, z) is in the navigable region.
     pub fn is_navigable(&self, x: f64, z: f64) -> bool {
-        self.spec.cell_of(x, z).is_some_and(|(c, r)| self.navigable[self.spec.index(c, r)])
+        self.spec
+            .cell_of(x, z)
+            .is_some_and(|(c, r)| self.navigable[self.spec.index(c, r)])
     }
 
     /// Checks that a pose can be stood at, with a reason when it cannot.
     pub fn check_pose(&self, pose: &Se2) -> Result<()> {
         let fail = |reason: &str| {
-            Err(SimError::NotNavigable { scene: self.scene_name.clone(), x_m: pose.x, z_m: pose.z, reason: reason.into() })
+            Err(SimError::NotNavigable {
+                scene: self.scene_name.clone(),
+                x_m: pose.x,
+                z_m: pose.z,
+                reason: reason.into(),
+            })
         };
         if !pose.is_finite() {
             return fail("the pose is not finite");
         }
-        let Some((c, r)) = self.spec.cell_of(pose.x, pose.z) else { return fail("outside the scene") };
+        let Some((c, r)) = self.spec.cell_of(pose.x, pose.z) else {
+            return fail("outside the scene");
+        };
         let i = self.spec.index(c, r);
-        if self.blocked[i] {
+        // Thick walls are rasterised by their faces, so their insides are not all blocked cells:
+        // a pose very close to blocked cells is inside something too.
+        if self.blocked[i] || self.clearance_m[i] < (0.5 * self.config.agent_radius_m) as f32 {
             return fail("inside an obstacle or off the floor");
         }
         if !self.is_free(pose.x, pose.z) {
@@ -294,7 +349,10 @@ impl NavGrid {
                 }
             }
         }
-        Ok(DistanceField { spec: self.spec, dist })
+        Ok(DistanceField {
+            spec: self.spec,
+            dist,
+        })
     }
 }
 
@@ -309,7 +367,10 @@ fn floorless_cells(bvh: &Bvh, spec: &GridSpec, cfg: &NavGridConfig) -> Vec<bool>
         .map(|i| {
             let (c, r) = spec.cell_from_index(i);
             let (x, z) = spec.center(c, r);
-            let ray = Ray { origin: Vec3::new(x as f32, top, z as f32), dir: Vec3::NEG_Y };
+            let ray = Ray {
+                origin: Vec3::new(x as f32, top, z as f32),
+                dir: Vec3::NEG_Y,
+            };
             bvh.cast(&ray, 0.0, reach).is_none()
         })
         .collect()
@@ -395,7 +456,12 @@ fn separating_axes(pts: &[Vec2]) -> Vec<Vec2> {
 /// Separating-axis test of a convex polygon against the square `[origin, origin + size]²`
 /// (the square's own axes are covered by the caller's bounding-box loop).
 fn polygon_overlaps_square(pts: &[Vec2], axes: &[Vec2], origin: Vec2, size: f32) -> bool {
-    let corners = [origin, origin + Vec2::new(size, 0.0), origin + Vec2::new(0.0, size), origin + Vec2::splat(size)];
+    let corners = [
+        origin,
+        origin + Vec2::new(size, 0.0),
+        origin + Vec2::new(0.0, size),
+        origin + Vec2::splat(size),
+    ];
     axes.iter().all(|a| {
         let (mut p0, mut p1) = (f32::INFINITY, f32::NEG_INFINITY);
         for p in pts {
@@ -462,7 +528,10 @@ struct Edt1d {
 
 impl Edt1d {
     fn new(n: usize) -> Self {
-        Self { v: vec![0; n], z: vec![0.0; n + 1] }
+        Self {
+            v: vec![0; n],
+            z: vec![0.0; n + 1],
+        }
     }
 
     fn run(&mut self, f: &[f32], d: &mut [f32]) {
@@ -475,7 +544,8 @@ impl Edt1d {
         for q in 1..n {
             loop {
                 let p = v[k];
-                let s = ((f[q] + (q * q) as f32) - (f[p] + (p * p) as f32)) / (2.0 * (q as f32 - p as f32));
+                let s = ((f[q] + (q * q) as f32) - (f[p] + (p * p) as f32))
+                    / (2.0 * (q as f32 - p as f32));
                 if s <= z[k] && k > 0 {
                     k -= 1;
                     continue;
@@ -543,35 +613,7 @@ fn components(spec: &GridSpec, free: &[bool]) -> (Vec<u32>, Vec<usize>) {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::scene::{Material, ObjectKind, SceneBuilder};
-    use glam::Affine3A;
-
-    /// Two 3 m × 3 m rooms side by side along X, joined by a door `door_m` wide (0 = no door).
-    pub(crate) fn two_rooms(door_m: f32) -> Scene {
-        let mut b = SceneBuilder::new("two_rooms");
-        let m = b.material(Material::solid_srgb([180, 180, 180]));
-        let s = b.object("structure", None, ObjectKind::Structure);
-        let id = Affine3A::IDENTITY;
-        b.add_box(s, m, &id, Vec3::new(0.0, -0.1, 0.0), Vec3::new(6.0, 0.0, 3.0));
-        b.add_box(s, m, &id, Vec3::new(0.0, 2.5, 0.0), Vec3::new(6.0, 2.6, 3.0));
-        let t = 0.1;
-        b.add_box(s, m, &id, Vec3::new(-t, 0.0, -t), Vec3::new(6.0 + t, 2.5, 0.0));
-        b.add_box(s, m, &id, Vec3::new(-t, 0.0, 3.0), Vec3::new(6.0 + t, 2.5, 3.0 + t));
-        b.add_box(s, m, &id, Vec3::new(-t, 0.0, 0.0), Vec3::new(0.0, 2.5, 3.0));
-        b.add_box(s, m, &id, Vec3::new(6.0, 0.0, 0.0), Vec3::new(6.0 + t, 2.5, 3.0));
-        // Middle wall at x = 3 with a door centred at z = 1.5.
-        let (d0, d1) = (1.5 - door_m / 2.0, 1.5 + door_m / 2.0);
-        b.add_box(s, m, &id, Vec3::new(2.95, 0.0, 0.0), Vec3::new(3.05, 2.5, d0));
-        b.add_box(s, m, &id, Vec3::new(2.95, 0.0, d1), Vec3::new(3.05, 2.5, 3.0));
-        b.add_box(s, m, &id, Vec3::new(2.95, 2.05, d0), Vec3::new(3.05, 2.5, d1));
-        // A table: top at 0.75 m on four thin legs (free under it but for the legs).
-        let tbl = b.object("dining_table_0", Some(tlo2m_core::ObjectClass::DiningTable), ObjectKind::Furniture);
-        b.add_box(tbl, m, &id, Vec3::new(1.0, 0.72, 1.0), Vec3::new(2.0, 0.75, 2.0));
-        for (x, z) in [(1.0, 1.0), (1.96, 1.0), (1.0, 1.96), (1.96, 1.96)] {
-            b.add_box(tbl, m, &id, Vec3::new(x, 0.0, z), Vec3::new(x + 0.04, 0.72, z + 0.04));
-        }
-        b.build().unwrap()
-    }
+    pub(crate) use crate::scenes::two_rooms;
 
     #[test]
     fn door_connects_rooms_and_wall_separates_them() {
@@ -581,7 +623,10 @@ pub(crate) mod tests {
         assert!(g.is_navigable(0.5, 0.5) && g.is_navigable(5.5, 2.5));
         let d = g.distances_from(2.5, 1.5).unwrap();
         let across = d.at(5.5, 1.5).unwrap();
-        assert!((across - 3.0).abs() < 0.05, "straight through the door: {across}");
+        assert!(
+            (across - 3.0).abs() < 0.05,
+            "straight through the door: {across}"
+        );
         // Area: two rooms of 2.95 m × 3 m shrunk by the radius (2.59 × 2.64 each), less the
         // table's footprint grown by the radius (1.36 m square), plus the doorway.
         let area = g.navigable_area_m2();
@@ -606,7 +651,10 @@ pub(crate) mod tests {
     fn clearance_matches_brute_force() {
         let scene = two_rooms(0.9);
         let bvh = Bvh::build(&scene);
-        let cfg = NavGridConfig { cell_m: 0.1, ..Default::default() };
+        let cfg = NavGridConfig {
+            cell_m: 0.1,
+            ..Default::default()
+        };
         let g = NavGrid::build(&scene, &bvh, cfg).unwrap();
         let spec = *g.spec();
         let blocked: Vec<usize> = (0..spec.len()).filter(|&i| g.blocked[i]).collect();
@@ -620,9 +668,17 @@ pub(crate) mod tests {
                 best = best.min((c as f64 - cj as f64).hypot(r as f64 - rj as f64));
             }
             // The grid edge counts as blocked.
-            let edge = [c as f64 + 1.0, r as f64 + 1.0, (spec.width - c) as f64, (spec.height - r) as f64];
+            let edge = [
+                c as f64 + 1.0,
+                r as f64 + 1.0,
+                (spec.width - c) as f64,
+                (spec.height - r) as f64,
+            ];
             best = edge.iter().fold(best, |a, &b| a.min(b));
-            assert!((g.clearance_m[i] as f64 - best * spec.cell_m).abs() < 1e-4, "cell {c},{r}");
+            assert!(
+                (g.clearance_m[i] as f64 - best * spec.cell_m).abs() < 1e-4,
+                "cell {c},{r}"
+            );
         }
     }
 
@@ -631,11 +687,22 @@ pub(crate) mod tests {
         let scene = two_rooms(0.9);
         let bvh = Bvh::build(&scene);
         let g = NavGrid::build(&scene, &bvh, NavGridConfig::default()).unwrap();
-        let wall = g.check_pose(&Se2::new(3.0, 0.5, 0.0)).unwrap_err().to_string();
+        let wall = g
+            .check_pose(&Se2::new(3.0, 0.5, 0.0))
+            .unwrap_err()
+            .to_string();
         assert!(wall.contains("obstacle"), "{wall}");
-        let near = g.check_pose(&Se2::new(0.1, 1.5, 0.0)).unwrap_err().to_string();
+        let near = g
+            .check_pose(&Se2::new(0.1, 1.5, 0.0))
+            .unwrap_err()
+            .to_string();
         assert!(near.contains("overlap"), "{near}");
-        assert!(g.check_pose(&Se2::new(50.0, 0.0, 0.0)).unwrap_err().to_string().contains("outside"));
+        assert!(
+            g.check_pose(&Se2::new(50.0, 0.0, 0.0))
+                .unwrap_err()
+                .to_string()
+                .contains("outside")
+        );
         assert!(g.check_pose(&Se2::new(f64::NAN, 0.0, 0.0)).is_err());
         assert!(g.check_pose(&Se2::new(0.5, 0.5, 1.0)).is_ok());
     }

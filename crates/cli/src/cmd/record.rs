@@ -1,0 +1,62 @@
+//! `tlo2m record`: an outbound episode as a sequence.
+
+use crate::util::{parse_detector, parse_noise, progress};
+use anyhow::Result;
+use std::path::PathBuf;
+use tlo2m_sim::{EpisodeConfig, RecordConfig, World, record_episode};
+
+/// Record the outbound episode of a seed: the noisy expert walks 30–80 actions and the panorama
+/// after each is written as a sequence (rgb/, depth/, semantic/, actions.txt, sequence.json), with
+/// groundtruth.txt (TUM) and episode.json for evaluation.
+///
+/// Example: tlo2m record --scene house:test/0 --seed 1 --out out/seq
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene name or file.
+    #[arg(long)]
+    scene: String,
+    /// Episode seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Actuation noise model: `rpf` or `locobot`.
+    #[arg(long, default_value = "rpf")]
+    noise: String,
+    /// Noise multiplier (0 = noise-free).
+    #[arg(long, default_value_t = 1.0)]
+    noise_multiplier: f64,
+    /// Object masks: `default` (detector model) or `oracle`.
+    #[arg(long, default_value = "default")]
+    detector: String,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let noise = parse_noise(&a.noise, a.noise_multiplier)?;
+    let config = RecordConfig {
+        episode: EpisodeConfig {
+            noise,
+            ..Default::default()
+        },
+        detector: parse_detector(&a.detector)?,
+        ..Default::default()
+    };
+    let world = World::load(&a.scene)?;
+    let pb = progress(0, "recording");
+    let ep = record_episode(&world, &config, a.seed, &a.out, |done, total| {
+        pb.set_length(total as u64);
+        pb.set_position(done as u64);
+    })?;
+    pb.finish_and_clear();
+    crate::util::write_json(&a.out.join("record_config.json"), &config)?;
+    println!(
+        "{}: {} frames, {} actions, geodesic {:.2} m, {} collisions",
+        a.out.display(),
+        ep.poses.len(),
+        ep.num_actions(),
+        ep.geodesic_m,
+        ep.collided.iter().filter(|c| **c).count()
+    );
+    Ok(())
+}

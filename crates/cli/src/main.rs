@@ -1,0 +1,62 @@
+//! `tlo2m`: topological local object occupancy maps for homing navigation, and the simulator
+//! they are evaluated in.
+
+mod cmd;
+mod util;
+
+use clap::{Parser, Subcommand};
+
+/// tlo2m: a sparse visual memory of the path a robot walked, and the simulator to test it in.
+#[derive(Parser)]
+#[command(name = "tlo2m", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render one panorama (RGB, depth, semantics) of a scene.
+    Render(cmd::render::Args),
+    /// Inspect a scene: summary JSON or a top-down plan.
+    #[command(subcommand)]
+    Scene(cmd::scene::Command),
+    /// Record an outbound episode as a sequence.
+    Record(cmd::record::Args),
+    /// Time the simulator's kernels on a fixed seeded workload.
+    Perf(cmd::perf::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(a) => cmd::render::run(a),
+        Command::Scene(c) => cmd::scene::run(c),
+        Command::Record(a) => cmd::record::run(a),
+        Command::Perf(a) => cmd::perf::run(a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// The chain of causes on one line, outermost first, leaving out a cause that the message
+/// before it already spells out (library errors often print their source themselves).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out.replace('\n', " ")
+}

@@ -1,0 +1,66 @@
+//! Helpers shared by the subcommands: argument parsing, progress bars, output files.
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::Path;
+use tlo2m_core::Se2;
+use tlo2m_sim::{Detector, NoiseKind, NoiseModel};
+
+/// Parses `X,Z,YAW_DEG` into a pose.
+pub fn parse_pose(s: &str) -> Result<Se2> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .with_context(|| format!("--pose {s:?}: expected X,Z,YAW_DEG (metres, metres, degrees)"))?;
+    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+        bail!("--pose {s:?}: expected three finite numbers X,Z,YAW_DEG");
+    }
+    Ok(Se2::new(
+        v[0],
+        v[1],
+        tlo2m_core::wrap_angle(v[2].to_radians()),
+    ))
+}
+
+/// The detector named on the command line.
+pub fn parse_detector(s: &str) -> Result<Detector> {
+    match s {
+        "oracle" => Ok(Detector::Oracle),
+        "default" => Ok(Detector::default()),
+        _ => bail!("--detector {s:?}: expected `oracle` or `default`"),
+    }
+}
+
+/// The noise model named on the command line.
+pub fn parse_noise(kind: &str, multiplier: f64) -> Result<NoiseModel> {
+    let kind = NoiseKind::from_name(kind)
+        .with_context(|| format!("--noise {kind:?}: expected `rpf` or `locobot`"))?;
+    if !(multiplier.is_finite() && multiplier >= 0.0) {
+        bail!("--noise-multiplier {multiplier}: expected a finite number ≥ 0");
+    }
+    Ok(NoiseModel { kind, multiplier })
+}
+
+/// A progress bar with ETA on stderr (hidden when stderr is not a terminal).
+pub fn progress(len: u64, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({eta} left)")
+    {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb.set_message(what.to_string());
+    pb
+}
+
+/// Creates a folder (and its parents), naming it in the error.
+pub fn create_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))
+}
+
+/// Writes JSON atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let bytes = serde_json::to_vec_pretty(value)?;
+    tlo2m_sequence::write_atomically(path, &bytes)?;
+    Ok(())
+}

@@ -1,0 +1,176 @@
+//! The `tlo2m` binary end to end: outputs exist, bad input gives one clear line and exit code 1.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn tlo2m(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tlo2m"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tlo2m-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Exit code 1, one line on stderr that contains every `needle`, and no panic.
+fn assert_clean_failure(args: &[&str], needles: &[&str]) {
+    let (code, _, err) = tlo2m(args);
+    assert_eq!(code, 1, "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: {err:?} lacks {n:?}");
+    }
+}
+
+#[test]
+fn render_writes_its_files() {
+    let dir = tmp("render");
+    let out = dir.join("r");
+    let (code, _, err) = tlo2m(&[
+        "render",
+        "--scene",
+        "house:test/0",
+        "--random",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for f in [
+        "rgb.png",
+        "depth.png",
+        "semantic.png",
+        "semantic_color.png",
+        "meta.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("meta.json")).unwrap()).unwrap();
+    assert_eq!(meta["scene"], "house:test/0");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn scene_info_is_json_with_classes() {
+    let (code, out, err) = tlo2m(&["scene", "info", "house:train/0"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["triangles"].as_u64().unwrap() > 1000);
+    assert!(v["objects_per_class"]["toilet"].as_u64().unwrap() >= 1);
+    assert!(v["navigable_area_m2"].as_f64().unwrap() >= 40.0);
+}
+
+#[test]
+fn bad_input_gives_one_line_and_exit_code_1() {
+    let dir = tmp("bad");
+    let o = dir.join("o");
+    let o = o.to_str().unwrap();
+    assert_clean_failure(
+        &["render", "--scene", "castle", "--random", "1", "--out", o],
+        &["unknown scene", "castle"],
+    );
+    let missing = dir.join("missing.obj");
+    assert_clean_failure(
+        &[
+            "render",
+            "--scene",
+            missing.to_str().unwrap(),
+            "--random",
+            "1",
+            "--out",
+            o,
+        ],
+        &["missing.obj"],
+    );
+    let empty = dir.join("empty.obj");
+    std::fs::write(&empty, "# nothing\nv 0 0 0\n").unwrap();
+    assert_clean_failure(
+        &["scene", "info", empty.to_str().unwrap()],
+        &["empty.obj", "no faces"],
+    );
+    let nan = dir.join("nan.obj");
+    std::fs::write(&nan, "v 0 0 0\nv 1 0 0\nv nan 0 1\nf 1 2 3\n").unwrap();
+    assert_clean_failure(
+        &["scene", "info", nan.to_str().unwrap()],
+        &["nan.obj", "not finite"],
+    );
+    assert_clean_failure(
+        &[
+            "render",
+            "--scene",
+            "house:test/0",
+            "--pose",
+            "-50,-50,0",
+            "--out",
+            o,
+        ],
+        &["not navigable", "outside"],
+    );
+    assert_clean_failure(
+        &[
+            "render",
+            "--scene",
+            "house:test/0",
+            "--pose",
+            "1,2",
+            "--out",
+            o,
+        ],
+        &["--pose"],
+    );
+    assert_clean_failure(
+        &[
+            "record",
+            "--scene",
+            "house:test/0",
+            "--noise",
+            "gauss",
+            "--out",
+            o,
+        ],
+        &["--noise", "gauss"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_pose_inside_a_wall_is_refused() {
+    // Find a wall cell of house:test/0 from the plan and ask for a render there.
+    let (code, out, _) = tlo2m(&["scene", "info", "house:test/0"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The bounds' minimum corner lies on the exterior wall (the house is closed all around).
+    let x = v["bounds_min"][0].as_f64().unwrap() + 0.05;
+    let z = v["bounds_min"][2].as_f64().unwrap() + 1.0;
+    let dir = tmp("wall");
+    let pose = format!("{x},{z},0");
+    assert_clean_failure(
+        &[
+            "render",
+            "--scene",
+            "house:test/0",
+            "--pose",
+            &pose,
+            "--out",
+            dir.join("o").to_str().unwrap(),
+        ],
+        &["not navigable", "obstacle"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,94 @@
+//! Benchmarks of the simulator's hot paths, each beside its reference:
+//! BVH casting against brute force, panorama rendering, BVH and navigability builds.
+//!
+//! `cargo bench -p tlo2m-sim`
+#![allow(clippy::expect_used)] // a benchmark without its scene has nothing to measure
+
+use divan::{Bencher, black_box};
+use tlo2m_core::{Equirect, Rng, Se2};
+use tlo2m_sim::{Bvh, NavGrid, NavGridConfig, Ray, RenderConfig, Renderer, World, load_scene};
+
+/// The workload scene (a held-out house).
+const SCENE: &str = "house:test/0";
+/// Rays per casting iteration.
+const RAYS: usize = 4096;
+/// Rays per brute-force iteration (it is slow).
+const BRUTE_RAYS: usize = 64;
+
+fn main() {
+    divan::main();
+}
+
+fn world() -> World {
+    World::load(SCENE).expect("the benchmark scene loads")
+}
+
+/// Panorama rays from seeded navigable poses: the renderer's real ray distribution.
+fn rays(world: &World, n: usize) -> Vec<Ray> {
+    let cam = Equirect::default();
+    let mut rng = Rng::new(7);
+    (0..n)
+        .map(|_| {
+            let (x, z) = world.nav.random_navigable_point(&mut rng);
+            let d = cam.ray_at_pixel(rng.below(cam.width), rng.below(cam.height));
+            Ray {
+                origin: glam::Vec3::new(x as f32, 0.88, z as f32),
+                dir: d,
+            }
+        })
+        .collect()
+}
+
+#[divan::bench(sample_count = 30)]
+fn cast_bvh(b: Bencher) {
+    let w = world();
+    let rs = rays(&w, RAYS);
+    b.counter(divan::counter::ItemsCount::new(RAYS)).bench(|| {
+        rs.iter()
+            .filter(|r| w.bvh.cast(black_box(r), 1e-4, 100.0).is_some())
+            .count()
+    });
+}
+
+#[divan::bench(sample_count = 10)]
+fn cast_brute_force(b: Bencher) {
+    let w = world();
+    let rs = rays(&w, BRUTE_RAYS);
+    b.counter(divan::counter::ItemsCount::new(BRUTE_RAYS))
+        .bench(|| {
+            rs.iter()
+                .filter(|r| w.bvh.cast_brute_force(black_box(r), 1e-4, 100.0).is_some())
+                .count()
+        });
+}
+
+#[divan::bench(sample_count = 30)]
+fn render_panorama_1_thread(b: Bencher) {
+    let w = world();
+    let r = Renderer::new(&w.scene, &w.bvh, RenderConfig::default());
+    let mut rng = Rng::new(3);
+    let poses: Vec<Se2> = (0..16)
+        .map(|_| {
+            let (x, z) = w.nav.random_navigable_point(&mut rng);
+            Se2::new(x, z, rng.uniform(-3.1, 3.1))
+        })
+        .collect();
+    let mut k = 0;
+    b.bench_local(|| {
+        k = (k + 1) % poses.len();
+        r.render_serial(black_box(&poses[k]), 0)
+    });
+}
+
+#[divan::bench(sample_count = 10)]
+fn bvh_build(b: Bencher) {
+    let scene = load_scene(SCENE).expect("the benchmark scene loads");
+    b.bench(|| Bvh::build(black_box(&scene)));
+}
+
+#[divan::bench(sample_count = 5)]
+fn nav_grid_build(b: Bencher) {
+    let scene = load_scene(SCENE).expect("the benchmark scene loads");
+    let bvh = Bvh::build(&scene);
+    b.bench(|| NavGrid::build(black_box(&scene), &bvh, NavGridConfig::default()));
+}

@@ -1,0 +1,142 @@
+//! Observing and recording: renders what the agent sees at a pose, passes the masks through the
+//! detector model, and writes outbound episodes as sequences with their ground truth kept apart.
+
+use crate::detector::{Detector, GroundTruthFrame, clutter_flags};
+use crate::episode::{Episode, EpisodeConfig, generate_episode};
+use crate::error::{Result, SimError};
+use crate::groundtruth::write_groundtruth;
+use crate::render::{Frame, RenderConfig, Renderer};
+use crate::world::World;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use tlo2m_core::{Rng, Se2};
+use tlo2m_sequence::{CameraInfo, Observation, SequenceWriter};
+
+/// Stream tags that keep the random streams of rendering and detection apart.
+const RENDER_STREAM: u64 = 0x5245_4E44;
+const DETECT_STREAM: u64 = 0x4445_5445;
+
+/// Renders and detects in one world.
+pub struct Observer<'a> {
+    renderer: Renderer<'a>,
+    detector: Detector,
+    clutter: Vec<bool>,
+}
+
+impl<'a> Observer<'a> {
+    /// An observer of `world`.
+    pub fn new(world: &'a World, render: RenderConfig, detector: Detector) -> Self {
+        Self {
+            renderer: Renderer::new(&world.scene, &world.bvh, render),
+            detector,
+            clutter: clutter_flags(&world.scene),
+        }
+    }
+
+    /// The renderer's settings.
+    pub fn render_config(&self) -> &RenderConfig {
+        self.renderer.config()
+    }
+
+    /// The camera description written into sequences.
+    pub fn camera_info(&self) -> CameraInfo {
+        let c = self.renderer.config();
+        CameraInfo {
+            equirect: c.camera,
+            height_m: c.camera_height_m,
+            depth_units_per_m: 1000.0,
+            min_depth_m: c.min_depth_m,
+            max_depth_m: c.max_depth_m,
+        }
+    }
+
+    /// What the agent observes at `pose` (its masks from the detector), and the ground-truth frame.
+    /// `seed` fixes the depth noise and the detector's draws.
+    pub fn observe(&self, pose: &Se2, seed: u64) -> (Observation, Frame) {
+        let frame = self
+            .renderer
+            .render(pose, Rng::derived(seed, RENDER_STREAM).next_u64());
+        let gt = GroundTruthFrame {
+            camera: self.renderer.config().camera,
+            depth_m: &frame.depth_m,
+            class_gt: &frame.class_id,
+            instance_gt: &frame.instance,
+            is_clutter: &self.clutter,
+        };
+        let semantic = self
+            .detector
+            .detect(&gt, &mut Rng::derived(seed, DETECT_STREAM));
+        let obs = Observation {
+            width: frame.width,
+            height: frame.height,
+            rgb: frame.rgb.clone(),
+            depth_m: frame.depth_m.clone(),
+            semantic,
+        };
+        (obs, frame)
+    }
+}
+
+/// Settings of `tlo2m record`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct RecordConfig {
+    /// The renderer.
+    pub render: RenderConfig,
+    /// The outbound episode.
+    pub episode: EpisodeConfig,
+    /// The detector model.
+    pub detector: Detector,
+}
+
+/// Seconds between frames of recorded sequences (a low-frequency camera: one frame per action).
+pub const FRAME_INTERVAL_S: f64 = 1.0;
+
+/// Draws the outbound episode of `seed` in `world` and records it in `out_dir`: the sequence the
+/// agent reads, and `groundtruth.txt` plus `episode.json` for evaluation. `progress(done, total)`
+/// is called after each frame.
+pub fn record_episode(
+    world: &World,
+    config: &RecordConfig,
+    seed: u64,
+    out_dir: &Path,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Episode> {
+    let episode = generate_episode(&world.nav, &world.scene.name, &config.episode, seed)?;
+    let observer = Observer::new(world, config.render, config.detector.clone());
+    let seq_err = |e: tlo2m_sequence::SequenceError| SimError::Parse {
+        path: out_dir.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut writer = SequenceWriter::create(out_dir, observer.camera_info()).map_err(seq_err)?;
+    let n = episode.poses.len();
+    for (k, pose) in episode.poses.iter().enumerate() {
+        let (obs, _) = observer.observe(pose, Rng::derived(seed, k as u64).next_u64());
+        writer
+            .push(&obs, episode.actions[k], episode.collided[k])
+            .map_err(seq_err)?;
+        progress(k + 1, n);
+    }
+    write_groundtruth(
+        &out_dir.join("groundtruth.txt"),
+        &episode.poses,
+        FRAME_INTERVAL_S,
+        config.render.camera_height_m as f64,
+    )?;
+    let ep_path = out_dir.join("episode.json");
+    let json = serde_json::to_vec_pretty(&episode).map_err(|e| SimError::Parse {
+        path: ep_path.clone(),
+        message: e.to_string(),
+    })?;
+    tlo2m_sequence::write_atomically(&ep_path, &json).map_err(seq_err)?;
+    let source = serde_json::json!({
+        "generator": "tlo2m record",
+        "scene": world.scene.name,
+        "seed": seed,
+        "noise": config.episode.noise,
+        "detector": config.detector,
+        "ground_truth": "groundtruth.txt and episode.json (evaluation only)",
+    });
+    writer.finish(FRAME_INTERVAL_S, source).map_err(seq_err)?;
+    Ok(episode)
+}

@@ -1,0 +1,194 @@
+//! Scene names: the built-in procedural houses and scene files.
+//!
+//! - `house:train/0` … `house:train/19`: the 20 training houses;
+//! - `house:test/0` … `house:test/11`: the 12 held-out test houses (never used for training or tuning);
+//! - `house:seed/N`: the house of any other seed;
+//! - a path to a `.obj`, `.gltf` or `.glb` file.
+
+use crate::error::{Result, SimError};
+use crate::house::{TEST_HOUSES, TRAIN_HOUSES, house, test_seed, train_seed};
+use crate::import::load_scene_file;
+use crate::scene::{Material, ObjectKind, Scene, SceneBuilder};
+use glam::{Affine3A, Vec3};
+use std::path::Path;
+
+/// Which built-in split a house belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Split {
+    /// The 20 training houses.
+    Train,
+    /// The 12 test houses.
+    Test,
+}
+
+impl Split {
+    /// Scene names of the split, in order.
+    pub fn scene_names(self) -> Vec<String> {
+        match self {
+            Split::Train => (0..TRAIN_HOUSES)
+                .map(|i| format!("house:train/{i}"))
+                .collect(),
+            Split::Test => (0..TEST_HOUSES)
+                .map(|i| format!("house:test/{i}"))
+                .collect(),
+        }
+    }
+}
+
+/// The house seed a `house:…` name stands for, `None` for names of other forms.
+pub fn house_seed(name: &str) -> Option<Result<u64>> {
+    let rest = name.strip_prefix("house:")?;
+    let bad = || SimError::UnknownScene(name.to_string());
+    let parse = |s: &str| s.parse::<usize>().map_err(|_| bad());
+    Some((|| {
+        if let Some(i) = rest.strip_prefix("train/") {
+            let i = parse(i)?;
+            if i < TRAIN_HOUSES {
+                Ok(train_seed(i))
+            } else {
+                Err(bad())
+            }
+        } else if let Some(i) = rest.strip_prefix("test/") {
+            let i = parse(i)?;
+            if i < TEST_HOUSES {
+                Ok(test_seed(i))
+            } else {
+                Err(bad())
+            }
+        } else if let Some(n) = rest.strip_prefix("seed/") {
+            n.parse::<u64>().map_err(|_| bad())
+        } else {
+            Err(bad())
+        }
+    })())
+}
+
+/// Loads a scene by name or path.
+pub fn load_scene(name: &str) -> Result<Scene> {
+    if let Some(seed) = house_seed(name) {
+        return house(seed?, name);
+    }
+    let path = Path::new(name);
+    if path.extension().is_some() || path.exists() {
+        return load_scene_file(path);
+    }
+    Err(SimError::UnknownScene(name.to_string()))
+}
+
+/// Two 3 m × 3 m rooms side by side along X, joined by a door `door_m` wide (0 = no door).
+#[allow(clippy::expect_used)] // built from constants: it cannot fail
+pub fn two_rooms(door_m: f32) -> Scene {
+    let mut b = SceneBuilder::new("two_rooms");
+    let m = b.material(Material::solid_srgb([180, 180, 180]));
+    let s = b.object("structure", None, ObjectKind::Structure);
+    let id = Affine3A::IDENTITY;
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(0.0, -0.1, 0.0),
+        Vec3::new(6.0, 0.0, 3.0),
+    );
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(0.0, 2.5, 0.0),
+        Vec3::new(6.0, 2.6, 3.0),
+    );
+    let t = 0.1;
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(-t, 0.0, -t),
+        Vec3::new(6.0 + t, 2.5, 0.0),
+    );
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(-t, 0.0, 3.0),
+        Vec3::new(6.0 + t, 2.5, 3.0 + t),
+    );
+    b.add_box(s, m, &id, Vec3::new(-t, 0.0, 0.0), Vec3::new(0.0, 2.5, 3.0));
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(6.0, 0.0, 0.0),
+        Vec3::new(6.0 + t, 2.5, 3.0),
+    );
+    // Middle wall at x = 3 with a door centred at z = 1.5.
+    let (d0, d1) = (1.5 - door_m / 2.0, 1.5 + door_m / 2.0);
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(2.95, 0.0, 0.0),
+        Vec3::new(3.05, 2.5, d0),
+    );
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(2.95, 0.0, d1),
+        Vec3::new(3.05, 2.5, 3.0),
+    );
+    b.add_box(
+        s,
+        m,
+        &id,
+        Vec3::new(2.95, 2.05, d0),
+        Vec3::new(3.05, 2.5, d1),
+    );
+    // A table: top at 0.75 m on four thin legs (free under it but for the legs).
+    let tbl = b.object(
+        "dining_table_0",
+        Some(tlo2m_core::ObjectClass::DiningTable),
+        ObjectKind::Furniture,
+    );
+    b.add_box(
+        tbl,
+        m,
+        &id,
+        Vec3::new(1.0, 0.72, 1.0),
+        Vec3::new(2.0, 0.75, 2.0),
+    );
+    for (x, z) in [(1.0, 1.0), (1.96, 1.0), (1.0, 1.96), (1.96, 1.96)] {
+        b.add_box(
+            tbl,
+            m,
+            &id,
+            Vec3::new(x, 0.0, z),
+            Vec3::new(x + 0.04, 0.72, z + 0.04),
+        );
+    }
+    b.build().expect("the canonical scene is valid")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_resolve() {
+        assert_eq!(house_seed("house:train/0").unwrap().unwrap(), train_seed(0));
+        assert_eq!(house_seed("house:test/11").unwrap().unwrap(), test_seed(11));
+        assert_eq!(house_seed("house:seed/77").unwrap().unwrap(), 77);
+        assert!(house_seed("house:test/12").unwrap().is_err());
+        assert!(house_seed("house:train/x").unwrap().is_err());
+        assert!(house_seed("house:attic/1").unwrap().is_err());
+        assert!(house_seed("kitchen.obj").is_none());
+        let e = load_scene("castle").unwrap_err().to_string();
+        assert!(e.contains("unknown scene \"castle\""), "{e}");
+        let e = load_scene("/no/such/file.obj").unwrap_err().to_string();
+        assert!(e.contains("/no/such/file.obj"), "{e}");
+        // Train and test seeds never overlap.
+        for i in 0..TRAIN_HOUSES {
+            for j in 0..TEST_HOUSES {
+                assert_ne!(train_seed(i), test_seed(j));
+            }
+        }
+    }
+}
