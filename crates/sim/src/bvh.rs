@@ -8,7 +8,7 @@
 //! [`Bvh::cast_brute_force`] is the obvious reference that the tests check it against.
 
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::{Vec3, Vec3A, Vec4};
 
 /// Largest number of triangles in a leaf.
 pub const MAX_LEAF_TRIANGLES: usize = 4;
@@ -82,11 +82,14 @@ struct Node {
 /// Ray-casting acceleration structure over one scene.
 #[derive(Clone, Debug)]
 pub struct Bvh {
-    nodes: Vec<Node>,
+    /// Node boxes (min, max), SIMD-aligned; the w lanes hold ∓1e30.
+    bounds: Vec<[Vec4; 2]>,
+    /// Per node: (first, count) — see [`Node`].
+    links: Vec<[u32; 2]>,
     /// Triangle data in leaf order.
-    v0: Vec<Vec3>,
-    e1: Vec<Vec3>,
-    e2: Vec<Vec3>,
+    v0: Vec<Vec3A>,
+    e1: Vec<Vec3A>,
+    e2: Vec<Vec3A>,
     /// Scene triangle index of each leaf-order triangle.
     original: Vec<u32>,
 }
@@ -123,22 +126,22 @@ impl Bvh {
         let mut e2 = Vec::with_capacity(n);
         for &t in &original {
             let [a, b, c] = scene.triangle(t as usize);
-            v0.push(a);
-            e1.push(b - a);
-            e2.push(c - a);
+            v0.push(Vec3A::from(a));
+            e1.push(Vec3A::from(b - a));
+            e2.push(Vec3A::from(c - a));
         }
-        Self {
-            nodes,
-            v0,
-            e1,
-            e2,
-            original,
-        }
+        const W: f32 = 1e30;
+        let bounds = nodes
+            .iter()
+            .map(|n| [Vec4::from((Vec3::from(n.min), -W)), Vec4::from((Vec3::from(n.max), W))])
+            .collect();
+        let links = nodes.iter().map(|n| [n.first, n.count]).collect();
+        Self { bounds, links, v0, e1, e2, original }
     }
 
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
-        self.nodes.len()
+        self.bounds.len()
     }
 
     /// Number of triangles.
@@ -149,25 +152,25 @@ impl Bvh {
     /// The nearest hit with `t_min < t < t_max`, if any.
     #[inline]
     pub fn cast(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let inv = ray.dir.recip();
+        if self.bounds.is_empty() {
+            return None;
+        }
+        // The w lane of the boxes is ±1e30 with origin 0 and inverse 1: it never decides a slab.
+        let origin = Vec4::from((ray.origin, 0.0));
+        let inv = Vec4::from((ray.dir.recip(), 1.0));
+        let (o3, d3) = (Vec3A::from(ray.origin), Vec3A::from(ray.dir));
         let mut best_t = t_max;
         let mut best: Option<(u32, f32, f32)> = None;
         let mut stack = [0u32; MAX_DEPTH + 4];
         let mut sp = 0usize;
         let mut node_index = 0u32;
-        if self.nodes.is_empty() {
-            return None;
-        }
-        if slab(&self.nodes[0], ray.origin, inv, t_min, best_t).is_none() {
-            return None;
-        }
+        slab(&self.bounds[0], origin, inv, t_min, best_t)?;
         loop {
-            let node = &self.nodes[node_index as usize];
-            if node.count > 0 {
-                let first = node.first as usize;
-                for i in first..first + node.count as usize {
-                    if let Some((t, u, v)) =
-                        moller_trumbore(ray, self.v0[i], self.e1[i], self.e2[i])
+            let [first, count] = self.links[node_index as usize];
+            if count > 0 {
+                let first = first as usize;
+                for i in first..first + count as usize {
+                    if let Some((t, u, v)) = moller_trumbore(o3, d3, self.v0[i], self.e1[i], self.e2[i])
                         && t > t_min
                         && t < best_t
                     {
@@ -177,9 +180,9 @@ impl Bvh {
                 }
             } else {
                 let left = node_index + 1;
-                let right = node.first;
-                let dl = slab(&self.nodes[left as usize], ray.origin, inv, t_min, best_t);
-                let dr = slab(&self.nodes[right as usize], ray.origin, inv, t_min, best_t);
+                let right = first;
+                let dl = slab(&self.bounds[left as usize], origin, inv, t_min, best_t);
+                let dr = slab(&self.bounds[right as usize], origin, inv, t_min, best_t);
                 match (dl, dr) {
                     (Some(a), Some(b)) => {
                         let (near, far) = if a <= b { (left, right) } else { (right, left) };
@@ -202,24 +205,11 @@ impl Bvh {
             // Pop, skipping nodes that a closer hit has made irrelevant.
             loop {
                 if sp == 0 {
-                    return best.map(|(i, u, v)| Hit {
-                        t: best_t,
-                        triangle: self.original[i as usize],
-                        u,
-                        v,
-                    });
+                    return best.map(|(i, u, v)| Hit { t: best_t, triangle: self.original[i as usize], u, v });
                 }
                 sp -= 1;
                 let candidate = stack[sp];
-                if slab(
-                    &self.nodes[candidate as usize],
-                    ray.origin,
-                    inv,
-                    t_min,
-                    best_t,
-                )
-                .is_some()
-                {
+                if slab(&self.bounds[candidate as usize], origin, inv, t_min, best_t).is_some() {
                     node_index = candidate;
                     break;
                 }
@@ -230,8 +220,9 @@ impl Bvh {
     /// The nearest hit by testing every triangle: the reference for [`Bvh::cast`].
     pub fn cast_brute_force(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut best: Option<Hit> = None;
+        let (o, d) = (Vec3A::from(ray.origin), Vec3A::from(ray.dir));
         for i in 0..self.v0.len() {
-            if let Some((t, u, v)) = moller_trumbore(ray, self.v0[i], self.e1[i], self.e2[i])
+            if let Some((t, u, v)) = moller_trumbore(o, d, self.v0[i], self.e1[i], self.e2[i])
                 && t > t_min
                 && t < best.map_or(t_max, |h| h.t)
             {
@@ -247,11 +238,11 @@ impl Bvh {
     }
 }
 
-/// Entry distance of the ray into a node's box within (t_min, t_max), `None` when it misses.
+/// Entry distance of the ray into a box within (t_min, t_max), `None` when it misses.
 #[inline(always)]
-fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
-    let lo = (Vec3::from(node.min) - origin) * inv;
-    let hi = (Vec3::from(node.max) - origin) * inv;
+fn slab(b: &[Vec4; 2], origin: Vec4, inv: Vec4, t_min: f32, t_max: f32) -> Option<f32> {
+    let lo = (b[0] - origin) * inv;
+    let hi = (b[1] - origin) * inv;
     // min/max written so that a NaN (0 · ∞ on a slab edge) falls back to the other operand.
     let t0 = lo.min(hi);
     let t1 = lo.max(hi);
@@ -262,20 +253,20 @@ fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<
 
 /// Möller–Trumbore ray/triangle test, both faces; (t, u, v).
 #[inline(always)]
-fn moller_trumbore(ray: &Ray, v0: Vec3, e1: Vec3, e2: Vec3) -> Option<(f32, f32, f32)> {
-    let p = ray.dir.cross(e2);
+fn moller_trumbore(origin: Vec3A, dir: Vec3A, v0: Vec3A, e1: Vec3A, e2: Vec3A) -> Option<(f32, f32, f32)> {
+    let p = dir.cross(e2);
     let det = e1.dot(p);
     if det.abs() < 1e-12 {
         return None;
     }
     let inv_det = 1.0 / det;
-    let s = ray.origin - v0;
+    let s = origin - v0;
     let u = s.dot(p) * inv_det;
     if !(0.0..=1.0).contains(&u) {
         return None;
     }
     let q = s.cross(e1);
-    let v = ray.dir.dot(q) * inv_det;
+    let v = dir.dot(q) * inv_det;
     if v < 0.0 || u + v > 1.0 {
         return None;
     }

@@ -75,6 +75,29 @@ pub struct Renderer<'a> {
     config: RenderConfig,
     /// Per-pixel camera-frame rays, computed once.
     rays: Vec<Vec3>,
+    /// Unit direction towards the sky light.
+    light_dir: Vec3,
+    /// Unit geometric normal of each triangle.
+    normals: Vec<Vec3>,
+    /// Linear-to-sRGB table: `powf` per channel would cost as much as the ray cast.
+    srgb: SrgbTable,
+}
+
+/// Entries of the linear-to-sRGB table; fine enough that every output byte is exact to ±1.
+const SRGB_TABLE_SIZE: usize = 8192;
+
+struct SrgbTable(Vec<u8>);
+
+impl SrgbTable {
+    fn new() -> Self {
+        Self((0..SRGB_TABLE_SIZE).map(|i| linear_to_srgb([i as f32 / (SRGB_TABLE_SIZE - 1) as f32; 3])[0]).collect())
+    }
+
+    #[inline]
+    fn encode(&self, linear: f32) -> u8 {
+        let i = (linear.clamp(0.0, 1.0) * (SRGB_TABLE_SIZE - 1) as f32 + 0.5) as usize;
+        self.0[i.min(SRGB_TABLE_SIZE - 1)]
+    }
 }
 
 impl<'a> Renderer<'a> {
@@ -84,12 +107,13 @@ impl<'a> Renderer<'a> {
         let rays = (0..cam.height)
             .flat_map(|v| (0..cam.width).map(move |u| cam.ray_at_pixel(u, v)))
             .collect();
-        Self {
-            scene,
-            bvh,
-            config,
-            rays,
-        }
+        let normals = (0..scene.triangles.len())
+            .map(|t| {
+                let [a, b, c] = scene.triangle(t);
+                (b - a).cross(c - a).normalize_or_zero()
+            })
+            .collect();
+        Self { scene, bvh, config, rays, light_dir: LIGHT_DIR.normalize(), normals, srgb: SrgbTable::new() }
     }
 
     /// The settings.
@@ -163,8 +187,7 @@ impl<'a> Renderer<'a> {
         };
         let t = hit.triangle as usize;
         let scene = self.scene;
-        let [a, b, c] = scene.triangle(t);
-        let mut n = (b - a).cross(c - a).normalize_or_zero();
+        let mut n = self.normals[t];
         if n.dot(ray.dir) > 0.0 {
             n = -n;
         }
@@ -172,9 +195,9 @@ impl<'a> Renderer<'a> {
         let material = &scene.materials[scene.triangle_material[t] as usize];
         let albedo = texture_color(material.color, &material.texture, p, n);
         let light = AMBIENT
-            + SKY * n.dot(LIGHT_DIR.normalize()).max(0.0)
+            + SKY * n.dot(self.light_dir).max(0.0)
             + HEADLIGHT * (-n.dot(ray.dir)).max(0.0);
-        let rgb = linear_to_srgb(albedo.map(|x| x * light));
+        let rgb = albedo.map(|x| self.srgb.encode(x * light));
         let mut depth = hit.t;
         if cfg.depth_noise_rel > 0.0 {
             depth *= 1.0 + cfg.depth_noise_rel * rng.standard_normal() as f32;
@@ -200,6 +223,12 @@ struct Pixel {
     depth_m: f32,
     class_id: u8,
     instance: u32,
+}
+
+/// `x − ⌊x⌋` in [0, 1): `rem_euclid(1.0)` calls `fmodf`, several times slower.
+#[inline]
+fn fract(x: f32) -> f32 {
+    x - x.floor()
 }
 
 /// Integer lattice hash to [0, 1).
@@ -245,7 +274,7 @@ pub fn texture_color(base: [f32; 3], texture: &Texture, p: Vec3, n: Vec3) -> [f3
             fraction,
             other,
         } => {
-            if (s / period_m).rem_euclid(1.0) < fraction {
+            if fract(s / period_m) < fraction {
                 other
             } else {
                 base
@@ -260,8 +289,8 @@ pub fn texture_color(base: [f32; 3], texture: &Texture, p: Vec3, n: Vec3) -> [f3
             let offset = hash2(row as i32, 17) * length_m;
             let along = (s + offset) / length_m;
             let plank = along.floor();
-            let in_row = (t / width_m).rem_euclid(1.0);
-            let in_plank = along.rem_euclid(1.0);
+            let in_row = fract(t / width_m);
+            let in_plank = fract(along);
             let joint = in_row < 0.04 || in_plank < 0.01;
             let grain = 0.93 + 0.07 * value_noise(s * 3.0, t * 40.0);
             let shade = 1.0 + variation * (2.0 * hash2(row as i32, plank as i32) - 1.0);
@@ -273,8 +302,8 @@ pub fn texture_color(base: [f32; 3], texture: &Texture, p: Vec3, n: Vec3) -> [f3
             grout,
         } => {
             let (fs, ft) = (
-                (s / size_m).rem_euclid(1.0) * size_m,
-                (t / size_m).rem_euclid(1.0) * size_m,
+                fract(s / size_m) * size_m,
+                fract(t / size_m) * size_m,
             );
             if fs < grout_m || ft < grout_m {
                 grout
@@ -379,6 +408,18 @@ mod tests {
         assert_eq!(a, r.render(&pose, 5));
         assert_eq!(a, r.render_serial(&pose, 5));
         assert_ne!(a.depth_m, r.render(&pose, 6).depth_m);
+    }
+
+    #[test]
+    fn srgb_table_matches_the_exact_encoding() {
+        let t = SrgbTable::new();
+        for i in 0..=10_000 {
+            let x = i as f32 / 10_000.0;
+            let exact = linear_to_srgb([x; 3])[0] as i32;
+            assert!((t.encode(x) as i32 - exact).abs() <= 1, "{x}");
+        }
+        assert_eq!(t.encode(-1.0), 0);
+        assert_eq!(t.encode(7.0), 255);
     }
 
     #[test]
