@@ -90,7 +90,11 @@ struct SrgbTable(Vec<u8>);
 
 impl SrgbTable {
     fn new() -> Self {
-        Self((0..SRGB_TABLE_SIZE).map(|i| linear_to_srgb([i as f32 / (SRGB_TABLE_SIZE - 1) as f32; 3])[0]).collect())
+        Self(
+            (0..SRGB_TABLE_SIZE)
+                .map(|i| linear_to_srgb([i as f32 / (SRGB_TABLE_SIZE - 1) as f32; 3])[0])
+                .collect(),
+        )
     }
 
     #[inline]
@@ -113,7 +117,15 @@ impl<'a> Renderer<'a> {
                 (b - a).cross(c - a).normalize_or_zero()
             })
             .collect();
-        Self { scene, bvh, config, rays, light_dir: LIGHT_DIR.normalize(), normals, srgb: SrgbTable::new() }
+        Self {
+            scene,
+            bvh,
+            config,
+            rays,
+            light_dir: LIGHT_DIR.normalize(),
+            normals,
+            srgb: SrgbTable::new(),
+        }
     }
 
     /// The settings.
@@ -135,44 +147,45 @@ impl<'a> Renderer<'a> {
 
     fn render_impl(&self, pose: &Se2, seed: u64, parallel: bool) -> Frame {
         let (w, h) = (self.config.camera.width, self.config.camera.height);
+        let rows: Vec<Vec<Pixel>> = if parallel {
+            (0..h)
+                .into_par_iter()
+                .map(|v| self.render_row(pose, v, seed))
+                .collect()
+        } else {
+            (0..h).map(|v| self.render_row(pose, v, seed)).collect()
+        };
         let mut frame = Frame {
             width: w,
             height: h,
-            rgb: vec![0; 3 * w * h],
-            depth_m: vec![0.0; w * h],
-            class_id: vec![0; w * h],
-            instance: vec![0; w * h],
+            rgb: Vec::with_capacity(3 * w * h),
+            depth_m: Vec::with_capacity(w * h),
+            class_id: Vec::with_capacity(w * h),
+            instance: Vec::with_capacity(w * h),
         };
-        let origin = Vec3::new(pose.x as f32, self.config.camera_height_m, pose.z as f32);
-        let (s, c) = (pose.yaw as f32).sin_cos();
-        let row_job = |(v, (((rgb, depth), class), inst)): (
-            usize,
-            (((&mut [u8], &mut [f32]), &mut [u8]), &mut [u32]),
-        )| {
-            let mut rng = Rng::derived(seed, v as u64);
-            for u in 0..w {
-                let d = self.rays[v * w + u];
-                // Yaw about +Y: x' = x cos + z sin, z' = −x sin + z cos.
-                let dir = Vec3::new(d.x * c + d.z * s, d.y, -d.x * s + d.z * c);
-                let px = self.shade(&Ray { origin, dir }, &mut rng);
-                rgb[3 * u..3 * u + 3].copy_from_slice(&px.rgb);
-                depth[u] = px.depth_m;
-                class[u] = px.class_id;
-                inst[u] = px.instance;
-            }
-        };
-        let rows = frame
-            .rgb
-            .chunks_mut(3 * w)
-            .zip(frame.depth_m.chunks_mut(w))
-            .zip(frame.class_id.chunks_mut(w))
-            .zip(frame.instance.chunks_mut(w));
-        if parallel {
-            rows.enumerate().par_bridge().for_each(row_job);
-        } else {
-            rows.enumerate().for_each(row_job);
+        for px in rows.iter().flatten() {
+            frame.rgb.extend_from_slice(&px.rgb);
+            frame.depth_m.push(px.depth_m);
+            frame.class_id.push(px.class_id);
+            frame.instance.push(px.instance);
         }
         frame
+    }
+
+    /// Row `v` of the panorama; its depth noise comes from its own stream of `seed`.
+    fn render_row(&self, pose: &Se2, v: usize, seed: u64) -> Vec<Pixel> {
+        let w = self.config.camera.width;
+        let origin = Vec3::new(pose.x as f32, self.config.camera_height_m, pose.z as f32);
+        let (s, c) = (pose.yaw as f32).sin_cos();
+        let mut rng = Rng::derived(seed, v as u64);
+        self.rays[v * w..(v + 1) * w]
+            .iter()
+            .map(|d| {
+                // Yaw about +Y: x' = x cos + z sin, z' = −x sin + z cos.
+                let dir = Vec3::new(d.x * c + d.z * s, d.y, -d.x * s + d.z * c);
+                self.shade(&Ray { origin, dir }, &mut rng)
+            })
+            .collect()
     }
 
     fn shade(&self, ray: &Ray, rng: &mut Rng) -> Pixel {
@@ -194,9 +207,8 @@ impl<'a> Renderer<'a> {
         let p = ray.origin + ray.dir * hit.t;
         let material = &scene.materials[scene.triangle_material[t] as usize];
         let albedo = texture_color(material.color, &material.texture, p, n);
-        let light = AMBIENT
-            + SKY * n.dot(self.light_dir).max(0.0)
-            + HEADLIGHT * (-n.dot(ray.dir)).max(0.0);
+        let light =
+            AMBIENT + SKY * n.dot(self.light_dir).max(0.0) + HEADLIGHT * (-n.dot(ray.dir)).max(0.0);
         let rgb = albedo.map(|x| self.srgb.encode(x * light));
         let mut depth = hit.t;
         if cfg.depth_noise_rel > 0.0 {
@@ -301,10 +313,7 @@ pub fn texture_color(base: [f32; 3], texture: &Texture, p: Vec3, n: Vec3) -> [f3
             grout_m,
             grout,
         } => {
-            let (fs, ft) = (
-                fract(s / size_m) * size_m,
-                fract(t / size_m) * size_m,
-            );
+            let (fs, ft) = (fract(s / size_m) * size_m, fract(t / size_m) * size_m);
             if fs < grout_m || ft < grout_m {
                 grout
             } else {
@@ -436,7 +445,7 @@ mod tests {
                 .iter()
                 .all(|&d| d == 0.0 || (0.1..=1.0).contains(&d))
         );
-        assert!(f.depth_m.iter().any(|&d| d == 0.0));
+        assert!(f.depth_m.contains(&0.0));
         // The surface is still seen in the masks.
         assert!(f.instance.iter().all(|&i| i > 0));
     }

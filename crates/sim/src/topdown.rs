@@ -36,7 +36,7 @@ impl TopDown {
                     origin: Vec3::new(x as f32, VIEW_HEIGHT_M, z as f32),
                     dir: Vec3::NEG_Y,
                 };
-                let px = match world.bvh.cast(&ray, 0.0, VIEW_HEIGHT_M + 0.2) {
+                match world.bvh.cast(&ray, 0.0, VIEW_HEIGHT_M + 0.2) {
                     None => [255, 255, 255],
                     Some(hit) => {
                         let t = hit.triangle as usize;
@@ -65,8 +65,7 @@ impl TopDown {
                             c.map(|v| (v as f32 * (1.0 - fade) + 235.0 * fade) as u8)
                         }
                     }
-                };
-                px
+                }
             })
             .collect();
         Self { spec, rgb }

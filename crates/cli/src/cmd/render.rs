@@ -8,7 +8,7 @@ use tlo2m_sequence::{depth_mm_from_m, write_png_gray8, write_png_rgb8, write_png
 use tlo2m_sim::{Observer, RenderConfig, World};
 
 /// Render one panorama: rgb.png, depth.png (16-bit, mm), semantic.png (class ids),
-/// semantic_color.png and meta.json.
+/// semantic_color.png, depth_preview.png (8-bit, near is bright) and meta.json.
 ///
 /// Example: tlo2m render --scene house:test/0 --random 1 --out out/render
 #[derive(clap::Args)]
@@ -143,4 +143,18 @@ pub fn colorize(semantic: &[u8], rgb: &[u8]) -> Vec<u8> {
         }
     }
     out
+}
+
+/// Depth as an 8-bit picture: near bright, far dark, no return black.
+pub fn depth_preview(depth_m: &[f32], max_depth_m: f32) -> Vec<u8> {
+    depth_m
+        .iter()
+        .map(|&d| {
+            if d > 0.0 {
+                (255.0 * (1.0 - (d / max_depth_m).clamp(0.0, 1.0)).powf(1.5)).max(16.0) as u8
+            } else {
+                0
+            }
+        })
+        .collect()
 }
