@@ -16,11 +16,7 @@ pub fn parse_pose(s: &str) -> Result<Se2> {
     if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
         bail!("--pose {s:?}: expected three finite numbers X,Z,YAW_DEG");
     }
-    Ok(Se2::new(
-        v[0],
-        v[1],
-        tlo2m_core::wrap_angle(v[2].to_radians()),
-    ))
+    Ok(Se2::new(v[0], v[1], tlo2m_core::wrap_angle(v[2].to_radians())))
 }
 
 /// The detector named on the command line.
@@ -45,8 +41,7 @@ pub fn parse_noise(kind: &str, multiplier: f64) -> Result<NoiseModel> {
 /// A progress bar with ETA on stderr (hidden when stderr is not a terminal).
 pub fn progress(len: u64, what: &str) -> ProgressBar {
     let pb = ProgressBar::new(len);
-    if let Ok(style) = ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({eta} left)")
-    {
+    if let Ok(style) = ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({eta} left)") {
         pb.set_style(style.progress_chars("=> "));
     }
     pb.set_message(what.to_string());

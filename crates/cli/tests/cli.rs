@@ -1,13 +1,11 @@
 //! The `tlo2m` binary end to end: outputs exist, bad input gives one clear line and exit code 1.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests fail loudly
 
 use std::path::PathBuf;
 use std::process::Command;
 
 fn tlo2m(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tlo2m"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tlo2m")).args(args).output().unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -27,11 +25,7 @@ fn assert_clean_failure(args: &[&str], needles: &[&str]) {
     let (code, _, err) = tlo2m(args);
     assert_eq!(code, 1, "{args:?}: {err}");
     assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: not one line: {err}"
-    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: not one line: {err}");
     for n in needles {
         assert!(err.contains(n), "{args:?}: {err:?} lacks {n:?}");
     }
@@ -41,23 +35,10 @@ fn assert_clean_failure(args: &[&str], needles: &[&str]) {
 fn render_writes_its_files() {
     let dir = tmp("render");
     let out = dir.join("r");
-    let (code, _, err) = tlo2m(&[
-        "render",
-        "--scene",
-        "house:test/0",
-        "--random",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) =
+        tlo2m(&["render", "--scene", "house:test/0", "--random", "1", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    for f in [
-        "rgb.png",
-        "depth.png",
-        "semantic.png",
-        "semantic_color.png",
-        "meta.json",
-    ] {
+    for f in ["rgb.png", "depth.png", "semantic.png", "semantic_color.png", "meta.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let meta: serde_json::Value =
@@ -87,63 +68,22 @@ fn bad_input_gives_one_line_and_exit_code_1() {
     );
     let missing = dir.join("missing.obj");
     assert_clean_failure(
-        &[
-            "render",
-            "--scene",
-            missing.to_str().unwrap(),
-            "--random",
-            "1",
-            "--out",
-            o,
-        ],
+        &["render", "--scene", missing.to_str().unwrap(), "--random", "1", "--out", o],
         &["missing.obj"],
     );
     let empty = dir.join("empty.obj");
     std::fs::write(&empty, "# nothing\nv 0 0 0\n").unwrap();
-    assert_clean_failure(
-        &["scene", "info", empty.to_str().unwrap()],
-        &["empty.obj", "no faces"],
-    );
+    assert_clean_failure(&["scene", "info", empty.to_str().unwrap()], &["empty.obj", "no faces"]);
     let nan = dir.join("nan.obj");
     std::fs::write(&nan, "v 0 0 0\nv 1 0 0\nv nan 0 1\nf 1 2 3\n").unwrap();
+    assert_clean_failure(&["scene", "info", nan.to_str().unwrap()], &["nan.obj", "not finite"]);
     assert_clean_failure(
-        &["scene", "info", nan.to_str().unwrap()],
-        &["nan.obj", "not finite"],
-    );
-    assert_clean_failure(
-        &[
-            "render",
-            "--scene",
-            "house:test/0",
-            "--pose",
-            "-50,-50,0",
-            "--out",
-            o,
-        ],
+        &["render", "--scene", "house:test/0", "--pose", "-50,-50,0", "--out", o],
         &["not navigable", "outside"],
     );
+    assert_clean_failure(&["render", "--scene", "house:test/0", "--pose", "1,2", "--out", o], &["--pose"]);
     assert_clean_failure(
-        &[
-            "render",
-            "--scene",
-            "house:test/0",
-            "--pose",
-            "1,2",
-            "--out",
-            o,
-        ],
-        &["--pose"],
-    );
-    assert_clean_failure(
-        &[
-            "record",
-            "--scene",
-            "house:test/0",
-            "--noise",
-            "gauss",
-            "--out",
-            o,
-        ],
+        &["record", "--scene", "house:test/0", "--noise", "gauss", "--out", o],
         &["--noise", "gauss"],
     );
     std::fs::remove_dir_all(&dir).unwrap();
@@ -161,15 +101,7 @@ fn a_pose_inside_a_wall_is_refused() {
     let dir = tmp("wall");
     let pose = format!("{x},{z},0");
     assert_clean_failure(
-        &[
-            "render",
-            "--scene",
-            "house:test/0",
-            "--pose",
-            &pose,
-            "--out",
-            dir.join("o").to_str().unwrap(),
-        ],
+        &["render", "--scene", "house:test/0", "--pose", &pose, "--out", dir.join("o").to_str().unwrap()],
         &["not navigable", "obstacle"],
     );
     std::fs::remove_dir_all(&dir).unwrap();

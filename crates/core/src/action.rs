@@ -23,12 +23,7 @@ pub enum Action {
 
 impl Action {
     /// All actions.
-    pub const ALL: [Action; 4] = [
-        Action::MoveForward,
-        Action::TurnLeft,
-        Action::TurnRight,
-        Action::Stop,
-    ];
+    pub const ALL: [Action; 4] = [Action::MoveForward, Action::TurnLeft, Action::TurnRight, Action::Stop];
 
     /// Snake-case name (`move_forward`, `turn_left`, `turn_right`, `stop`).
     pub fn name(self) -> &'static str {

@@ -38,12 +38,7 @@ impl Default for Equirect {
 impl Equirect {
     /// A panorama of `width × height` spanning `±half_vfov_rad` of elevation.
     pub fn new(width: usize, height: usize, half_vfov_rad: f32) -> Self {
-        Self {
-            width,
-            height,
-            elev_top_rad: half_vfov_rad,
-            elev_bottom_rad: -half_vfov_rad,
-        }
+        Self { width, height, elev_top_rad: half_vfov_rad, elev_bottom_rad: -half_vfov_rad }
     }
 
     /// Azimuth (radians, to the left of ahead) of continuous column `u`.
@@ -132,14 +127,7 @@ impl Pinhole {
     /// A centred camera with the given horizontal field of view and square pixels.
     pub fn from_hfov(width: usize, height: usize, hfov_rad: f32) -> Self {
         let fx = width as f32 / 2.0 / (hfov_rad / 2.0).tan();
-        Self {
-            width,
-            height,
-            fx,
-            fy: fx,
-            cx: width as f32 / 2.0,
-            cy: height as f32 / 2.0,
-        }
+        Self { width, height, fx, fy: fx, cx: width as f32 / 2.0, cy: height as f32 / 2.0 }
     }
 
     /// Unit ray in the camera frame (X right, Y up, Z backwards) through continuous pixel (u, v),
@@ -161,10 +149,7 @@ impl Pinhole {
         if z <= 1e-6 {
             return None;
         }
-        Some((
-            self.fx * p_in_camera.x / z + self.cx,
-            self.fy * (-p_in_camera.y) / z + self.cy,
-        ))
+        Some((self.fx * p_in_camera.x / z + self.cx, self.fy * (-p_in_camera.y) / z + self.cy))
     }
 
     /// The camera-frame point seen at pixel (i, j) with z-depth `depth_m` (distance along the
@@ -208,15 +193,9 @@ mod tests {
             let p = cam.point_from_range(u, v, r);
             assert!((p.length() - r).abs() < 1e-4);
             assert_eq!(cam.pixel_of(p), Some((u, v)));
-            let (uf, vf) = (
-                rng.uniform(0.0, 255.99) as f32,
-                rng.uniform(-0.49, 63.49) as f32,
-            );
+            let (uf, vf) = (rng.uniform(0.0, 255.99) as f32, rng.uniform(-0.49, 63.49) as f32);
             let (pu, pv) = cam.project(cam.ray_in_camera(uf, vf)).unwrap();
-            assert!(
-                (pu - uf).abs() < 2e-3 && (pv - vf).abs() < 2e-3,
-                "{uf},{vf} -> {pu},{pv}"
-            );
+            assert!((pu - uf).abs() < 2e-3 && (pv - vf).abs() < 2e-3, "{uf},{vf} -> {pu},{pv}");
         }
         assert_eq!(cam.pixel_of(Vec3::Y), None);
         assert_eq!(cam.project(Vec3::ZERO), None);
@@ -225,14 +204,7 @@ mod tests {
     #[test]
     fn seeded_pinhole_round_trips() {
         let mut rng = Rng::new(12);
-        let cam = Pinhole {
-            width: 640,
-            height: 480,
-            fx: 525.0,
-            fy: 525.0,
-            cx: 319.5,
-            cy: 239.5,
-        };
+        let cam = Pinhole { width: 640, height: 480, fx: 525.0, fy: 525.0, cx: 319.5, cy: 239.5 };
         assert!((cam.ray_in_camera(cam.cx, cam.cy) - Vec3::NEG_Z).length() < 1e-6);
         for _ in 0..2000 {
             let i = rng.below(cam.width);

@@ -87,13 +87,7 @@ impl ObjectClass {
         let norm: String = name
             .trim()
             .chars()
-            .map(|c| {
-                if c == ' ' || c == '-' {
-                    '_'
-                } else {
-                    c.to_ascii_lowercase()
-                }
-            })
+            .map(|c| if c == ' ' || c == '-' { '_' } else { c.to_ascii_lowercase() })
             .collect();
         Self::ALL.into_iter().find(|c| c.name() == norm)
     }
@@ -142,26 +136,16 @@ impl std::fmt::Display for ObjectClass {
 /// (spaces as `_`, any case) is a class name, or starts with one followed by `_`, `.`, `-` or a
 /// digit. `chair_3`, `Potted_Plant.001` and `tv-living` carry a class; `tvstand` and `armchair` do not.
 pub fn class_from_object_name(name: &str) -> Option<ObjectClass> {
-    let norm: String = name
-        .trim()
-        .chars()
-        .map(|c| {
-            if c == ' ' {
-                '_'
-            } else {
-                c.to_ascii_lowercase()
-            }
-        })
-        .collect();
+    let norm: String =
+        name.trim().chars().map(|c| if c == ' ' { '_' } else { c.to_ascii_lowercase() }).collect();
     // Longest name first, so that a class whose name prefixes another's could not shadow it.
     let mut classes = ObjectClass::ALL;
     classes.sort_by_key(|c| std::cmp::Reverse(c.name().len()));
     classes.into_iter().find(|c| {
-        norm.strip_prefix(c.name())
-            .is_some_and(|rest| match rest.chars().next() {
-                None => true,
-                Some(ch) => matches!(ch, '_' | '.' | '-') || ch.is_ascii_digit(),
-            })
+        norm.strip_prefix(c.name()).is_some_and(|rest| match rest.chars().next() {
+            None => true,
+            Some(ch) => matches!(ch, '_' | '.' | '-') || ch.is_ascii_digit(),
+        })
     })
 }
 
@@ -183,20 +167,11 @@ mod tests {
     #[test]
     fn naming_rule_of_the_protocol() {
         assert_eq!(class_from_object_name("chair_3"), Some(ObjectClass::Chair));
-        assert_eq!(
-            class_from_object_name("Potted_Plant.001"),
-            Some(ObjectClass::PottedPlant)
-        );
-        assert_eq!(
-            class_from_object_name("potted plant"),
-            Some(ObjectClass::PottedPlant)
-        );
+        assert_eq!(class_from_object_name("Potted_Plant.001"), Some(ObjectClass::PottedPlant));
+        assert_eq!(class_from_object_name("potted plant"), Some(ObjectClass::PottedPlant));
         assert_eq!(class_from_object_name("tv-living"), Some(ObjectClass::Tv));
         assert_eq!(class_from_object_name("TV2"), Some(ObjectClass::Tv));
-        assert_eq!(
-            class_from_object_name("DINING_TABLE"),
-            Some(ObjectClass::DiningTable)
-        );
+        assert_eq!(class_from_object_name("DINING_TABLE"), Some(ObjectClass::DiningTable));
         assert_eq!(class_from_object_name("tvstand"), None);
         assert_eq!(class_from_object_name("armchair"), None);
         assert_eq!(class_from_object_name("wall"), None);

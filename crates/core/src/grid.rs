@@ -24,13 +24,7 @@ impl GridSpec {
     pub fn covering(min_x: f64, min_z: f64, max_x: f64, max_z: f64, cell_m: f64) -> Self {
         let width = (((max_x - min_x) / cell_m).ceil() as usize).max(1);
         let height = (((max_z - min_z) / cell_m).ceil() as usize).max(1);
-        Self {
-            min_x,
-            min_z,
-            cell_m,
-            width,
-            height,
-        }
+        Self { min_x, min_z, cell_m, width, height }
     }
 
     /// Number of cells.
@@ -66,10 +60,7 @@ impl GridSpec {
 
     /// World (x, z) of a cell's centre.
     pub fn center(&self, col: usize, row: usize) -> (f64, f64) {
-        (
-            self.min_x + (col as f64 + 0.5) * self.cell_m,
-            self.min_z + (row as f64 + 0.5) * self.cell_m,
-        )
+        (self.min_x + (col as f64 + 0.5) * self.cell_m, self.min_z + (row as f64 + 0.5) * self.cell_m)
     }
 }
 

@@ -30,11 +30,7 @@ pub struct Se2 {
 
 impl Se2 {
     /// The identity.
-    pub const IDENTITY: Se2 = Se2 {
-        x: 0.0,
-        z: 0.0,
-        yaw: 0.0,
-    };
+    pub const IDENTITY: Se2 = Se2 { x: 0.0, z: 0.0, yaw: 0.0 };
 
     /// A transform from its translation and yaw (radians).
     pub fn new(x: f64, z: f64, yaw: f64) -> Self {
@@ -57,26 +53,14 @@ impl Se2 {
     /// `self ∘ other`: first `other`, then `self` (`a_from_c = a_from_b.compose(&b_from_c)`).
     pub fn compose(&self, other: &Se2) -> Se2 {
         let t = self.transform_point([other.x, other.z]);
-        Se2 {
-            x: t[0],
-            z: t[1],
-            yaw: wrap_angle(self.yaw + other.yaw),
-        }
+        Se2 { x: t[0], z: t[1], yaw: wrap_angle(self.yaw + other.yaw) }
     }
 
     /// The inverse transform.
     pub fn inverse(&self) -> Se2 {
-        let inv_rot = Se2 {
-            x: 0.0,
-            z: 0.0,
-            yaw: -self.yaw,
-        };
+        let inv_rot = Se2 { x: 0.0, z: 0.0, yaw: -self.yaw };
         let t = inv_rot.rotate([self.x, self.z]);
-        Se2 {
-            x: -t[0],
-            z: -t[1],
-            yaw: wrap_angle(-self.yaw),
-        }
+        Se2 { x: -t[0], z: -t[1], yaw: wrap_angle(-self.yaw) }
     }
 
     /// The facing direction (−sin yaw, −cos yaw) of a pose, a unit vector in (x, z).
@@ -87,11 +71,7 @@ impl Se2 {
     /// Moves `distance_m` along the facing direction and then turns by `dyaw`.
     pub fn advanced(&self, distance_m: f64, dyaw: f64) -> Se2 {
         let f = self.forward();
-        Se2 {
-            x: self.x + f[0] * distance_m,
-            z: self.z + f[1] * distance_m,
-            yaw: wrap_angle(self.yaw + dyaw),
-        }
+        Se2 { x: self.x + f[0] * distance_m, z: self.z + f[1] * distance_m, yaw: wrap_angle(self.yaw + dyaw) }
     }
 
     /// Euclidean distance between the translations of two poses.
@@ -101,10 +81,7 @@ impl Se2 {
 
     /// This floor pose raised to height `y_m`, as an SE(3) transform.
     pub fn to_se3(&self, y_m: f64) -> Se3 {
-        Se3 {
-            rotation: DQuat::from_rotation_y(self.yaw),
-            translation: DVec3::new(self.x, y_m, self.z),
-        }
+        Se3 { rotation: DQuat::from_rotation_y(self.yaw), translation: DVec3::new(self.x, y_m, self.z) }
     }
 
     /// True when every component is finite.
@@ -130,17 +107,11 @@ impl Default for Se3 {
 
 impl Se3 {
     /// The identity.
-    pub const IDENTITY: Se3 = Se3 {
-        rotation: DQuat::IDENTITY,
-        translation: DVec3::ZERO,
-    };
+    pub const IDENTITY: Se3 = Se3 { rotation: DQuat::IDENTITY, translation: DVec3::ZERO };
 
     /// A transform from rotation and translation.
     pub fn new(rotation: DQuat, translation: DVec3) -> Self {
-        Self {
-            rotation: rotation.normalize(),
-            translation,
-        }
+        Self { rotation: rotation.normalize(), translation }
     }
 
     /// Maps a point.
@@ -164,21 +135,14 @@ impl Se3 {
     /// The inverse transform.
     pub fn inverse(&self) -> Se3 {
         let r = self.rotation.inverse();
-        Se3 {
-            rotation: r,
-            translation: -(r * self.translation),
-        }
+        Se3 { rotation: r, translation: -(r * self.translation) }
     }
 
     /// Projects onto the floor plane: the translation's (x, z) and the yaw of the rotated −Z axis.
     /// Exact for rotations about +Y, the heading for any other.
     pub fn to_se2(&self) -> Se2 {
         let f = self.rotation * DVec3::NEG_Z;
-        Se2 {
-            x: self.translation.x,
-            z: self.translation.z,
-            yaw: (-f.x).atan2(-f.z),
-        }
+        Se2 { x: self.translation.x, z: self.translation.z, yaw: (-f.x).atan2(-f.z) }
     }
 }
 
@@ -188,17 +152,11 @@ mod tests {
     use crate::Rng;
 
     fn close(a: &Se2, b: &Se2) -> bool {
-        (a.x - b.x).abs() < 1e-9
-            && (a.z - b.z).abs() < 1e-9
-            && wrap_angle(a.yaw - b.yaw).abs() < 1e-9
+        (a.x - b.x).abs() < 1e-9 && (a.z - b.z).abs() < 1e-9 && wrap_angle(a.yaw - b.yaw).abs() < 1e-9
     }
 
     fn random_se2(rng: &mut Rng) -> Se2 {
-        Se2::new(
-            rng.uniform(-10.0, 10.0),
-            rng.uniform(-10.0, 10.0),
-            rng.uniform(-PI, PI),
-        )
+        Se2::new(rng.uniform(-10.0, 10.0), rng.uniform(-10.0, 10.0), rng.uniform(-PI, PI))
     }
 
     #[test]
@@ -223,10 +181,7 @@ mod tests {
             let b = random_se2(&mut rng);
             let c = random_se2(&mut rng);
             assert!(close(&a.compose(&a.inverse()), &Se2::IDENTITY));
-            assert!(close(
-                &a.compose(&b).compose(&c),
-                &a.compose(&b.compose(&c))
-            ));
+            assert!(close(&a.compose(&b).compose(&c), &a.compose(&b.compose(&c))));
             let p = [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)];
             let q = a.inverse().transform_point(a.transform_point(p));
             assert!((p[0] - q[0]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9);
@@ -236,11 +191,7 @@ mod tests {
             let a3 = a.to_se3(0.5);
             let pw = a3.transform_point(DVec3::new(p[0], 0.0, p[1]));
             let p2 = a.transform_point(p);
-            assert!(
-                (pw.x - p2[0]).abs() < 1e-9
-                    && (pw.z - p2[1]).abs() < 1e-9
-                    && (pw.y - 0.5).abs() < 1e-12
-            );
+            assert!((pw.x - p2[0]).abs() < 1e-9 && (pw.z - p2[1]).abs() < 1e-9 && (pw.y - 0.5).abs() < 1e-12);
             let back = a3.inverse().transform_point(pw);
             assert!((back - DVec3::new(p[0], 0.0, p[1])).length() < 1e-9);
         }

@@ -6,23 +6,14 @@ use std::io::Write;
 use std::path::Path;
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SequenceError + '_ {
-    move |source| SequenceError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
+    move |source| SequenceError::Io { path: path.to_path_buf(), source }
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced, then
 /// renamed over the target, so a reader never sees half a file.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
     f.write_all(bytes).map_err(io_err(&tmp))?;
@@ -31,22 +22,13 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(io_err(path))
 }
 
-fn encode<P: image::PixelWithColorType>(
-    path: &Path,
-    img: &ImageBuffer<P, Vec<P::Subpixel>>,
-) -> Result<()>
+fn encode<P: image::PixelWithColorType>(path: &Path, img: &ImageBuffer<P, Vec<P::Subpixel>>) -> Result<()>
 where
     [P::Subpixel]: image::EncodableLayout,
 {
     let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| SequenceError::Image {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| SequenceError::Image { path: path.to_path_buf(), message: e.to_string() })?;
     write_atomically(path, &bytes)
 }
 
@@ -80,11 +62,9 @@ pub fn write_png_u16(path: &Path, w: usize, h: usize, v: &[u16]) -> Result<()> {
 
 fn open(path: &Path) -> Result<image::DynamicImage> {
     let bytes = std::fs::read(path).map_err(io_err(path))?;
-    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| {
-        SequenceError::Image {
-            path: path.to_path_buf(),
-            message: format!("not a readable PNG: {e}"),
-        }
+    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| SequenceError::Image {
+        path: path.to_path_buf(),
+        message: format!("not a readable PNG: {e}"),
     })
 }
 

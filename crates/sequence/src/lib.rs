@@ -37,6 +37,5 @@ pub use io::{
 };
 pub use observation::{Observation, depth_m_from_mm, depth_mm_from_m};
 pub use sequence::{
-    CameraInfo, FORMAT_NAME, FORMAT_VERSION, SequenceInfo, SequenceReader, SequenceWriter,
-    StepRecord,
+    CameraInfo, FORMAT_NAME, FORMAT_VERSION, SequenceInfo, SequenceReader, SequenceWriter, StepRecord,
 };

@@ -19,13 +19,7 @@ impl Observation {
     /// A black observation with no returns and no classes.
     pub fn blank(width: usize, height: usize) -> Self {
         let n = width * height;
-        Self {
-            width,
-            height,
-            rgb: vec![0; 3 * n],
-            depth_m: vec![0.0; n],
-            semantic: vec![0; n],
-        }
+        Self { width, height, rgb: vec![0; 3 * n], depth_m: vec![0.0; n], semantic: vec![0; n] }
     }
 
     /// Number of pixels.
@@ -42,11 +36,7 @@ impl Observation {
 /// Metres to the millimetres stored in 16-bit depth PNGs (rounded, saturating; non-finite and
 /// non-positive ranges become 0, "no return").
 pub fn depth_mm_from_m(d: f32) -> u16 {
-    if d.is_finite() && d > 0.0 {
-        (d * 1000.0).round().min(u16::MAX as f32) as u16
-    } else {
-        0
-    }
+    if d.is_finite() && d > 0.0 { (d * 1000.0).round().min(u16::MAX as f32) as u16 } else { 0 }
 }
 
 /// Millimetres of a 16-bit depth PNG to metres.

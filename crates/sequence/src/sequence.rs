@@ -63,10 +63,7 @@ fn frame_name(k: usize) -> String {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SequenceError + '_ {
-    move |source| SequenceError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
+    move |source| SequenceError::Io { path: path.to_path_buf(), source }
 }
 
 /// Writes a sequence folder frame by frame; [`SequenceWriter::finish`] makes it readable.
@@ -88,11 +85,7 @@ impl SequenceWriter {
         if info.exists() {
             std::fs::remove_file(&info).map_err(io_err(&info))?;
         }
-        Ok(Self {
-            dir: dir.to_path_buf(),
-            camera,
-            steps: Vec::new(),
-        })
+        Ok(Self { dir: dir.to_path_buf(), camera, steps: Vec::new() })
     }
 
     /// Appends the next frame.
@@ -113,11 +106,7 @@ impl SequenceWriter {
         let mm: Vec<u16> = obs.depth_m.iter().map(|&d| depth_mm_from_m(d)).collect();
         write_png_u16(&self.dir.join("depth").join(&name), w, h, &mm)?;
         write_png_gray8(&self.dir.join("semantic").join(&name), w, h, &obs.semantic)?;
-        self.steps.push(StepRecord {
-            index: k,
-            action,
-            bumped,
-        });
+        self.steps.push(StepRecord { index: k, action, bumped });
         Ok(())
     }
 
@@ -135,12 +124,7 @@ impl SequenceWriter {
     pub fn finish(self, frame_interval_s: f64, source: serde_json::Value) -> Result<SequenceInfo> {
         let mut text = String::from("# frame action bumped\n");
         for s in &self.steps {
-            text.push_str(&format!(
-                "{} {} {}\n",
-                s.index,
-                s.action.name(),
-                u8::from(s.bumped)
-            ));
+            text.push_str(&format!("{} {} {}\n", s.index, s.action.name(), u8::from(s.bumped)));
         }
         write_atomically(&self.dir.join("actions.txt"), text.as_bytes())?;
         let info = SequenceInfo {
@@ -152,10 +136,8 @@ impl SequenceWriter {
             source,
         };
         let path = self.dir.join("sequence.json");
-        let json = serde_json::to_vec_pretty(&info).map_err(|e| SequenceError::Format {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
+        let json = serde_json::to_vec_pretty(&info)
+            .map_err(|e| SequenceError::Format { path: path.clone(), message: e.to_string() })?;
         write_atomically(&path, &json)?;
         Ok(info)
     }
@@ -184,16 +166,10 @@ impl SequenceReader {
                 path: path.clone(),
                 message: "missing: not a tlo2m sequence, or an incomplete recording".into(),
             },
-            _ => SequenceError::Io {
-                path: path.clone(),
-                source,
-            },
+            _ => SequenceError::Io { path: path.clone(), source },
         })?;
-        let info: SequenceInfo =
-            serde_json::from_slice(&bytes).map_err(|e| SequenceError::Format {
-                path: path.clone(),
-                message: format!("malformed: {e}"),
-            })?;
+        let info: SequenceInfo = serde_json::from_slice(&bytes)
+            .map_err(|e| SequenceError::Format { path: path.clone(), message: format!("malformed: {e}") })?;
         if info.format != FORMAT_NAME {
             return Err(SequenceError::Format {
                 path,
@@ -215,18 +191,10 @@ impl SequenceReader {
         if steps.len() != info.frames {
             return Err(SequenceError::Format {
                 path: apath,
-                message: format!(
-                    "{} lines, but sequence.json says {} frames",
-                    steps.len(),
-                    info.frames
-                ),
+                message: format!("{} lines, but sequence.json says {} frames", steps.len(), info.frames),
             });
         }
-        Ok(Self {
-            dir: dir.to_path_buf(),
-            info,
-            steps,
-        })
+        Ok(Self { dir: dir.to_path_buf(), info, steps })
     }
 
     /// The header.
@@ -258,10 +226,7 @@ impl SequenceReader {
             });
         }
         let name = frame_name(k);
-        let (w, h) = (
-            self.info.camera.equirect.width,
-            self.info.camera.equirect.height,
-        );
+        let (w, h) = (self.info.camera.equirect.width, self.info.camera.equirect.height);
         let check = |path: PathBuf, fw: usize, fh: usize| {
             if (fw, fh) == (w, h) {
                 Ok(())
@@ -283,22 +248,13 @@ impl SequenceReader {
         let p = self.dir.join("semantic").join(&name);
         let (fw, fh, semantic) = read_png_gray8(&p)?;
         check(p.clone(), fw, fh)?;
-        if let Some(bad) = semantic
-            .iter()
-            .find(|&&c| c as usize > tlo2m_core::NUM_CLASSES)
-        {
+        if let Some(bad) = semantic.iter().find(|&&c| c as usize > tlo2m_core::NUM_CLASSES) {
             return Err(SequenceError::Image {
                 path: p,
                 message: format!("class id {bad} is not in 0..=14"),
             });
         }
-        Ok(Observation {
-            width: w,
-            height: h,
-            rgb,
-            depth_m,
-            semantic,
-        })
+        Ok(Observation { width: w, height: h, rgb, depth_m, semantic })
     }
 }
 
@@ -327,11 +283,7 @@ fn parse_actions(path: &Path, text: &str) -> Result<Vec<StepRecord>> {
             "1" => true,
             _ => return Err(bad("bumped must be 0 or 1")),
         };
-        out.push(StepRecord {
-            index,
-            action,
-            bumped,
-        });
+        out.push(StepRecord { index, action, bumped });
     }
     Ok(out)
 }
@@ -361,14 +313,8 @@ mod tests {
         for (i, d) in o.depth_m.iter_mut().enumerate() {
             *d = 0.5 + i as f32 * 0.25 + k as f32 * 0.001;
         }
-        o.rgb
-            .iter_mut()
-            .enumerate()
-            .for_each(|(i, c)| *c = (i as u8).wrapping_mul(k + 1));
-        o.semantic
-            .iter_mut()
-            .enumerate()
-            .for_each(|(i, c)| *c = (i % 15) as u8);
+        o.rgb.iter_mut().enumerate().for_each(|(i, c)| *c = (i as u8).wrapping_mul(k + 1));
+        o.semantic.iter_mut().enumerate().for_each(|(i, c)| *c = (i % 15) as u8);
         o
     }
 
@@ -377,28 +323,12 @@ mod tests {
         let dir = tmp("rt");
         let mut w = SequenceWriter::create(&dir, camera()).unwrap();
         for k in 0..3 {
-            w.push(
-                &obs(k),
-                if k == 2 {
-                    Action::Stop
-                } else {
-                    Action::TurnLeft
-                },
-                k == 1,
-            )
-            .unwrap();
+            w.push(&obs(k), if k == 2 { Action::Stop } else { Action::TurnLeft }, k == 1).unwrap();
         }
         w.finish(1.0, serde_json::json!({"scene": "test"})).unwrap();
         let r = SequenceReader::open(&dir).unwrap();
         assert_eq!(r.len(), 3);
-        assert_eq!(
-            r.steps()[1],
-            StepRecord {
-                index: 1,
-                action: Action::TurnLeft,
-                bumped: true
-            }
-        );
+        assert_eq!(r.steps()[1], StepRecord { index: 1, action: Action::TurnLeft, bumped: true });
         for k in 0..3 {
             let a = obs(k as u8);
             let b = r.frame(k).unwrap();
@@ -421,26 +351,15 @@ mod tests {
         w.push(&obs(0), Action::Stop, false).unwrap();
         // Not finished: no sequence.json.
         let e = SequenceReader::open(&dir).unwrap_err().to_string();
-        assert!(
-            e.contains("sequence.json") && e.contains("incomplete"),
-            "{e}"
-        );
+        assert!(e.contains("sequence.json") && e.contains("incomplete"), "{e}");
         w.finish(1.0, serde_json::Value::Null).unwrap();
         // An 8-bit depth image: wrong depth scale, refused.
         write_png_gray8(&dir.join("depth").join("000000.png"), 8, 4, &[0; 32]).unwrap();
-        let e = SequenceReader::open(&dir)
-            .unwrap()
-            .frame(0)
-            .unwrap_err()
-            .to_string();
+        let e = SequenceReader::open(&dir).unwrap().frame(0).unwrap_err().to_string();
         assert!(e.contains("000000.png") && e.contains("16-bit"), "{e}");
         // A truncated PNG.
         std::fs::write(dir.join("rgb").join("000000.png"), b"\x89PNG\r\n").unwrap();
-        let e = SequenceReader::open(&dir)
-            .unwrap()
-            .frame(0)
-            .unwrap_err()
-            .to_string();
+        let e = SequenceReader::open(&dir).unwrap().frame(0).unwrap_err().to_string();
         assert!(e.contains("rgb") && e.contains("PNG"), "{e}");
         // Corrupt header.
         std::fs::write(dir.join("sequence.json"), b"{ not json").unwrap();
@@ -452,18 +371,8 @@ mod tests {
     #[test]
     fn bad_action_lines_are_refused() {
         let p = Path::new("actions.txt");
-        assert!(
-            parse_actions(p, "0 fly 0\n")
-                .unwrap_err()
-                .to_string()
-                .contains("unknown action")
-        );
-        assert!(
-            parse_actions(p, "1 stop 0\n")
-                .unwrap_err()
-                .to_string()
-                .contains("count up")
-        );
+        assert!(parse_actions(p, "0 fly 0\n").unwrap_err().to_string().contains("unknown action"));
+        assert!(parse_actions(p, "1 stop 0\n").unwrap_err().to_string().contains("count up"));
         assert!(parse_actions(p, "0 stop 2\n").is_err());
         assert_eq!(parse_actions(p, "# c\n0 stop 1\n").unwrap().len(), 1);
     }

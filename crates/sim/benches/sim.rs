@@ -31,10 +31,7 @@ fn rays(world: &World, n: usize) -> Vec<Ray> {
         .map(|_| {
             let (x, z) = world.nav.random_navigable_point(&mut rng);
             let d = cam.ray_at_pixel(rng.below(cam.width), rng.below(cam.height));
-            Ray {
-                origin: glam::Vec3::new(x as f32, 0.88, z as f32),
-                dir: d,
-            }
+            Ray { origin: glam::Vec3::new(x as f32, 0.88, z as f32), dir: d }
         })
         .collect()
 }
@@ -43,11 +40,8 @@ fn rays(world: &World, n: usize) -> Vec<Ray> {
 fn cast_bvh(b: Bencher) {
     let w = world();
     let rs = rays(&w, RAYS);
-    b.counter(divan::counter::ItemsCount::new(RAYS)).bench(|| {
-        rs.iter()
-            .filter(|r| w.bvh.cast(black_box(r), 1e-4, 100.0).is_some())
-            .count()
-    });
+    b.counter(divan::counter::ItemsCount::new(RAYS))
+        .bench(|| rs.iter().filter(|r| w.bvh.cast(black_box(r), 1e-4, 100.0).is_some()).count());
 }
 
 #[divan::bench(sample_count = 10)]
@@ -55,11 +49,7 @@ fn cast_brute_force(b: Bencher) {
     let w = world();
     let rs = rays(&w, BRUTE_RAYS);
     b.counter(divan::counter::ItemsCount::new(BRUTE_RAYS))
-        .bench(|| {
-            rs.iter()
-                .filter(|r| w.bvh.cast_brute_force(black_box(r), 1e-4, 100.0).is_some())
-                .count()
-        });
+        .bench(|| rs.iter().filter(|r| w.bvh.cast_brute_force(black_box(r), 1e-4, 100.0).is_some()).count());
 }
 
 #[divan::bench(sample_count = 30)]
@@ -91,4 +81,25 @@ fn nav_grid_build(b: Bencher) {
     let scene = load_scene(SCENE).expect("the benchmark scene loads");
     let bvh = Bvh::build(&scene);
     b.bench(|| NavGrid::build(black_box(&scene), &bvh, NavGridConfig::default()));
+}
+
+/// parry3d's `TriMesh` ray casting on the same rays: the reference our BVH replaced
+/// (`cargo bench -p tlo2m-sim --features parry-reference`).
+#[cfg(feature = "parry-reference")]
+#[divan::bench(sample_count = 30)]
+fn cast_parry3d(b: Bencher) {
+    use parry3d::math::Vector;
+    use parry3d::query::{Ray as PRay, RayCast};
+    let w = world();
+    let verts: Vec<Vector> = w.scene.positions.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect();
+    let mesh =
+        parry3d::shape::TriMesh::new(verts, w.scene.triangles.clone()).expect("the house is a valid mesh");
+    let rs: Vec<PRay> = rays(&w, RAYS)
+        .iter()
+        .map(|r| {
+            PRay::new(Vector::new(r.origin.x, r.origin.y, r.origin.z), Vector::new(r.dir.x, r.dir.y, r.dir.z))
+        })
+        .collect();
+    b.counter(divan::counter::ItemsCount::new(RAYS))
+        .bench(|| rs.iter().filter(|r| mesh.cast_local_ray(black_box(r), 100.0, true).is_some()).count());
 }

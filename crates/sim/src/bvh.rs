@@ -48,10 +48,7 @@ struct Aabb {
 }
 
 impl Aabb {
-    const EMPTY: Aabb = Aabb {
-        min: Vec3::splat(f32::INFINITY),
-        max: Vec3::splat(f32::NEG_INFINITY),
-    };
+    const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
 
     fn grow(&mut self, p: Vec3) {
         self.min = self.min.min(p);
@@ -110,11 +107,7 @@ impl Bvh {
                 bounds.grow(a);
                 bounds.grow(b);
                 bounds.grow(c);
-                BuildTri {
-                    bounds,
-                    centroid: (a + b + c) / 3.0,
-                    index: t as u32,
-                }
+                BuildTri { bounds, centroid: (a + b + c) / 3.0, index: t as u32 }
             })
             .collect();
         let mut nodes = Vec::with_capacity(2 * tris.len() / MAX_LEAF_TRIANGLES + 1);
@@ -205,7 +198,12 @@ impl Bvh {
             // Pop, skipping nodes that a closer hit has made irrelevant.
             loop {
                 if sp == 0 {
-                    return best.map(|(i, u, v)| Hit { t: best_t, triangle: self.original[i as usize], u, v });
+                    return best.map(|(i, u, v)| Hit {
+                        t: best_t,
+                        triangle: self.original[i as usize],
+                        u,
+                        v,
+                    });
                 }
                 sp -= 1;
                 let candidate = stack[sp];
@@ -226,12 +224,7 @@ impl Bvh {
                 && t > t_min
                 && t < best.map_or(t_max, |h| h.t)
             {
-                best = Some(Hit {
-                    t,
-                    triangle: self.original[i],
-                    u,
-                    v,
-                });
+                best = Some(Hit { t, triangle: self.original[i], u, v });
             }
         }
         best
@@ -274,12 +267,7 @@ fn moller_trumbore(origin: Vec3A, dir: Vec3A, v0: Vec3A, e1: Vec3A, e2: Vec3A) -
 }
 
 fn node_of(bounds: &Aabb, first: u32, count: u32) -> Node {
-    Node {
-        min: bounds.min.to_array(),
-        first,
-        max: bounds.max.to_array(),
-        count,
-    }
+    Node { min: bounds.min.to_array(), first, max: bounds.max.to_array(), count }
 }
 
 /// Builds the subtree over `tris[start..end]`, appending nodes depth-first; returns its index.
@@ -389,8 +377,8 @@ fn best_sah_split(
             if n == 0 || nr == 0 {
                 continue;
             }
-            let cost = TRAVERSAL_COST
-                + (acc.half_area() * n as f32 + ar * nr as f32) / parent_half_area.max(1e-12);
+            let cost =
+                TRAVERSAL_COST + (acc.half_area() * n as f32 + ar * nr as f32) / parent_half_area.max(1e-12);
             if cost < best_cost {
                 best_cost = cost;
                 best = Some((axis, lo + extent * (i + 1) as f32 / SAH_BINS as f32));
@@ -425,13 +413,7 @@ mod tests {
         // Some axis-aligned boxes too: the planar, slab-edge cases of real scenes.
         for _ in 0..20 {
             let lo = Vec3::new(r(-5.0, 4.0), r(0.0, 2.0), r(-5.0, 4.0));
-            b.add_box(
-                o,
-                m,
-                &Affine3A::IDENTITY,
-                lo,
-                lo + Vec3::new(r(0.1, 1.0), r(0.1, 1.0), r(0.1, 1.0)),
-            );
+            b.add_box(o, m, &Affine3A::IDENTITY, lo, lo + Vec3::new(r(0.1, 1.0), r(0.1, 1.0), r(0.1, 1.0)));
         }
         b.build().unwrap()
     }
@@ -467,10 +449,7 @@ mod tests {
                 match (a, b) {
                     (Some(a), Some(b)) => {
                         hits += 1;
-                        assert!(
-                            (a.t - b.t).abs() < 1e-4,
-                            "seed {seed} ray {k}: {a:?} vs {b:?}"
-                        );
+                        assert!((a.t - b.t).abs() < 1e-4, "seed {seed} ray {k}: {a:?} vs {b:?}");
                     }
                     (None, None) => {}
                     _ => panic!("seed {seed} ray {k}: bvh {a:?} brute force {b:?}"),
@@ -484,17 +463,11 @@ mod tests {
     fn t_range_is_respected() {
         let scene = random_scene(9, 200);
         let bvh = Bvh::build(&scene);
-        let ray = Ray {
-            origin: Vec3::new(-6.0, 1.0, 0.0),
-            dir: Vec3::X,
-        };
+        let ray = Ray { origin: Vec3::new(-6.0, 1.0, 0.0), dir: Vec3::X };
         if let Some(h) = bvh.cast(&ray, 0.0, 100.0) {
             assert!(bvh.cast(&ray, 0.0, h.t * 0.999).is_none());
             let later = bvh.cast(&ray, h.t + 1e-3, 100.0);
-            assert_eq!(
-                later.map(|x| x.t),
-                bvh.cast_brute_force(&ray, h.t + 1e-3, 100.0).map(|x| x.t)
-            );
+            assert_eq!(later.map(|x| x.t), bvh.cast_brute_force(&ray, h.t + 1e-3, 100.0).map(|x| x.t));
         }
     }
 }

@@ -214,11 +214,7 @@ pub struct GroundTruthFrame<'a> {
 
 /// Per object of `scene`: whether it is [`ObjectKind::Clutter`], for [`GroundTruthFrame::is_clutter`].
 pub fn clutter_flags(scene: &Scene) -> Vec<bool> {
-    scene
-        .objects
-        .iter()
-        .map(|o| o.kind == ObjectKind::Clutter)
-        .collect()
+    scene.objects.iter().map(|o| o.kind == ObjectKind::Clutter).collect()
 }
 
 /// The detector applied to ground-truth masks.
@@ -245,9 +241,7 @@ impl Detector {
         match self {
             Self::Oracle => {
                 let n = frame.camera.width * frame.camera.height;
-                (0..n)
-                    .map(|i| sanitized_class(frame.class_gt.get(i).copied().unwrap_or(0)))
-                    .collect()
+                (0..n).map(|i| sanitized_class(frame.class_gt.get(i).copied().unwrap_or(0))).collect()
             }
             Self::Model(config) => detect_model(config, frame, rng),
         }
@@ -255,11 +249,7 @@ impl Detector {
 }
 
 fn sanitized_class(id: u8) -> u8 {
-    if ObjectClass::from_id(id).is_some() {
-        id
-    } else {
-        0
-    }
+    if ObjectClass::from_id(id).is_some() { id } else { 0 }
 }
 
 /// One visible instance of a frame.
@@ -313,18 +303,8 @@ fn instances_of(frame: &GroundTruthFrame) -> Vec<Instance> {
                 .map(|c| (c, class_counts[c]))
                 .max_by_key(|&(c, n)| (n, std::cmp::Reverse(c)))
                 .unwrap_or((0, 0));
-            let class = if count > 0 {
-                ObjectClass::from_id(best as u8)
-            } else {
-                None
-            };
-            Instance {
-                id,
-                pixels,
-                area_deg2,
-                median_range_m,
-                class,
-            }
+            let class = if count > 0 { ObjectClass::from_id(best as u8) } else { None };
+            Instance { id, pixels, area_deg2, median_range_m, class }
         })
         .collect()
 }
@@ -390,9 +370,7 @@ fn detect_model(config: &DetectorConfig, frame: &GroundTruthFrame, rng: &mut Rng
     for instance in instances_of(frame) {
         let mut irng = Rng::derived(frame_seed, u64::from(instance.id));
         if let Some(class) = instance.class {
-            if !irng
-                .chance(config.detection_probability(instance.area_deg2, instance.median_range_m))
-            {
+            if !irng.chance(config.detection_probability(instance.area_deg2, instance.median_range_m)) {
                 continue;
             }
             let reported = if irng.chance(config.confusion_prob) {
@@ -414,11 +392,7 @@ fn detect_model(config: &DetectorConfig, frame: &GroundTruthFrame, rng: &mut Rng
             if border >= config.erode_prob && border < config.erode_prob + config.dilate_prob {
                 dilations.push((mask, reported.id()));
             }
-        } else if frame
-            .is_clutter
-            .get(instance.id as usize - 1)
-            .copied()
-            .unwrap_or(false)
+        } else if frame.is_clutter.get(instance.id as usize - 1).copied().unwrap_or(false)
             && instance.area_deg2 >= config.false_positive_min_area_deg2
             && irng.chance(config.clutter_false_positive_prob)
         {
@@ -440,11 +414,8 @@ fn detect_model(config: &DetectorConfig, frame: &GroundTruthFrame, rng: &mut Rng
     // Dilation after all masks are drawn, and only onto unlabelled pixels, so that a grown border
     // never eats another detection.
     for (mask, class) in &dilations {
-        let grown: Vec<usize> = mask
-            .iter()
-            .flat_map(|&i| neighbours4(i, w, h))
-            .filter(|&j| out[j] == 0)
-            .collect();
+        let grown: Vec<usize> =
+            mask.iter().flat_map(|&i| neighbours4(i, w, h)).filter(|&j| out[j] == 0).collect();
         for j in grown {
             out[j] = *class;
         }
@@ -566,12 +537,7 @@ impl DetectorStats {
                         self.confused += 1;
                     }
                 }
-            } else if frame
-                .is_clutter
-                .get(instance.id as usize - 1)
-                .copied()
-                .unwrap_or(false)
-            {
+            } else if frame.is_clutter.get(instance.id as usize - 1).copied().unwrap_or(false) {
                 self.clutter_instances += 1;
                 let labelled: u64 = counts[1..].iter().sum();
                 if labelled as f64 >= FALSE_POSITIVE_MIN_FRACTION * n {
@@ -592,11 +558,7 @@ impl DetectorStats {
     /// The rates of the counts so far.
     pub fn rates(&self) -> DetectorRates {
         let ratio = |a: u64, b: u64| {
-            if b == 0 {
-                f64::NAN
-            } else {
-                a as f64 / b as f64
-            }
+            if b == 0 { f64::NAN } else { a as f64 / b as f64 }
         };
         DetectorRates {
             recall_small: ratio(self.detected[0], self.instances[0]),
@@ -675,29 +637,13 @@ mod tests {
         let mut s = Synthetic::new(Equirect::default(), 6.0);
         for _ in 0..12 {
             let (cols, rows, range) = match rng.below(3) {
-                0 => (
-                    1 + rng.below(2),
-                    1 + rng.below(2),
-                    rng.uniform(1.0, 8.0) as f32,
-                ),
-                1 => (
-                    3 + rng.below(4),
-                    3 + rng.below(4),
-                    rng.uniform(1.0, 5.0) as f32,
-                ),
-                _ => (
-                    8 + rng.below(10),
-                    8 + rng.below(10),
-                    rng.uniform(0.8, 2.5) as f32,
-                ),
+                0 => (1 + rng.below(2), 1 + rng.below(2), rng.uniform(1.0, 8.0) as f32),
+                1 => (3 + rng.below(4), 3 + rng.below(4), rng.uniform(1.0, 5.0) as f32),
+                _ => (8 + rng.below(10), 8 + rng.below(10), rng.uniform(0.8, 2.5) as f32),
             };
             let (u, v) = (rng.below(256), rng.below(64 - rows));
             let clutter = rng.chance(0.3);
-            let class = if clutter {
-                None
-            } else {
-                Some(ObjectClass::ALL[rng.below(NUM_CLASSES)])
-            };
+            let class = if clutter { None } else { Some(ObjectClass::ALL[rng.below(NUM_CLASSES)]) };
             s.rect((u, v), (cols, rows), range, class, clutter);
         }
         s
@@ -725,21 +671,12 @@ mod tests {
         }
         let r = stats.rates();
         assert!(stats.instances.iter().all(|&n| n > 300), "{stats:?}");
-        assert!(
-            (0.2..0.8).contains(&(1.0 - r.recall_small)),
-            "small-object miss rate {r:?}"
-        );
-        assert!(
-            r.recall_medium > r.recall_small && r.recall_large > r.recall_medium,
-            "{r:?}"
-        );
+        assert!((0.2..0.8).contains(&(1.0 - r.recall_small)), "small-object miss rate {r:?}");
+        assert!(r.recall_medium > r.recall_small && r.recall_large > r.recall_medium, "{r:?}");
         assert!(r.recall_large > 0.9, "{r:?}");
         assert!((0.01..0.12).contains(&r.confusion_rate), "{r:?}");
         assert!((0.01..0.2).contains(&r.false_positive_rate), "{r:?}");
-        assert!(
-            r.false_positive_pixel_rate > 0.0 && r.false_positive_pixel_rate < 0.05,
-            "{r:?}"
-        );
+        assert!(r.false_positive_pixel_rate > 0.0 && r.false_positive_pixel_rate < 0.05, "{r:?}");
     }
 
     #[test]
@@ -749,13 +686,7 @@ mod tests {
         let mut rng = Rng::new(11);
         for k in 0..500 {
             let mut s = Synthetic::new(Equirect::default(), 5.0);
-            s.rect(
-                (k % 256, 20),
-                (12, 12),
-                1.5,
-                Some(ObjectClass::Couch),
-                false,
-            );
+            s.rect((k % 256, 20), (12, 12), 1.5, Some(ObjectClass::Couch), false);
             let out = detector.detect(&s.frame(), &mut rng);
             stats.add_frame(&s.frame(), &out);
         }
@@ -789,9 +720,7 @@ mod tests {
         for class in ObjectClass::ALL {
             let table = confusable_with(class);
             assert!(table.iter().all(|&(c, _)| c != class));
-            assert!(
-                table.is_empty() || (table.iter().map(|(_, p)| p).sum::<f64>() - 1.0).abs() < 1e-12
-            );
+            assert!(table.is_empty() || (table.iter().map(|(_, p)| p).sum::<f64>() - 1.0).abs() < 1e-12);
         }
     }
 
@@ -802,13 +731,8 @@ mod tests {
         let a = detector.detect(&s.frame(), &mut Rng::new(99));
         let b = detector.detect(&s.frame(), &mut Rng::new(99));
         assert_eq!(a, b);
-        let outputs: Vec<Vec<u8>> = (0..20)
-            .map(|k| detector.detect(&s.frame(), &mut Rng::new(k)))
-            .collect();
-        assert!(
-            outputs.windows(2).any(|p| p[0] != p[1]),
-            "the seed must matter"
-        );
+        let outputs: Vec<Vec<u8>> = (0..20).map(|k| detector.detect(&s.frame(), &mut Rng::new(k))).collect();
+        assert!(outputs.windows(2).any(|p| p[0] != p[1]), "the seed must matter");
     }
 
     #[test]
@@ -828,15 +752,8 @@ mod tests {
         let pixels: Vec<usize> = (0..16 * 6).filter(|&i| s.instance[i] == id).collect();
         let kept = eroded(&pixels, id, &s.instance, 16, 6);
         let kept_columns: Vec<usize> = kept.iter().map(|i| i % 16).collect();
-        assert!(
-            kept_columns.iter().all(|&u| u == 15 || u == 0),
-            "{kept_columns:?}"
-        );
-        assert_eq!(
-            kept.len(),
-            12,
-            "top and bottom rows stay: nothing beyond the image"
-        );
+        assert!(kept_columns.iter().all(|&u| u == 15 || u == 0), "{kept_columns:?}");
+        assert_eq!(kept.len(), 12, "top and bottom rows stay: nothing beyond the image");
         let always = DetectorConfig {
             max_recall: 1.0,
             half_recall_area_deg2: 1e-9,
@@ -852,20 +769,9 @@ mod tests {
             assert_eq!(labelled, [0, 1, 2, 13, 14, 15], "row {v}: {row:?}");
         }
         // Ragged inputs do not panic.
-        let short = GroundTruthFrame {
-            depth_m: &[],
-            class_gt: &[3],
-            instance_gt: &[5, 5],
-            is_clutter: &[],
-            camera,
-        };
-        assert_eq!(
-            Detector::default().detect(&short, &mut Rng::new(1)).len(),
-            96
-        );
-        assert_eq!(
-            Detector::Oracle.detect(&short, &mut Rng::new(1))[..2],
-            [3, 0]
-        );
+        let short =
+            GroundTruthFrame { depth_m: &[], class_gt: &[3], instance_gt: &[5, 5], is_clutter: &[], camera };
+        assert_eq!(Detector::default().detect(&short, &mut Rng::new(1)).len(), 96);
+        assert_eq!(Detector::Oracle.detect(&short, &mut Rng::new(1))[..2], [3, 0]);
     }
 }

@@ -87,17 +87,11 @@ pub fn generate_episode(
 ) -> Result<Episode> {
     let mut rng = Rng::derived(seed, 0xE915);
     let mut metres_per_action = 0.8 * FORWARD_STEP_M;
-    let hi_target = (2 * config.mean_actions)
-        .saturating_sub(config.min_actions)
-        .min(config.max_actions);
+    let hi_target = (2 * config.mean_actions).saturating_sub(config.min_actions).min(config.max_actions);
     for attempt in 0..config.max_tries {
         let target = rng.range_inclusive(config.min_actions as i64, hi_target as i64) as usize;
         let (sx, sz) = grid.random_navigable_point(&mut rng);
-        let start = Se2::new(
-            sx,
-            sz,
-            rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
-        );
+        let start = Se2::new(sx, sz, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI));
         let from_start = grid.distances_from(sx, sz)?;
         let want = metres_per_action * target as f64;
         // Goals at about the wanted geodesic distance (±10 %).
@@ -143,10 +137,7 @@ pub fn generate_episode(
             let rate = geodesic_m / n as f64;
             metres_per_action = 0.7 * metres_per_action + 0.3 * rate.clamp(0.05, FORWARD_STEP_M);
         }
-        if n < config.min_actions
-            || n > config.max_actions
-            || n.abs_diff(target) > config.length_tolerance
-        {
+        if n < config.min_actions || n > config.max_actions || n.abs_diff(target) > config.length_tolerance {
             continue;
         }
         let _ = attempt;
@@ -181,18 +172,9 @@ mod tests {
         let scene = two_rooms(0.9);
         let bvh = Bvh::build(&scene);
         let grid = NavGrid::build(&scene, &bvh, NavGridConfig::default()).unwrap();
-        let cfg = EpisodeConfig {
-            min_actions: 10,
-            max_actions: 40,
-            mean_actions: 20,
-            ..Default::default()
-        };
+        let cfg = EpisodeConfig { min_actions: 10, max_actions: 40, mean_actions: 20, ..Default::default() };
         let a = generate_episode(&grid, "two_rooms", &cfg, 3).unwrap();
-        assert_eq!(
-            a,
-            generate_episode(&grid, "two_rooms", &cfg, 3).unwrap(),
-            "same seed, same episode"
-        );
+        assert_eq!(a, generate_episode(&grid, "two_rooms", &cfg, 3).unwrap(), "same seed, same episode");
         assert_eq!(*a.actions.last().unwrap(), Action::Stop);
         assert_eq!(a.poses.len(), a.actions.len());
         assert!((10..=40).contains(&a.num_actions()));

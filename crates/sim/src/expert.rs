@@ -19,11 +19,7 @@ pub struct ExpertConfig {
 
 impl Default for ExpertConfig {
     fn default() -> Self {
-        Self {
-            goal_radius_m: 0.2,
-            lookahead_m: 1.0,
-            heading_tolerance_rad: TURN_STEP_RAD / 2.0,
-        }
+        Self { goal_radius_m: 0.2, lookahead_m: 1.0, heading_tolerance_rad: TURN_STEP_RAD / 2.0 }
     }
 }
 
@@ -40,12 +36,7 @@ impl<'a> Expert<'a> {
     /// An expert towards `goal` (must be navigable).
     pub fn new(grid: &'a NavGrid, goal: (f64, f64), config: ExpertConfig) -> crate::Result<Self> {
         let to_goal = grid.distances_from(goal.0, goal.1)?;
-        Ok(Self {
-            grid,
-            to_goal,
-            goal,
-            config,
-        })
+        Ok(Self { grid, to_goal, goal, config })
     }
 
     /// Geodesic distance from (x, z) to the goal, metres.
@@ -67,9 +58,7 @@ impl<'a> Expert<'a> {
             return Action::Stop;
         }
         // The farthest point along the descent path, within the look-ahead, in straight view.
-        let path = self
-            .to_goal
-            .descent_path(pose.x, pose.z, self.config.lookahead_m);
+        let path = self.to_goal.descent_path(pose.x, pose.z, self.config.lookahead_m);
         let here = (pose.x, pose.z);
         let mut target = path.first().copied().unwrap_or(self.goal);
         for p in path.iter().rev() {

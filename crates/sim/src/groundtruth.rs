@@ -49,31 +49,25 @@ pub fn write_groundtruth(
         path,
         tum_from_poses(poses, frame_interval_s, camera_height_m).as_bytes(),
     )
-    .map_err(|e| SimError::Parse {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })
+    .map_err(|e| SimError::Parse { path: path.to_path_buf(), message: e.to_string() })
 }
 
 /// Reads a TUM trajectory file (comments and blank lines skipped).
 pub fn read_groundtruth(path: &Path) -> Result<Vec<StampedPose>> {
-    let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let v: Vec<f64> = line
-            .split_whitespace()
-            .map(str::parse)
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|_| SimError::Parse {
-                path: path.to_path_buf(),
-                message: format!("line {}: expected 8 numbers, found {line:?}", n + 1),
+        let v: Vec<f64> =
+            line.split_whitespace().map(str::parse).collect::<std::result::Result<_, _>>().map_err(|_| {
+                SimError::Parse {
+                    path: path.to_path_buf(),
+                    message: format!("line {}: expected 8 numbers, found {line:?}", n + 1),
+                }
             })?;
         if v.len() != 8 || v.iter().any(|x| !x.is_finite()) {
             return Err(SimError::Parse {
@@ -114,12 +108,7 @@ mod tests {
             assert!((b.world_from_camera.translation.y - 0.88).abs() < 1e-9);
         }
         std::fs::write(&path, "0 1 2\n").unwrap();
-        assert!(
-            read_groundtruth(&path)
-                .unwrap_err()
-                .to_string()
-                .contains("line 1")
-        );
+        assert!(read_groundtruth(&path).unwrap_err().to_string().contains("line 1"));
         std::fs::remove_file(&path).unwrap();
     }
 }

@@ -39,8 +39,8 @@ pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
 pub use record::{FRAME_INTERVAL_S, Observer, RecordConfig, record_episode};
 pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, texture_color};
 pub use scene::{
-    Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject,
-    Texture, linear_to_srgb, srgb_to_linear,
+    Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
+    linear_to_srgb, srgb_to_linear,
 };
 pub use scenes::{Split, house_seed, load_scene, two_rooms};
 pub use topdown::TopDown;

@@ -50,10 +50,7 @@ pub struct NoiseModel {
 
 impl Default for NoiseModel {
     fn default() -> Self {
-        Self {
-            kind: NoiseKind::Rpf,
-            multiplier: 1.0,
-        }
+        Self { kind: NoiseKind::Rpf, multiplier: 1.0 }
     }
 }
 
@@ -81,31 +78,22 @@ const RPF_TURN_DRIFT_STD_M: f64 = 0.02;
 const RPF_CLIP_FRACTION: f64 = 0.2;
 
 /// locobot linear motion: translation (forward, lateral) means and variances, rotation mean and variance.
-const LOCOBOT_LINEAR: ([f64; 2], [f64; 2], f64, f64) =
-    ([0.017, 0.042], [0.007, 0.023], 0.031, 0.026);
+const LOCOBOT_LINEAR: ([f64; 2], [f64; 2], f64, f64) = ([0.017, 0.042], [0.007, 0.023], 0.031, 0.026);
 /// locobot rotational motion: same layout.
-const LOCOBOT_ROTATIONAL: ([f64; 2], [f64; 2], f64, f64) =
-    ([0.001, 0.005], [0.001, 0.004], 0.043, 0.017);
+const LOCOBOT_ROTATIONAL: ([f64; 2], [f64; 2], f64, f64) = ([0.001, 0.005], [0.001, 0.004], 0.043, 0.017);
 /// locobot truncation, in standard deviations.
 const LOCOBOT_TRUNCATION_SIGMAS: f64 = 3.0;
 
 impl NoiseModel {
     /// No noise.
-    pub const NONE: NoiseModel = NoiseModel {
-        kind: NoiseKind::Rpf,
-        multiplier: 0.0,
-    };
+    pub const NONE: NoiseModel = NoiseModel { kind: NoiseKind::Rpf, multiplier: 0.0 };
 
     /// Samples the motion that `action` actually produces.
     pub fn sample(&self, action: Action, rng: &mut Rng) -> Motion {
         let m = self.multiplier.max(0.0);
         let (nominal_fwd, nominal_yaw) = action.nominal();
         if action == Action::Stop {
-            return Motion {
-                forward_m: 0.0,
-                right_m: 0.0,
-                dyaw_rad: 0.0,
-            };
+            return Motion { forward_m: 0.0, right_m: 0.0, dyaw_rad: 0.0 };
         }
         match self.kind {
             NoiseKind::Rpf => {
@@ -116,45 +104,20 @@ impl NoiseModel {
                     let c = RPF_CLIP_FRACTION * FORWARD_STEP_M * m;
                     let yaw_clip = 2.0 * RPF_FORWARD_YAW_STD_RAD * m;
                     Motion {
-                        forward_m: tn(
-                            rng,
-                            nominal_fwd,
-                            RPF_FORWARD_STD_M,
-                            nominal_fwd - c,
-                            nominal_fwd + c,
-                        ),
+                        forward_m: tn(rng, nominal_fwd, RPF_FORWARD_STD_M, nominal_fwd - c, nominal_fwd + c),
                         right_m: 0.0,
                         dyaw_rad: tn(rng, 0.0, RPF_FORWARD_YAW_STD_RAD, -yaw_clip, yaw_clip),
                     }
                 } else {
                     let c = RPF_CLIP_FRACTION * TURN_STEP_RAD * m;
-                    let turn = tn(
-                        rng,
-                        TURN_STEP_RAD,
-                        RPF_TURN_STD_RAD,
-                        TURN_STEP_RAD - c,
-                        TURN_STEP_RAD + c,
-                    );
-                    let drift = tn(
-                        rng,
-                        0.0,
-                        RPF_TURN_DRIFT_STD_M,
-                        0.0,
-                        2.5 * RPF_TURN_DRIFT_STD_M * m,
-                    );
-                    Motion {
-                        forward_m: drift,
-                        right_m: 0.0,
-                        dyaw_rad: turn * nominal_yaw.signum(),
-                    }
+                    let turn = tn(rng, TURN_STEP_RAD, RPF_TURN_STD_RAD, TURN_STEP_RAD - c, TURN_STEP_RAD + c);
+                    let drift = tn(rng, 0.0, RPF_TURN_DRIFT_STD_M, 0.0, 2.5 * RPF_TURN_DRIFT_STD_M * m);
+                    Motion { forward_m: drift, right_m: 0.0, dyaw_rad: turn * nominal_yaw.signum() }
                 }
             }
             NoiseKind::Locobot => {
-                let (tmean, tvar, rmean, rvar) = if action == Action::MoveForward {
-                    LOCOBOT_LINEAR
-                } else {
-                    LOCOBOT_ROTATIONAL
-                };
+                let (tmean, tvar, rmean, rvar) =
+                    if action == Action::MoveForward { LOCOBOT_LINEAR } else { LOCOBOT_ROTATIONAL };
                 let axis = |rng: &mut Rng, mean: f64, var: f64| {
                     let s = var.sqrt();
                     m * rng.truncated_normal(
@@ -176,11 +139,7 @@ impl NoiseModel {
                     }
                 } else {
                     let sign = nominal_yaw.signum();
-                    Motion {
-                        forward_m: fwd,
-                        right_m: lat,
-                        dyaw_rad: sign * (TURN_STEP_RAD + rot),
-                    }
+                    Motion { forward_m: fwd, right_m: lat, dyaw_rad: sign * (TURN_STEP_RAD + rot) }
                 }
             }
         }
@@ -222,11 +181,7 @@ pub fn apply_motion(grid: &NavGrid, pose: &Se2, motion: &Motion) -> StepOutcome 
                 while (hi - lo) * len > CONTACT_TOLERANCE_M {
                     let mid = 0.5 * (lo + hi);
                     let (mx, mz) = at(mid);
-                    if grid.is_free(mx, mz) {
-                        lo = mid
-                    } else {
-                        hi = mid
-                    }
+                    if grid.is_free(mx, mz) { lo = mid } else { hi = mid }
                 }
                 reached = lo;
                 break;
@@ -234,10 +189,7 @@ pub fn apply_motion(grid: &NavGrid, pose: &Se2, motion: &Motion) -> StepOutcome 
         }
     }
     let (x, z) = at(reached);
-    StepOutcome {
-        pose: Se2::new(x, z, tlo2m_core::wrap_angle(pose.yaw + motion.dyaw_rad)),
-        collided,
-    }
+    StepOutcome { pose: Se2::new(x, z, tlo2m_core::wrap_angle(pose.yaw + motion.dyaw_rad)), collided }
 }
 
 /// A simulated agent: its true pose, the scene's navigability and its actuation noise.
@@ -253,12 +205,7 @@ impl<'a> Agent<'a> {
     /// An agent standing at `pose` (checked to be navigable).
     pub fn new(grid: &'a NavGrid, pose: Se2, noise: NoiseModel, seed: u64) -> crate::Result<Self> {
         grid.check_pose(&pose)?;
-        Ok(Self {
-            grid,
-            noise,
-            rng: Rng::new(seed),
-            pose,
-        })
+        Ok(Self { grid, noise, rng: Rng::new(seed), pose })
     }
 
     /// The true pose (ground truth: for the simulator and the evaluation only).
@@ -293,93 +240,50 @@ mod tests {
         let model = NoiseModel::default();
         let mut rng = Rng::new(1);
         let n = 100_000;
-        let fwd: Vec<Motion> = (0..n)
-            .map(|_| model.sample(Action::MoveForward, &mut rng))
-            .collect();
+        let fwd: Vec<Motion> = (0..n).map(|_| model.sample(Action::MoveForward, &mut rng)).collect();
         let (m, lo, hi) = stats(&fwd.iter().map(|x| x.forward_m).collect::<Vec<_>>());
         assert!(
             (m - 0.25).abs() < 1e-3 && lo >= 0.20 && hi <= 0.30 && lo < 0.21 && hi > 0.29,
             "{m} {lo} {hi}"
         );
-        let (m, lo, hi) = stats(
-            &fwd.iter()
-                .map(|x| x.dyaw_rad.to_degrees())
-                .collect::<Vec<_>>(),
-        );
-        assert!(
-            m.abs() < 0.05 && lo >= -6.0 && hi <= 6.0 && lo < -5.5,
-            "{m} {lo} {hi}"
-        );
-        let left: Vec<Motion> = (0..n)
-            .map(|_| model.sample(Action::TurnLeft, &mut rng))
-            .collect();
-        let (m, lo, hi) = stats(
-            &left
-                .iter()
-                .map(|x| x.dyaw_rad.to_degrees())
-                .collect::<Vec<_>>(),
-        );
-        assert!(
-            (m - 30.0).abs() < 0.05 && lo >= 24.0 && hi <= 36.0,
-            "{m} {lo} {hi}"
-        );
+        let (m, lo, hi) = stats(&fwd.iter().map(|x| x.dyaw_rad.to_degrees()).collect::<Vec<_>>());
+        assert!(m.abs() < 0.05 && lo >= -6.0 && hi <= 6.0 && lo < -5.5, "{m} {lo} {hi}");
+        let left: Vec<Motion> = (0..n).map(|_| model.sample(Action::TurnLeft, &mut rng)).collect();
+        let (m, lo, hi) = stats(&left.iter().map(|x| x.dyaw_rad.to_degrees()).collect::<Vec<_>>());
+        assert!((m - 30.0).abs() < 0.05 && lo >= 24.0 && hi <= 36.0, "{m} {lo} {hi}");
         let (m, lo, hi) = stats(&left.iter().map(|x| x.forward_m).collect::<Vec<_>>());
         // Half-normal σ = 0.02 truncated at 0.05: mean σ·(φ(0) − φ(2.5)) / (Φ(2.5) − ½) = 0.01545.
-        assert!(
-            (m - 0.01545).abs() < 3e-4 && lo >= 0.0 && hi <= 0.05,
-            "{m} {lo} {hi}"
-        );
+        assert!((m - 0.01545).abs() < 3e-4 && lo >= 0.0 && hi <= 0.05, "{m} {lo} {hi}");
         let right = model.sample(Action::TurnRight, &mut rng);
         assert!(right.dyaw_rad < 0.0);
         // Multiplier 0: exact.
-        let exact = NoiseModel {
-            multiplier: 0.0,
-            ..model
-        };
+        let exact = NoiseModel { multiplier: 0.0, ..model };
         assert_eq!(
             exact.sample(Action::MoveForward, &mut rng),
-            Motion {
-                forward_m: 0.25,
-                right_m: 0.0,
-                dyaw_rad: 0.0
-            }
+            Motion { forward_m: 0.25, right_m: 0.0, dyaw_rad: 0.0 }
         );
         // Multiplier 2 doubles the clip band.
-        let double = NoiseModel {
-            multiplier: 2.0,
-            ..model
-        };
-        let d: Vec<f64> = (0..n)
-            .map(|_| double.sample(Action::MoveForward, &mut rng).forward_m)
-            .collect();
+        let double = NoiseModel { multiplier: 2.0, ..model };
+        let d: Vec<f64> = (0..n).map(|_| double.sample(Action::MoveForward, &mut rng).forward_m).collect();
         let (_, lo, hi) = stats(&d);
         assert!(lo >= 0.15 && hi <= 0.35 && lo < 0.16 && hi > 0.34);
     }
 
     #[test]
     fn locobot_statistics_match_the_protocol() {
-        let model = NoiseModel {
-            kind: NoiseKind::Locobot,
-            multiplier: 1.0,
-        };
+        let model = NoiseModel { kind: NoiseKind::Locobot, multiplier: 1.0 };
         let mut rng = Rng::new(2);
         let n = 100_000;
-        let fwd: Vec<Motion> = (0..n)
-            .map(|_| model.sample(Action::MoveForward, &mut rng))
-            .collect();
+        let fwd: Vec<Motion> = (0..n).map(|_| model.sample(Action::MoveForward, &mut rng)).collect();
         let (m, lo, hi) = stats(&fwd.iter().map(|x| x.right_m).collect::<Vec<_>>());
         let s = 0.023f64.sqrt();
         assert!(
-            (m - 0.042).abs() < 2e-3
-                && lo >= 0.042 - 3.0 * s - 1e-9
-                && hi <= 0.042 + 3.0 * s + 1e-9,
+            (m - 0.042).abs() < 2e-3 && lo >= 0.042 - 3.0 * s - 1e-9 && hi <= 0.042 + 3.0 * s + 1e-9,
             "{m} {lo} {hi}"
         );
         let (m, _, _) = stats(&fwd.iter().map(|x| x.dyaw_rad).collect::<Vec<_>>());
         assert!((m - 0.031).abs() < 3e-3, "{m}");
-        let turns: Vec<Motion> = (0..n)
-            .map(|_| model.sample(Action::TurnRight, &mut rng))
-            .collect();
+        let turns: Vec<Motion> = (0..n).map(|_| model.sample(Action::TurnRight, &mut rng)).collect();
         let (m, _, _) = stats(&turns.iter().map(|x| x.dyaw_rad).collect::<Vec<_>>());
         assert!((m + TURN_STEP_RAD + 0.043).abs() < 2e-3, "{m}");
     }
@@ -391,36 +295,17 @@ mod tests {
         let grid = NavGrid::build(&scene, &bvh, NavGridConfig::default()).unwrap();
         // Facing −Z (yaw 0) 0.3 m from the wall at z = 0: a 0.25 m step hits the wall at 0.18 m.
         let pose = Se2::new(0.8, 0.3, 0.0);
-        let out = apply_motion(
-            &grid,
-            &pose,
-            &Motion {
-                forward_m: 0.25,
-                right_m: 0.0,
-                dyaw_rad: 0.1,
-            },
-        );
+        let out = apply_motion(&grid, &pose, &Motion { forward_m: 0.25, right_m: 0.0, dyaw_rad: 0.1 });
         assert!(out.collided);
         assert!((out.pose.x - 0.8).abs() < 1e-9, "no sliding");
-        assert!(
-            out.pose.z > 0.18 - 0.03 && out.pose.z < 0.3 - 0.05,
-            "{}",
-            out.pose.z
-        );
+        assert!(out.pose.z > 0.18 - 0.03 && out.pose.z < 0.3 - 0.05, "{}", out.pose.z);
         assert!(grid.is_free(out.pose.x, out.pose.z));
-        assert!(
-            (out.pose.yaw - 0.1).abs() < 1e-12,
-            "the rotation still happens"
-        );
+        assert!((out.pose.yaw - 0.1).abs() < 1e-12, "the rotation still happens");
         // A free step moves the full distance.
         let free = apply_motion(
             &grid,
             &Se2::new(0.8, 2.0, 0.0),
-            &Motion {
-                forward_m: 0.25,
-                right_m: 0.0,
-                dyaw_rad: 0.0,
-            },
+            &Motion { forward_m: 0.25, right_m: 0.0, dyaw_rad: 0.0 },
         );
         assert!(!free.collided && (free.pose.z - 1.75).abs() < 1e-9);
         // An agent cannot be created in a wall.

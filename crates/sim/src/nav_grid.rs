@@ -101,11 +101,7 @@ impl DistanceField {
             let mut best = (here, c, r);
             for (dc, dr) in NEIGHBOURS {
                 let (nc, nr) = (c as i64 + dc, r as i64 + dr);
-                if nc < 0
-                    || nr < 0
-                    || nc as usize >= self.spec.width
-                    || nr as usize >= self.spec.height
-                {
+                if nc < 0 || nr < 0 || nc as usize >= self.spec.width || nr as usize >= self.spec.height {
                     continue;
                 }
                 let d = self.dist[self.spec.index(nc as usize, nr as usize)];
@@ -128,16 +124,7 @@ impl DistanceField {
     }
 }
 
-const NEIGHBOURS: [(i64, i64); 8] = [
-    (1, 0),
-    (-1, 0),
-    (0, 1),
-    (0, -1),
-    (1, 1),
-    (1, -1),
-    (-1, 1),
-    (-1, -1),
-];
+const NEIGHBOURS: [(i64, i64); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
 
 impl NavGrid {
     /// Computes the navigability of `scene` (with its `bvh`). Fails when nothing is navigable.
@@ -151,10 +138,7 @@ impl NavGrid {
             hi.z as f64 + pad,
             config.cell_m,
         );
-        let invalid = |message: String| SimError::InvalidScene {
-            scene: scene.name.clone(),
-            message,
-        };
+        let invalid = |message: String| SimError::InvalidScene { scene: scene.name.clone(), message };
         if spec.len() > 64_000_000 {
             return Err(invalid(format!(
                 "floor extent {:.0} m × {:.0} m is too large for a {} m navigability grid (units not metres?)",
@@ -169,21 +153,14 @@ impl NavGrid {
         let radius = config.agent_radius_m as f32;
         let free: Vec<bool> = clearance_m.iter().map(|&c| c >= radius).collect();
         let (labels, sizes) = components(&spec, &free);
-        let Some((main, _)) = sizes
-            .iter()
-            .enumerate()
-            .max_by_key(|(i, s)| (**s, Reverse(*i)))
-        else {
+        let Some((main, _)) = sizes.iter().enumerate().max_by_key(|(i, s)| (**s, Reverse(*i))) else {
             return Err(invalid(
                 "no navigable floor: no horizontal surface near y = 0 with room for the agent (is the floor at y = 0, Y up, in metres?)"
                     .into(),
             ));
         };
         let navigable: Vec<bool> = labels.iter().map(|&l| l == main as u32 + 1).collect();
-        let navigable_cells = (0..navigable.len())
-            .filter(|&i| navigable[i])
-            .map(|i| i as u32)
-            .collect();
+        let navigable_cells = (0..navigable.len()).filter(|&i| navigable[i]).map(|i| i as u32).collect();
         Ok(Self {
             spec,
             config,
@@ -234,9 +211,7 @@ impl NavGrid {
 
     /// Clearance at (x, z): distance to the nearest blocked cell, metres; 0 outside the grid.
     pub fn clearance_at(&self, x: f64, z: f64) -> f64 {
-        self.spec
-            .cell_of(x, z)
-            .map_or(0.0, |(c, r)| self.clearance_m[self.spec.index(c, r)] as f64)
+        self.spec.cell_of(x, z).map_or(0.0, |(c, r)| self.clearance_m[self.spec.index(c, r)] as f64)
     }
 
     /// Whether the agent's cylinder fits at (x, z).
@@ -246,9 +221,7 @@ impl NavGrid {
 
     /// Whether (x, z) is in the navigable region.
     pub fn is_navigable(&self, x: f64, z: f64) -> bool {
-        self.spec
-            .cell_of(x, z)
-            .is_some_and(|(c, r)| self.navigable[self.spec.index(c, r)])
+        self.spec.cell_of(x, z).is_some_and(|(c, r)| self.navigable[self.spec.index(c, r)])
     }
 
     /// Checks that a pose can be stood at, with a reason when it cannot.
@@ -349,10 +322,7 @@ impl NavGrid {
                 }
             }
         }
-        Ok(DistanceField {
-            spec: self.spec,
-            dist,
-        })
+        Ok(DistanceField { spec: self.spec, dist })
     }
 }
 
@@ -367,10 +337,7 @@ fn floorless_cells(bvh: &Bvh, spec: &GridSpec, cfg: &NavGridConfig) -> Vec<bool>
         .map(|i| {
             let (c, r) = spec.cell_from_index(i);
             let (x, z) = spec.center(c, r);
-            let ray = Ray {
-                origin: Vec3::new(x as f32, top, z as f32),
-                dir: Vec3::NEG_Y,
-            };
+            let ray = Ray { origin: Vec3::new(x as f32, top, z as f32), dir: Vec3::NEG_Y };
             bvh.cast(&ray, 0.0, reach).is_none()
         })
         .collect()
@@ -456,12 +423,8 @@ fn separating_axes(pts: &[Vec2]) -> Vec<Vec2> {
 /// Separating-axis test of a convex polygon against the square `[origin, origin + size]²`
 /// (the square's own axes are covered by the caller's bounding-box loop).
 fn polygon_overlaps_square(pts: &[Vec2], axes: &[Vec2], origin: Vec2, size: f32) -> bool {
-    let corners = [
-        origin,
-        origin + Vec2::new(size, 0.0),
-        origin + Vec2::new(0.0, size),
-        origin + Vec2::splat(size),
-    ];
+    let corners =
+        [origin, origin + Vec2::new(size, 0.0), origin + Vec2::new(0.0, size), origin + Vec2::splat(size)];
     axes.iter().all(|a| {
         let (mut p0, mut p1) = (f32::INFINITY, f32::NEG_INFINITY);
         for p in pts {
@@ -528,10 +491,7 @@ struct Edt1d {
 
 impl Edt1d {
     fn new(n: usize) -> Self {
-        Self {
-            v: vec![0; n],
-            z: vec![0.0; n + 1],
-        }
+        Self { v: vec![0; n], z: vec![0.0; n + 1] }
     }
 
     fn run(&mut self, f: &[f32], d: &mut [f32]) {
@@ -544,8 +504,7 @@ impl Edt1d {
         for q in 1..n {
             loop {
                 let p = v[k];
-                let s = ((f[q] + (q * q) as f32) - (f[p] + (p * p) as f32))
-                    / (2.0 * (q as f32 - p as f32));
+                let s = ((f[q] + (q * q) as f32) - (f[p] + (p * p) as f32)) / (2.0 * (q as f32 - p as f32));
                 if s <= z[k] && k > 0 {
                     k -= 1;
                     continue;
@@ -623,10 +582,7 @@ pub(crate) mod tests {
         assert!(g.is_navigable(0.5, 0.5) && g.is_navigable(5.5, 2.5));
         let d = g.distances_from(2.5, 1.5).unwrap();
         let across = d.at(5.5, 1.5).unwrap();
-        assert!(
-            (across - 3.0).abs() < 0.05,
-            "straight through the door: {across}"
-        );
+        assert!((across - 3.0).abs() < 0.05, "straight through the door: {across}");
         // Area: two rooms of 2.95 m × 3 m shrunk by the radius (2.59 × 2.64 each), less the
         // table's footprint grown by the radius (1.36 m square), plus the doorway.
         let area = g.navigable_area_m2();
@@ -651,10 +607,7 @@ pub(crate) mod tests {
     fn clearance_matches_brute_force() {
         let scene = two_rooms(0.9);
         let bvh = Bvh::build(&scene);
-        let cfg = NavGridConfig {
-            cell_m: 0.1,
-            ..Default::default()
-        };
+        let cfg = NavGridConfig { cell_m: 0.1, ..Default::default() };
         let g = NavGrid::build(&scene, &bvh, cfg).unwrap();
         let spec = *g.spec();
         let blocked: Vec<usize> = (0..spec.len()).filter(|&i| g.blocked[i]).collect();
@@ -668,17 +621,9 @@ pub(crate) mod tests {
                 best = best.min((c as f64 - cj as f64).hypot(r as f64 - rj as f64));
             }
             // The grid edge counts as blocked.
-            let edge = [
-                c as f64 + 1.0,
-                r as f64 + 1.0,
-                (spec.width - c) as f64,
-                (spec.height - r) as f64,
-            ];
+            let edge = [c as f64 + 1.0, r as f64 + 1.0, (spec.width - c) as f64, (spec.height - r) as f64];
             best = edge.iter().fold(best, |a, &b| a.min(b));
-            assert!(
-                (g.clearance_m[i] as f64 - best * spec.cell_m).abs() < 1e-4,
-                "cell {c},{r}"
-            );
+            assert!((g.clearance_m[i] as f64 - best * spec.cell_m).abs() < 1e-4, "cell {c},{r}");
         }
     }
 
@@ -687,22 +632,11 @@ pub(crate) mod tests {
         let scene = two_rooms(0.9);
         let bvh = Bvh::build(&scene);
         let g = NavGrid::build(&scene, &bvh, NavGridConfig::default()).unwrap();
-        let wall = g
-            .check_pose(&Se2::new(3.0, 0.5, 0.0))
-            .unwrap_err()
-            .to_string();
+        let wall = g.check_pose(&Se2::new(3.0, 0.5, 0.0)).unwrap_err().to_string();
         assert!(wall.contains("obstacle"), "{wall}");
-        let near = g
-            .check_pose(&Se2::new(0.1, 1.5, 0.0))
-            .unwrap_err()
-            .to_string();
+        let near = g.check_pose(&Se2::new(0.1, 1.5, 0.0)).unwrap_err().to_string();
         assert!(near.contains("overlap"), "{near}");
-        assert!(
-            g.check_pose(&Se2::new(50.0, 0.0, 0.0))
-                .unwrap_err()
-                .to_string()
-                .contains("outside")
-        );
+        assert!(g.check_pose(&Se2::new(50.0, 0.0, 0.0)).unwrap_err().to_string().contains("outside"));
         assert!(g.check_pose(&Se2::new(f64::NAN, 0.0, 0.0)).is_err());
         assert!(g.check_pose(&Se2::new(0.5, 0.5, 1.0)).is_ok());
     }

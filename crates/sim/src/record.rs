@@ -53,9 +53,7 @@ impl<'a> Observer<'a> {
     /// What the agent observes at `pose` (its masks from the detector), and the ground-truth frame.
     /// `seed` fixes the depth noise and the detector's draws.
     pub fn observe(&self, pose: &Se2, seed: u64) -> (Observation, Frame) {
-        let frame = self
-            .renderer
-            .render(pose, Rng::derived(seed, RENDER_STREAM).next_u64());
+        let frame = self.renderer.render(pose, Rng::derived(seed, RENDER_STREAM).next_u64());
         let gt = GroundTruthFrame {
             camera: self.renderer.config().camera,
             depth_m: &frame.depth_m,
@@ -63,9 +61,7 @@ impl<'a> Observer<'a> {
             instance_gt: &frame.instance,
             is_clutter: &self.clutter,
         };
-        let semantic = self
-            .detector
-            .detect(&gt, &mut Rng::derived(seed, DETECT_STREAM));
+        let semantic = self.detector.detect(&gt, &mut Rng::derived(seed, DETECT_STREAM));
         let obs = Observation {
             width: frame.width,
             height: frame.height,
@@ -112,9 +108,7 @@ pub fn record_episode(
     let n = episode.poses.len();
     for (k, pose) in episode.poses.iter().enumerate() {
         let (obs, _) = observer.observe(pose, Rng::derived(seed, k as u64).next_u64());
-        writer
-            .push(&obs, episode.actions[k], episode.collided[k])
-            .map_err(seq_err)?;
+        writer.push(&obs, episode.actions[k], episode.collided[k]).map_err(seq_err)?;
         progress(k + 1, n);
     }
     write_groundtruth(
@@ -124,10 +118,8 @@ pub fn record_episode(
         config.render.camera_height_m as f64,
     )?;
     let ep_path = out_dir.join("episode.json");
-    let json = serde_json::to_vec_pretty(&episode).map_err(|e| SimError::Parse {
-        path: ep_path.clone(),
-        message: e.to_string(),
-    })?;
+    let json = serde_json::to_vec_pretty(&episode)
+        .map_err(|e| SimError::Parse { path: ep_path.clone(), message: e.to_string() })?;
     tlo2m_sequence::write_atomically(&ep_path, &json).map_err(seq_err)?;
     let source = serde_json::json!({
         "generator": "tlo2m record",

@@ -108,24 +108,15 @@ impl<'a> Renderer<'a> {
     /// A renderer of `scene` through its `bvh` (built from the same scene).
     pub fn new(scene: &'a Scene, bvh: &'a Bvh, config: RenderConfig) -> Self {
         let cam = config.camera;
-        let rays = (0..cam.height)
-            .flat_map(|v| (0..cam.width).map(move |u| cam.ray_at_pixel(u, v)))
-            .collect();
+        let rays =
+            (0..cam.height).flat_map(|v| (0..cam.width).map(move |u| cam.ray_at_pixel(u, v))).collect();
         let normals = (0..scene.triangles.len())
             .map(|t| {
                 let [a, b, c] = scene.triangle(t);
                 (b - a).cross(c - a).normalize_or_zero()
             })
             .collect();
-        Self {
-            scene,
-            bvh,
-            config,
-            rays,
-            light_dir: LIGHT_DIR.normalize(),
-            normals,
-            srgb: SrgbTable::new(),
-        }
+        Self { scene, bvh, config, rays, light_dir: LIGHT_DIR.normalize(), normals, srgb: SrgbTable::new() }
     }
 
     /// The settings.
@@ -148,10 +139,7 @@ impl<'a> Renderer<'a> {
     fn render_impl(&self, pose: &Se2, seed: u64, parallel: bool) -> Frame {
         let (w, h) = (self.config.camera.width, self.config.camera.height);
         let rows: Vec<Vec<Pixel>> = if parallel {
-            (0..h)
-                .into_par_iter()
-                .map(|v| self.render_row(pose, v, seed))
-                .collect()
+            (0..h).into_par_iter().map(|v| self.render_row(pose, v, seed)).collect()
         } else {
             (0..h).map(|v| self.render_row(pose, v, seed)).collect()
         };
@@ -191,12 +179,7 @@ impl<'a> Renderer<'a> {
     fn shade(&self, ray: &Ray, rng: &mut Rng) -> Pixel {
         let cfg = &self.config;
         let Some(hit) = self.bvh.cast(ray, 1e-4, cfg.far_m) else {
-            return Pixel {
-                rgb: linear_to_srgb(BACKGROUND_LINEAR),
-                depth_m: 0.0,
-                class_id: 0,
-                instance: 0,
-            };
+            return Pixel { rgb: linear_to_srgb(BACKGROUND_LINEAR), depth_m: 0.0, class_id: 0, instance: 0 };
         };
         let t = hit.triangle as usize;
         let scene = self.scene;
@@ -207,26 +190,16 @@ impl<'a> Renderer<'a> {
         let p = ray.origin + ray.dir * hit.t;
         let material = &scene.materials[scene.triangle_material[t] as usize];
         let albedo = texture_color(material.color, &material.texture, p, n);
-        let light =
-            AMBIENT + SKY * n.dot(self.light_dir).max(0.0) + HEADLIGHT * (-n.dot(ray.dir)).max(0.0);
+        let light = AMBIENT + SKY * n.dot(self.light_dir).max(0.0) + HEADLIGHT * (-n.dot(ray.dir)).max(0.0);
         let rgb = albedo.map(|x| self.srgb.encode(x * light));
         let mut depth = hit.t;
         if cfg.depth_noise_rel > 0.0 {
             depth *= 1.0 + cfg.depth_noise_rel * rng.standard_normal() as f32;
         }
-        let depth_m = if depth >= cfg.min_depth_m && depth <= cfg.max_depth_m {
-            depth
-        } else {
-            0.0
-        };
+        let depth_m = if depth >= cfg.min_depth_m && depth <= cfg.max_depth_m { depth } else { 0.0 };
         let object = scene.triangle_object[t];
         let class_id = scene.objects[object as usize].class.map_or(0, |c| c.id());
-        Pixel {
-            rgb,
-            depth_m,
-            class_id,
-            instance: object + 1,
-        }
+        Pixel { rgb, depth_m, class_id, instance: object + 1 }
     }
 }
 
@@ -281,22 +254,14 @@ pub fn texture_color(base: [f32; 3], texture: &Texture, p: Vec3, n: Vec3) -> [f3
             let k = (s / size_m).floor() as i64 + (t / size_m).floor() as i64;
             if k.rem_euclid(2) == 0 { base } else { other }
         }
-        Texture::Stripes {
-            period_m,
-            fraction,
-            other,
-        } => {
+        Texture::Stripes { period_m, fraction, other } => {
             if fract(s / period_m) < fraction {
                 other
             } else {
                 base
             }
         }
-        Texture::Planks {
-            width_m,
-            length_m,
-            variation,
-        } => {
+        Texture::Planks { width_m, length_m, variation } => {
             let row = (t / width_m).floor();
             let offset = hash2(row as i32, 17) * length_m;
             let along = (s + offset) / length_m;
@@ -308,17 +273,9 @@ pub fn texture_color(base: [f32; 3], texture: &Texture, p: Vec3, n: Vec3) -> [f3
             let shade = 1.0 + variation * (2.0 * hash2(row as i32, plank as i32) - 1.0);
             scale(if joint { 0.55 } else { shade * grain })
         }
-        Texture::Tiles {
-            size_m,
-            grout_m,
-            grout,
-        } => {
+        Texture::Tiles { size_m, grout_m, grout } => {
             let (fs, ft) = (fract(s / size_m) * size_m, fract(t / size_m) * size_m);
-            if fs < grout_m || ft < grout_m {
-                grout
-            } else {
-                base
-            }
+            if fs < grout_m || ft < grout_m { grout } else { base }
         }
         Texture::Noise { scale_m, amplitude } => {
             let v = 0.65 * value_noise(s / scale_m, t / scale_m)
@@ -341,20 +298,8 @@ mod tests {
         let wall = b.material(Material::solid_srgb([200, 200, 200]));
         let red = b.material(Material::solid_srgb([220, 20, 20]));
         let s = b.object("room", None, ObjectKind::Structure);
-        b.add_box(
-            s,
-            wall,
-            &Affine3A::IDENTITY,
-            Vec3::new(-2.0, -0.1, -2.0),
-            Vec3::new(2.0, 0.0, 2.0),
-        );
-        b.add_box(
-            s,
-            wall,
-            &Affine3A::IDENTITY,
-            Vec3::new(-2.0, 2.5, -2.0),
-            Vec3::new(2.0, 2.6, 2.0),
-        );
+        b.add_box(s, wall, &Affine3A::IDENTITY, Vec3::new(-2.0, -0.1, -2.0), Vec3::new(2.0, 0.0, 2.0));
+        b.add_box(s, wall, &Affine3A::IDENTITY, Vec3::new(-2.0, 2.5, -2.0), Vec3::new(2.0, 2.6, 2.0));
         for (lo, hi) in [
             (Vec3::new(-2.1, 0.0, -2.1), Vec3::new(-2.0, 2.5, 2.1)),
             (Vec3::new(2.0, 0.0, -2.1), Vec3::new(2.1, 2.5, 2.1)),
@@ -364,13 +309,7 @@ mod tests {
             b.add_box(s, wall, &Affine3A::IDENTITY, lo, hi);
         }
         let c = b.object("chair_0", Some(ObjectClass::Chair), ObjectKind::Furniture);
-        b.add_box(
-            c,
-            red,
-            &Affine3A::IDENTITY,
-            Vec3::new(-0.3, 0.0, -1.8),
-            Vec3::new(0.3, 1.0, -1.5),
-        );
+        b.add_box(c, red, &Affine3A::IDENTITY, Vec3::new(-0.3, 0.0, -1.8), Vec3::new(0.3, 1.0, -1.5));
         b.build().unwrap()
     }
 
@@ -386,11 +325,7 @@ mod tests {
         let mid = v * w;
         assert_eq!(f.class_id[mid], ObjectClass::Chair.id());
         let elev = r.config().camera.elevation_of(v as f32);
-        assert!(
-            (f.depth_m[mid] - 1.5 / elev.cos()).abs() < 1e-3,
-            "{}",
-            f.depth_m[mid]
-        );
+        assert!((f.depth_m[mid] - 1.5 / elev.cos()).abs() < 1e-3, "{}", f.depth_m[mid]);
         // Column W/2 looks backwards at the wall 2 m behind.
         let back = mid + w / 2;
         assert_eq!(f.class_id[back], 0);
@@ -407,10 +342,7 @@ mod tests {
     fn same_seed_same_image_and_serial_equals_parallel() {
         let scene = room_with_box();
         let bvh = Bvh::build(&scene);
-        let cfg = RenderConfig {
-            depth_noise_rel: 0.02,
-            ..Default::default()
-        };
+        let cfg = RenderConfig { depth_noise_rel: 0.02, ..Default::default() };
         let r = Renderer::new(&scene, &bvh, cfg);
         let pose = Se2::new(0.3, 0.2, 0.4);
         let a = r.render(&pose, 5);
@@ -435,16 +367,9 @@ mod tests {
     fn out_of_range_depth_reads_zero() {
         let scene = room_with_box();
         let bvh = Bvh::build(&scene);
-        let cfg = RenderConfig {
-            max_depth_m: 1.0,
-            ..Default::default()
-        };
+        let cfg = RenderConfig { max_depth_m: 1.0, ..Default::default() };
         let f = Renderer::new(&scene, &bvh, cfg).render(&Se2::IDENTITY, 0);
-        assert!(
-            f.depth_m
-                .iter()
-                .all(|&d| d == 0.0 || (0.1..=1.0).contains(&d))
-        );
+        assert!(f.depth_m.iter().all(|&d| d == 0.0 || (0.1..=1.0).contains(&d)));
         assert!(f.depth_m.contains(&0.0));
         // The surface is still seen in the masks.
         assert!(f.instance.iter().all(|&i| i > 0));

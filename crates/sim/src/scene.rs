@@ -102,18 +102,12 @@ pub struct Material {
 impl Material {
     /// A plain material of an sRGB colour given as bytes.
     pub fn solid_srgb(rgb: [u8; 3]) -> Self {
-        Self {
-            color: srgb_to_linear(rgb),
-            texture: Texture::Solid,
-        }
+        Self { color: srgb_to_linear(rgb), texture: Texture::Solid }
     }
 
     /// A textured material of an sRGB colour given as bytes.
     pub fn textured_srgb(rgb: [u8; 3], texture: Texture) -> Self {
-        Self {
-            color: srgb_to_linear(rgb),
-            texture,
-        }
+        Self { color: srgb_to_linear(rgb), texture }
     }
 }
 
@@ -121,11 +115,7 @@ impl Material {
 pub fn srgb_to_linear(rgb: [u8; 3]) -> [f32; 3] {
     rgb.map(|c| {
         let c = c as f32 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
+        if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
     })
 }
 
@@ -133,11 +123,7 @@ pub fn srgb_to_linear(rgb: [u8; 3]) -> [f32; 3] {
 pub fn linear_to_srgb(rgb: [f32; 3]) -> [u8; 3] {
     rgb.map(|c| {
         let c = c.clamp(0.0, 1.0);
-        let s = if c <= 0.003_130_8 {
-            c * 12.92
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
-        };
+        let s = if c <= 0.003_130_8 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
         (s * 255.0 + 0.5) as u8
     })
 }
@@ -240,10 +226,7 @@ pub struct SceneBuilder {
 impl SceneBuilder {
     /// An empty builder for a scene called `name`.
     pub fn new(name: impl Into<String>) -> Self {
-        Self {
-            scene_name: name.into(),
-            ..Default::default()
-        }
+        Self { scene_name: name.into(), ..Default::default() }
     }
 
     /// Adds a material.
@@ -259,11 +242,7 @@ impl SceneBuilder {
         class: Option<ObjectClass>,
         kind: ObjectKind,
     ) -> ObjectId {
-        self.objects.push(SceneObject {
-            name: name.into(),
-            class,
-            kind,
-        });
+        self.objects.push(SceneObject { name: name.into(), class, kind });
         (self.objects.len() - 1) as ObjectId
     }
 
@@ -287,11 +266,7 @@ impl SceneBuilder {
         triangles: &[[u32; 3]],
     ) {
         let base = self.positions.len() as u32;
-        self.positions.extend(
-            positions
-                .iter()
-                .map(|p| world_from_local.transform_point3(*p)),
-        );
+        self.positions.extend(positions.iter().map(|p| world_from_local.transform_point3(*p)));
         for t in triangles {
             self.triangles.push([t[0] + base, t[1] + base, t[2] + base]);
             self.triangle_object.push(object);
@@ -305,25 +280,12 @@ impl SceneBuilder {
     }
 
     /// Adds a planar quad `a b c d` (in order around its edge) as two triangles.
-    pub fn add_quad(
-        &mut self,
-        object: ObjectId,
-        material: MaterialId,
-        xf: &Affine3A,
-        q: [Vec3; 4],
-    ) {
+    pub fn add_quad(&mut self, object: ObjectId, material: MaterialId, xf: &Affine3A, q: [Vec3; 4]) {
         self.add_mesh(object, material, xf, &q, &[[0, 1, 2], [0, 2, 3]]);
     }
 
     /// Adds the six faces of the box `[min, max]` (local frame) transformed by `xf`.
-    pub fn add_box(
-        &mut self,
-        object: ObjectId,
-        material: MaterialId,
-        xf: &Affine3A,
-        min: Vec3,
-        max: Vec3,
-    ) {
+    pub fn add_box(&mut self, object: ObjectId, material: MaterialId, xf: &Affine3A, min: Vec3, max: Vec3) {
         let c = |i: u32| {
             Vec3::new(
                 if i & 1 == 0 { min.x } else { max.x },
@@ -333,18 +295,10 @@ impl SceneBuilder {
         };
         let corners: Vec<Vec3> = (0..8).map(c).collect();
         // Outward-facing quads (counter-clockwise seen from outside).
-        const FACES: [[u32; 4]; 6] = [
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-        ];
-        let tris: Vec<[u32; 3]> = FACES
-            .iter()
-            .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
-            .collect();
+        const FACES: [[u32; 4]; 6] =
+            [[0, 4, 6, 2], [1, 3, 7, 5], [0, 1, 5, 4], [2, 6, 7, 3], [0, 2, 3, 1], [4, 5, 7, 6]];
+        let tris: Vec<[u32; 3]> =
+            FACES.iter().flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]]).collect();
         self.add_mesh(object, material, xf, &corners, &tris);
     }
 
@@ -441,30 +395,20 @@ impl SceneBuilder {
     /// Validates and returns the scene: at least one triangle, finite vertices, indices in range,
     /// every triangle's object and material defined. Degenerate (zero-area) triangles are dropped.
     pub fn build(self) -> Result<Scene> {
-        let invalid = |message: String| SimError::InvalidScene {
-            scene: self.scene_name.clone(),
-            message,
-        };
+        let invalid = |message: String| SimError::InvalidScene { scene: self.scene_name.clone(), message };
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
-            return Err(invalid(format!(
-                "vertex {i} is not finite ({})",
-                self.positions[i]
-            )));
+            return Err(invalid(format!("vertex {i} is not finite ({})", self.positions[i])));
         }
         let nv = self.positions.len() as u32;
         let mut keep = Vec::with_capacity(self.triangles.len());
         for (t, tri) in self.triangles.iter().enumerate() {
             if tri.iter().any(|&i| i >= nv) {
-                return Err(invalid(format!(
-                    "triangle {t} indexes a vertex beyond the {nv} there are"
-                )));
+                return Err(invalid(format!("triangle {t} indexes a vertex beyond the {nv} there are")));
             }
             if self.triangle_object[t] as usize >= self.objects.len()
                 || self.triangle_material[t] as usize >= self.materials.len()
             {
-                return Err(invalid(format!(
-                    "triangle {t} refers to an undefined object or material"
-                )));
+                return Err(invalid(format!("triangle {t} refers to an undefined object or material")));
             }
             let [a, b, c] = tri.map(|i| self.positions[i as usize]);
             if (b - a).cross(c - a).length_squared() > 1e-14 {
@@ -472,9 +416,7 @@ impl SceneBuilder {
             }
         }
         if keep.is_empty() {
-            return Err(invalid(
-                "no triangles (an empty scene or only degenerate faces)".into(),
-            ));
+            return Err(invalid("no triangles (an empty scene or only degenerate faces)".into()));
         }
         let triangles = keep.iter().map(|&t| self.triangles[t]).collect();
         let triangle_object = keep.iter().map(|&t| self.triangle_object[t]).collect();
@@ -508,10 +450,7 @@ mod tests {
         assert_eq!(s.bounds(), (Vec3::ZERO, Vec3::ONE));
 
         let empty = SceneBuilder::new("empty").build().unwrap_err().to_string();
-        assert!(
-            empty.contains("empty") && empty.contains("no triangles"),
-            "{empty}"
-        );
+        assert!(empty.contains("empty") && empty.contains("no triangles"), "{empty}");
 
         let mut b = SceneBuilder::new("nan");
         let m = b.material(Material::solid_srgb([1, 2, 3]));
@@ -525,13 +464,7 @@ mod tests {
         let mut b = SceneBuilder::new("t");
         let m = b.material(Material::solid_srgb([1, 2, 3]));
         let o = b.object("b", None, ObjectKind::Clutter);
-        b.add_box(
-            o,
-            m,
-            &Affine3A::IDENTITY,
-            Vec3::splat(-1.0),
-            Vec3::splat(1.0),
-        );
+        b.add_box(o, m, &Affine3A::IDENTITY, Vec3::splat(-1.0), Vec3::splat(1.0));
         let s = b.build().unwrap();
         for t in 0..s.triangles.len() {
             let [a, bb, c] = s.triangle(t);

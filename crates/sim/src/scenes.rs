@@ -25,12 +25,8 @@ impl Split {
     /// Scene names of the split, in order.
     pub fn scene_names(self) -> Vec<String> {
         match self {
-            Split::Train => (0..TRAIN_HOUSES)
-                .map(|i| format!("house:train/{i}"))
-                .collect(),
-            Split::Test => (0..TEST_HOUSES)
-                .map(|i| format!("house:test/{i}"))
-                .collect(),
+            Split::Train => (0..TRAIN_HOUSES).map(|i| format!("house:train/{i}")).collect(),
+            Split::Test => (0..TEST_HOUSES).map(|i| format!("house:test/{i}")).collect(),
         }
     }
 }
@@ -43,18 +39,10 @@ pub fn house_seed(name: &str) -> Option<Result<u64>> {
     Some((|| {
         if let Some(i) = rest.strip_prefix("train/") {
             let i = parse(i)?;
-            if i < TRAIN_HOUSES {
-                Ok(train_seed(i))
-            } else {
-                Err(bad())
-            }
+            if i < TRAIN_HOUSES { Ok(train_seed(i)) } else { Err(bad()) }
         } else if let Some(i) = rest.strip_prefix("test/") {
             let i = parse(i)?;
-            if i < TEST_HOUSES {
-                Ok(test_seed(i))
-            } else {
-                Err(bad())
-            }
+            if i < TEST_HOUSES { Ok(test_seed(i)) } else { Err(bad()) }
         } else if let Some(n) = rest.strip_prefix("seed/") {
             n.parse::<u64>().map_err(|_| bad())
         } else {
@@ -82,87 +70,23 @@ pub fn two_rooms(door_m: f32) -> Scene {
     let m = b.material(Material::solid_srgb([180, 180, 180]));
     let s = b.object("structure", None, ObjectKind::Structure);
     let id = Affine3A::IDENTITY;
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(0.0, -0.1, 0.0),
-        Vec3::new(6.0, 0.0, 3.0),
-    );
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(0.0, 2.5, 0.0),
-        Vec3::new(6.0, 2.6, 3.0),
-    );
+    b.add_box(s, m, &id, Vec3::new(0.0, -0.1, 0.0), Vec3::new(6.0, 0.0, 3.0));
+    b.add_box(s, m, &id, Vec3::new(0.0, 2.5, 0.0), Vec3::new(6.0, 2.6, 3.0));
     let t = 0.1;
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(-t, 0.0, -t),
-        Vec3::new(6.0 + t, 2.5, 0.0),
-    );
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(-t, 0.0, 3.0),
-        Vec3::new(6.0 + t, 2.5, 3.0 + t),
-    );
+    b.add_box(s, m, &id, Vec3::new(-t, 0.0, -t), Vec3::new(6.0 + t, 2.5, 0.0));
+    b.add_box(s, m, &id, Vec3::new(-t, 0.0, 3.0), Vec3::new(6.0 + t, 2.5, 3.0 + t));
     b.add_box(s, m, &id, Vec3::new(-t, 0.0, 0.0), Vec3::new(0.0, 2.5, 3.0));
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(6.0, 0.0, 0.0),
-        Vec3::new(6.0 + t, 2.5, 3.0),
-    );
+    b.add_box(s, m, &id, Vec3::new(6.0, 0.0, 0.0), Vec3::new(6.0 + t, 2.5, 3.0));
     // Middle wall at x = 3 with a door centred at z = 1.5.
     let (d0, d1) = (1.5 - door_m / 2.0, 1.5 + door_m / 2.0);
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(2.95, 0.0, 0.0),
-        Vec3::new(3.05, 2.5, d0),
-    );
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(2.95, 0.0, d1),
-        Vec3::new(3.05, 2.5, 3.0),
-    );
-    b.add_box(
-        s,
-        m,
-        &id,
-        Vec3::new(2.95, 2.05, d0),
-        Vec3::new(3.05, 2.5, d1),
-    );
+    b.add_box(s, m, &id, Vec3::new(2.95, 0.0, 0.0), Vec3::new(3.05, 2.5, d0));
+    b.add_box(s, m, &id, Vec3::new(2.95, 0.0, d1), Vec3::new(3.05, 2.5, 3.0));
+    b.add_box(s, m, &id, Vec3::new(2.95, 2.05, d0), Vec3::new(3.05, 2.5, d1));
     // A table: top at 0.75 m on four thin legs (free under it but for the legs).
-    let tbl = b.object(
-        "dining_table_0",
-        Some(tlo2m_core::ObjectClass::DiningTable),
-        ObjectKind::Furniture,
-    );
-    b.add_box(
-        tbl,
-        m,
-        &id,
-        Vec3::new(1.0, 0.72, 1.0),
-        Vec3::new(2.0, 0.75, 2.0),
-    );
+    let tbl = b.object("dining_table_0", Some(tlo2m_core::ObjectClass::DiningTable), ObjectKind::Furniture);
+    b.add_box(tbl, m, &id, Vec3::new(1.0, 0.72, 1.0), Vec3::new(2.0, 0.75, 2.0));
     for (x, z) in [(1.0, 1.0), (1.96, 1.0), (1.0, 1.96), (1.96, 1.96)] {
-        b.add_box(
-            tbl,
-            m,
-            &id,
-            Vec3::new(x, 0.0, z),
-            Vec3::new(x + 0.04, 0.72, z + 0.04),
-        );
+        b.add_box(tbl, m, &id, Vec3::new(x, 0.0, z), Vec3::new(x + 0.04, 0.72, z + 0.04));
     }
     b.build().expect("the canonical scene is valid")
 }

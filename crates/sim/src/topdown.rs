@@ -32,10 +32,7 @@ impl TopDown {
             .flat_map_iter(|i| {
                 let (c, r) = spec.cell_from_index(i);
                 let (x, z) = spec.center(c, r);
-                let ray = Ray {
-                    origin: Vec3::new(x as f32, VIEW_HEIGHT_M, z as f32),
-                    dir: Vec3::NEG_Y,
-                };
+                let ray = Ray { origin: Vec3::new(x as f32, VIEW_HEIGHT_M, z as f32), dir: Vec3::NEG_Y };
                 match world.bvh.cast(&ray, 0.0, VIEW_HEIGHT_M + 0.2) {
                     None => [255, 255, 255],
                     Some(hit) => {
@@ -56,11 +53,7 @@ impl TopDown {
                             let m = &scene.materials[scene.triangle_material[t] as usize];
                             let p = ray.origin + ray.dir * hit.t;
                             let albedo = texture_color(m.color, &m.texture, p, Vec3::Y);
-                            let fade = if world.nav.is_navigable(x, z) {
-                                0.0
-                            } else {
-                                0.55
-                            };
+                            let fade = if world.nav.is_navigable(x, z) { 0.0 } else { 0.55 };
                             let c = linear_to_srgb(albedo);
                             c.map(|v| (v as f32 * (1.0 - fade) + 235.0 * fade) as u8)
                         }
@@ -77,12 +70,7 @@ impl TopDown {
             let n = ((w[0].distance_to(&w[1]) / self.spec.cell_m).ceil() as usize).max(1);
             for k in 0..=n {
                 let t = k as f64 / n as f64;
-                self.dot(
-                    w[0].x + t * (w[1].x - w[0].x),
-                    w[0].z + t * (w[1].z - w[0].z),
-                    1,
-                    color,
-                );
+                self.dot(w[0].x + t * (w[1].x - w[0].x), w[0].z + t * (w[1].z - w[0].z), 1, color);
             }
         }
         if let (Some(a), Some(b)) = (poses.first(), poses.last()) {
@@ -99,11 +87,7 @@ impl TopDown {
         for dr in -r..=r {
             for dc in -r..=r {
                 let (cc, rr) = (c as i64 + dc, row as i64 + dr);
-                if cc >= 0
-                    && rr >= 0
-                    && (cc as usize) < self.spec.width
-                    && (rr as usize) < self.spec.height
-                {
+                if cc >= 0 && rr >= 0 && (cc as usize) < self.spec.width && (rr as usize) < self.spec.height {
                     let i = 3 * self.spec.index(cc as usize, rr as usize);
                     self.rgb[i..i + 3].copy_from_slice(&color);
                 }

@@ -63,10 +63,8 @@ impl World {
     pub fn info(&self) -> SceneInfo {
         let s = &self.scene;
         let (lo, hi) = s.bounds();
-        let mut per_class: BTreeMap<String, usize> = ObjectClass::ALL
-            .iter()
-            .map(|c| (c.name().to_string(), 0))
-            .collect();
+        let mut per_class: BTreeMap<String, usize> =
+            ObjectClass::ALL.iter().map(|c| (c.name().to_string(), 0)).collect();
         let mut clutter = 0;
         for o in &s.objects {
             match o.class {

@@ -6,11 +6,7 @@ use tlo2m_sim::{EpisodeConfig, Split, World, generate_episode};
 #[test]
 fn hundred_seeded_episodes_have_protocol_lengths() {
     let names = Split::Train.scene_names();
-    let worlds: Vec<World> = names
-        .iter()
-        .take(5)
-        .map(|n| World::load(n).unwrap())
-        .collect();
+    let worlds: Vec<World> = names.iter().take(5).map(|n| World::load(n).unwrap()).collect();
     let cfg = EpisodeConfig::default();
     let mut lengths = Vec::new();
     for seed in 0..100u64 {
@@ -23,10 +19,7 @@ fn hundred_seeded_episodes_have_protocol_lengths() {
         lengths.push(n as f64);
     }
     let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
-    assert!(
-        (45.0..=57.0).contains(&mean),
-        "mean outbound length {mean:.1}"
-    );
+    assert!((45.0..=57.0).contains(&mean), "mean outbound length {mean:.1}");
 }
 
 #[test]

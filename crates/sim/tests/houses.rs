@@ -10,10 +10,7 @@ fn check_split(split: Split) {
         let world = World::load(&name).unwrap();
         let info = world.info();
         let area = info.navigable_area_m2;
-        assert!(
-            (40.0..=150.0).contains(&area),
-            "{name}: navigable area {area:.1} m²"
-        );
+        assert!((40.0..=150.0).contains(&area), "{name}: navigable area {area:.1} m²");
         // Connected: the main region holds (nearly) every standable cell. Pockets such as the
         // inside of a wardrobe may exist but must be tiny.
         let standable: usize = (0..world.nav.spec().len())
@@ -47,10 +44,7 @@ fn check_split(split: Split) {
         }
     }
     for c in ObjectClass::ALL {
-        assert!(
-            split_classes.contains(c.name()),
-            "{split:?}: no {c} in any house"
-        );
+        assert!(split_classes.contains(c.name()), "{split:?}: no {c} in any house");
     }
 }
 

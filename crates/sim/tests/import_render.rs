@@ -6,31 +6,19 @@ use tlo2m_sim::{Detector, Observer, RenderConfig, World, load_scene};
 #[test]
 fn same_seed_same_images_on_any_thread_count() {
     let w = World::load("house:test/0").unwrap();
-    let obs = Observer::new(
-        &w,
-        RenderConfig {
-            depth_noise_rel: 0.01,
-            ..Default::default()
-        },
-        Detector::default(),
-    );
+    let obs =
+        Observer::new(&w, RenderConfig { depth_noise_rel: 0.01, ..Default::default() }, Detector::default());
     let mut rng = Rng::new(5);
     let (x, z) = w.nav.random_navigable_point(&mut rng);
     let pose = Se2::new(x, z, 0.3);
     let (a, fa) = obs.observe(&pose, 9);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let (b, fb) = pool.install(|| obs.observe(&pose, 9));
     assert_eq!(a, b);
     assert_eq!(fa, fb);
     // A furnished home: several classes in view from most places, and depth returns everywhere.
     let valid = a.depth_m.iter().filter(|d| **d > 0.0).count();
-    assert!(
-        valid as f64 > 0.95 * a.depth_m.len() as f64,
-        "{valid} valid depth pixels"
-    );
+    assert!(valid as f64 > 0.95 * a.depth_m.len() as f64, "{valid} valid depth pixels");
 }
 
 fn write(path: &std::path::Path, text: &str) {
@@ -71,12 +59,7 @@ f 6 11 7
     let path = dir.join("room.obj");
     write(&path, obj);
     let scene = load_scene(path.to_str().unwrap()).unwrap();
-    assert!(
-        scene
-            .objects
-            .iter()
-            .any(|o| o.class == Some(ObjectClass::Chair))
-    );
+    assert!(scene.objects.iter().any(|o| o.class == Some(ObjectClass::Chair)));
     let w = World::from_scene(scene, Default::default()).unwrap();
     let obs = Observer::new(&w, RenderConfig::default(), Detector::Oracle);
     let (o, _) = obs.observe(&Se2::new(0.0, 0.5, 0.0), 0);

@@ -1,4 +1,5 @@
 //! Integration tests of the simulator on the built-in houses.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests fail loudly
 
 mod episodes;
 mod houses;

@@ -13,8 +13,8 @@ use tlo2m_sim::{Bvh, NavGrid, NavGridConfig, RenderConfig, Renderer, load_scene}
 /// Example: tlo2m perf --json perf.json
 #[derive(clap::Args)]
 pub struct Args {
-    /// Write the JSON report to this file (it is always printed).
-    #[arg(long)]
+    /// Also write the JSON report (always printed on stdout) to this file.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "-")]
     json: Option<PathBuf>,
     /// Scene of the workload.
     #[arg(long, default_value = "house:test/0")]
@@ -56,11 +56,7 @@ struct Machine {
 fn median_min(mut xs: Vec<f64>) -> (f64, f64) {
     xs.sort_by(f64::total_cmp);
     let n = xs.len();
-    let med = if n % 2 == 1 {
-        xs[n / 2]
-    } else {
-        0.5 * (xs[n / 2 - 1] + xs[n / 2])
-    };
+    let med = if n % 2 == 1 { xs[n / 2] } else { 0.5 * (xs[n / 2 - 1] + xs[n / 2]) };
     (med, xs[0])
 }
 
@@ -100,28 +96,19 @@ pub fn run(a: Args) -> Result<()> {
         navs.push(ms);
         nav = Some(n?);
     }
-    let Some(nav) = nav else {
-        anyhow::bail!("no navigability grid was built")
-    };
+    let Some(nav) = nav else { anyhow::bail!("no navigability grid was built") };
     let config = RenderConfig::default();
     let renderer = Renderer::new(&scene, &bvh, config);
     let mut rng = Rng::new(0x9E3F);
     let poses: Vec<Se2> = (0..renders)
         .map(|_| {
             let (x, z) = nav.random_navigable_point(&mut rng);
-            Se2::new(
-                x,
-                z,
-                rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
-            )
+            Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
         })
         .collect();
     // One warm-up render, then the timed ones on this thread.
     let _ = renderer.render_serial(&poses[0], 0);
-    let times: Vec<f64> = poses
-        .iter()
-        .map(|p| time(|| renderer.render_serial(p, 0)).1)
-        .collect();
+    let times: Vec<f64> = poses.iter().map(|p| time(|| renderer.render_serial(p, 0)).1).collect();
     let (render_med, render_min) = median_min(times);
     let rays = (config.camera.width * config.camera.height) as f64;
     let threads = rayon::current_num_threads();
@@ -134,9 +121,7 @@ pub fn run(a: Args) -> Result<()> {
         triangles: scene.triangles.len(),
         machine: Machine {
             cpu: cpu_model(),
-            logical_cores: std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1),
+            logical_cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
             rayon_threads: threads,
         },
         kernels: vec![
@@ -172,7 +157,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     let text = serde_json::to_string_pretty(&report)?;
     println!("{text}");
-    if let Some(path) = &a.json {
+    if let Some(path) = a.json.as_ref().filter(|p| p.as_os_str() != "-") {
         tlo2m_sequence::write_atomically(path, text.as_bytes())?;
     }
     Ok(())

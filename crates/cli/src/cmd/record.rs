@@ -35,10 +35,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let noise = parse_noise(&a.noise, a.noise_multiplier)?;
     let config = RecordConfig {
-        episode: EpisodeConfig {
-            noise,
-            ..Default::default()
-        },
+        episode: EpisodeConfig { noise, ..Default::default() },
         detector: parse_detector(&a.detector)?,
         ..Default::default()
     };

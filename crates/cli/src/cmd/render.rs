@@ -17,12 +17,7 @@ pub struct Args {
     #[arg(long)]
     scene: String,
     /// Pose X,Z,YAW_DEG (metres, metres, degrees; yaw 0 faces −Z, positive turns left).
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        conflicts_with = "random",
-        required_unless_present = "random"
-    )]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "random", required_unless_present = "random")]
     pose: Option<String>,
     /// Draw a random navigable pose from this seed.
     #[arg(long)]
@@ -52,20 +47,13 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     if a.width < 8 || a.height < 2 || a.width * a.height > 16_000_000 {
-        bail!(
-            "--width {} --height {}: expected at least 8 × 2 and at most 16 Mpixel",
-            a.width,
-            a.height
-        );
+        bail!("--width {} --height {}: expected at least 8 × 2 and at most 16 Mpixel", a.width, a.height);
     }
     if !(a.vfov_deg > 0.0 && a.vfov_deg < 180.0) {
         bail!("--vfov-deg {}: expected a value in (0, 180)", a.vfov_deg);
     }
     if !(a.depth_noise.is_finite() && (0.0..0.5).contains(&a.depth_noise)) {
-        bail!(
-            "--depth-noise {}: expected a value in [0, 0.5)",
-            a.depth_noise
-        );
+        bail!("--depth-noise {}: expected a value in [0, 0.5)", a.depth_noise);
     }
     let detector = parse_detector(&a.detector)?;
     let world = World::load(&a.scene)?;
@@ -74,11 +62,7 @@ pub fn run(a: Args) -> Result<()> {
         (None, Some(seed)) => {
             let mut rng = Rng::new(seed);
             let (x, z) = world.nav.random_navigable_point(&mut rng);
-            Se2::new(
-                x,
-                z,
-                rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
-            )
+            Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
         }
         (None, None) => bail!("give --pose X,Z,YAW_DEG or --random SEED"),
     };
@@ -97,22 +81,13 @@ pub fn run(a: Args) -> Result<()> {
     let mm: Vec<u16> = obs.depth_m.iter().map(|&d| depth_mm_from_m(d)).collect();
     write_png_u16(&out("depth.png"), w, h, &mm)?;
     write_png_gray8(&out("semantic.png"), w, h, &obs.semantic)?;
-    write_png_rgb8(
-        &out("semantic_color.png"),
-        w,
-        h,
-        &colorize(&obs.semantic, &obs.rgb),
-    )?;
-    let classes: Vec<&str> = ObjectClass::ALL
-        .iter()
-        .filter(|c| obs.semantic.contains(&c.id()))
-        .map(|c| c.name())
-        .collect();
-    let gt_classes: Vec<&str> = ObjectClass::ALL
-        .iter()
-        .filter(|c| frame.class_id.contains(&c.id()))
-        .map(|c| c.name())
-        .collect();
+    write_png_rgb8(&out("semantic_color.png"), w, h, &colorize(&obs.semantic, &obs.rgb))?;
+    let max_depth = observer.render_config().max_depth_m;
+    write_png_gray8(&out("depth_preview.png"), w, h, &depth_preview(&obs.depth_m, max_depth))?;
+    let classes: Vec<&str> =
+        ObjectClass::ALL.iter().filter(|c| obs.semantic.contains(&c.id())).map(|c| c.name()).collect();
+    let gt_classes: Vec<&str> =
+        ObjectClass::ALL.iter().filter(|c| frame.class_id.contains(&c.id())).map(|c| c.name()).collect();
     let meta = serde_json::json!({
         "scene": world.scene.name,
         "pose": { "x_m": pose.x, "z_m": pose.z, "yaw_deg": pose.yaw.to_degrees() },

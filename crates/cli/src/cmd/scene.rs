@@ -39,24 +39,14 @@ pub fn run(c: Command) -> Result<()> {
             let world = World::load(&scene)?;
             println!("{}", serde_json::to_string_pretty(&world.info())?);
         }
-        Command::Topdown {
-            scene,
-            out,
-            m_per_px,
-            episode,
-        } => {
-            if !(m_per_px.is_finite() && m_per_px >= 0.002 && m_per_px <= 1.0) {
+        Command::Topdown { scene, out, m_per_px, episode } => {
+            if !(0.002..=1.0).contains(&m_per_px) {
                 bail!("--m-per-px {m_per_px}: expected a value in [0.002, 1]");
             }
             let world = World::load(&scene)?;
             let mut img = TopDown::render(&world, m_per_px);
             if let Some(seed) = episode {
-                let ep = generate_episode(
-                    &world.nav,
-                    &world.scene.name,
-                    &EpisodeConfig::default(),
-                    seed,
-                )?;
+                let ep = generate_episode(&world.nav, &world.scene.name, &EpisodeConfig::default(), seed)?;
                 img.draw_path(&ep.poses, [20, 60, 230]);
             }
             write_png_rgb8(&out, img.spec.width, img.spec.height, &img.rgb)?;

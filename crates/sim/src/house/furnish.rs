@@ -9,7 +9,7 @@
 //! single connected region.
 
 use super::HouseConfig;
-use super::models::{self as m, Mats, Obj, PanelKind, frame, u};
+use super::models::{self as m, Mats, Obj, PanelKind, Shape, frame, u};
 use super::plan::{OpeningKind, Plan, Rect, compose};
 use crate::{ObjectKind, RoomKind, SceneBuilder};
 use glam::{Affine3A, Vec2, Vec3};
@@ -18,8 +18,9 @@ use tlo2m_core::{NUM_CLASSES, ObjectClass, Rng};
 
 /// Obstacles are what reaches into [BAND_LO_M, agent height] (PROTOCOL.md, "Maps").
 const BAND_LO_M: f32 = 0.1;
-/// Placement grid cell, metres.
-const CELL_M: f32 = 0.05;
+/// Placement grid cell, metres: finer than the navigability grid, so that no strip of free
+/// floor it could see slips between this grid's cell centres.
+const CELL_M: f32 = 0.025;
 /// Gap between furniture and the wall behind it (clears the baseboard), metres.
 const WALL_GAP_M: f32 = 0.02;
 /// Tolerance of the containment and overlap tests, metres.
@@ -30,8 +31,14 @@ const OPEN_CLEARANCE_M: f32 = 0.8;
 const DOOR_SIDE_M: f32 = 0.3;
 /// Where, in front of an opening, the connectivity check starts from, metres.
 const ANCHOR_DEPTH_M: f32 = 0.5;
-/// Offsets from the agent radius at which no pocket may be cut off, metres.
-const POCKET_RADII_M: [f32; 5] = [-0.05, -0.025, 0.0, 0.025, 0.05];
+/// Farthest distance the distance field needs to be exact to, metres (above every threshold).
+const DIST_REACH_M: f32 = 0.45;
+/// Clearance above the agent radius that counts as surely free on any grid, metres.
+const AMBIGUOUS_M: f32 = 0.03;
+/// How far (in cells) barely-free floor may lie from surely free floor.
+const AMBIGUOUS_REACH_CELLS: usize = 2;
+/// No pocket may be cut off at any radius within this of the agent's, metres.
+const POCKET_MARGIN_M: f32 = 0.05;
 
 /// How a piece is labelled in the scene.
 #[derive(Clone, Copy, Debug)]
@@ -64,22 +71,13 @@ impl Grid {
         let s = rect.size();
         let nx = ((s.x / CELL_M).floor() as usize).max(1);
         let nz = ((s.y / CELL_M).floor() as usize).max(1);
-        let origin = rect.lo
-            + (s - Vec2::new(nx as f32, nz as f32) * CELL_M) * 0.5
-            + Vec2::splat(CELL_M * 0.5);
-        let mut g = Self {
-            origin,
-            nx,
-            nz,
-            dist: vec![0.0; nx * nz],
-        };
+        let origin =
+            rect.lo + (s - Vec2::new(nx as f32, nz as f32) * CELL_M) * 0.5 + Vec2::splat(CELL_M * 0.5);
+        let mut g = Self { origin, nx, nz, dist: vec![0.0; nx * nz] };
         for j in 0..nz {
             for i in 0..nx {
                 let p = g.centre(i, j);
-                let d = (p.x - rect.lo.x)
-                    .min(rect.hi.x - p.x)
-                    .min(p.y - rect.lo.y)
-                    .min(rect.hi.y - p.y);
+                let d = (p.x - rect.lo.x).min(rect.hi.x - p.x).min(p.y - rect.lo.y).min(rect.hi.y - p.y);
                 g.dist[j * nx + i] = d.max(0.0);
             }
         }
@@ -97,38 +95,52 @@ impl Grid {
         j * self.nx + i
     }
 
-    /// The distance field with `rects` added as obstacles.
-    fn with(&self, rects: &[Rect]) -> Vec<f32> {
+    /// The distance field with `shapes` added as obstacles. Only cells within
+    /// [`DIST_REACH_M`] of a shape are updated: no threshold of the checks is larger.
+    fn with(&self, shapes: &[Shape]) -> Vec<f32> {
         let mut d = self.dist.clone();
-        for j in 0..self.nz {
-            for i in 0..self.nx {
-                let p = self.centre(i, j);
-                let k = j * self.nx + i;
-                for r in rects {
-                    d[k] = d[k].min(r.distance(p));
+        for s in shapes {
+            let b = s.bounds();
+            let lo = ((b.lo - Vec2::splat(DIST_REACH_M) - self.origin) / CELL_M).floor().max(Vec2::ZERO);
+            let hi = ((b.hi + Vec2::splat(DIST_REACH_M) - self.origin) / CELL_M).ceil();
+            let (i0, j0) = (lo.x as usize, lo.y as usize);
+            let (i1, j1) =
+                ((hi.x.max(0.0) as usize).min(self.nx - 1), (hi.y.max(0.0) as usize).min(self.nz - 1));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let k = j * self.nx + i;
+                    d[k] = d[k].min(s.distance(self.centre(i, j)));
                 }
             }
         }
         d
     }
 
-    /// Cells with clearance ≥ `r` reached from `seed` (4-connected).
-    fn flood(&self, dist: &[f32], r: f32, seed: usize, seen: &mut Vec<bool>) -> usize {
-        seen.clear();
-        seen.resize(dist.len(), false);
-        if dist[seed] < r {
-            return 0;
+    /// Bottleneck clearance of the widest 4-connected path from `seed` to every cell, capped
+    /// at `cap`; cells of clearance below `floor` are neither entered nor crossed (−1).
+    fn widest(&self, dist: &[f32], seed: usize, floor: f32, cap: f32, best: &mut Vec<f32>) {
+        use std::collections::BinaryHeap;
+        best.clear();
+        best.resize(dist.len(), -1.0);
+        let key = |v: f32| (v.max(0.0) * 1e5) as u32;
+        let mut heap = BinaryHeap::new();
+        let v0 = dist[seed].min(cap);
+        if v0 < floor {
+            return;
         }
-        let mut stack = vec![seed];
-        seen[seed] = true;
-        let mut n = 0;
-        while let Some(k) = stack.pop() {
-            n += 1;
+        best[seed] = v0;
+        heap.push((key(v0), seed));
+        while let Some((kv, k)) = heap.pop() {
+            let v = best[k];
+            if kv < key(v) {
+                continue;
+            }
             let (i, j) = (k % self.nx, k / self.nx);
             let mut visit = |q: usize| {
-                if !seen[q] && dist[q] >= r {
-                    seen[q] = true;
-                    stack.push(q);
+                let nv = v.min(dist[q]);
+                if nv >= floor && nv > best[q] {
+                    best[q] = nv;
+                    heap.push((key(nv), q));
                 }
             };
             if i > 0 {
@@ -144,7 +156,6 @@ impl Grid {
                 visit(k + self.nx);
             }
         }
-        n
     }
 }
 
@@ -154,6 +165,9 @@ struct RoomState {
     rect: Rect,
     zones: Vec<Rect>,
     anchors: Vec<usize>,
+    /// Bottleneck clearance each anchor must keep to the first: the passage width, or less
+    /// where the bare room (door leaves) already narrows it.
+    need: Vec<f32>,
     items: Vec<Item>,
     grid: Grid,
     free0: usize,
@@ -199,11 +213,7 @@ fn side_theta(side: usize) -> f32 {
 }
 
 fn side_range(rect: &Rect, side: usize) -> (f32, f32) {
-    if side < 2 {
-        (rect.lo.x, rect.hi.x)
-    } else {
-        (rect.lo.y, rect.hi.y)
-    }
+    if side < 2 { (rect.lo.x, rect.hi.x) } else { (rect.lo.y, rect.hi.y) }
 }
 
 /// The frame of a piece standing against side `side` of `rect`, centred at `along`, `gap` off the wall.
@@ -218,13 +228,10 @@ fn wall_frame(rect: &Rect, side: usize, along: f32, gap: f32, y: f32) -> Affine3
 }
 
 fn group_bounds(group: &Group) -> (Vec3, Vec3) {
-    group.iter().fold(
-        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-        |(a, b), (o, _)| {
-            let (lo, hi) = o.bounds();
-            (a.min(lo), b.max(hi))
-        },
-    )
+    group.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), (o, _)| {
+        let (lo, hi) = o.bounds();
+        (a.min(lo), b.max(hi))
+    })
 }
 
 fn moved(group: &Group, xf: &Affine3A) -> Group {
@@ -246,17 +253,11 @@ pub(super) struct Furnisher<'a> {
     counts: [usize; NUM_CLASSES],
     names: Vec<(&'static str, usize)>,
     surfaces: Vec<Surface>,
-    seen: Vec<bool>,
+    scratch: Vec<f32>,
 }
 
 impl<'a> Furnisher<'a> {
-    pub fn new(
-        b: SceneBuilder,
-        mats: Mats,
-        rng: Rng,
-        cfg: &'a HouseConfig,
-        plan: &'a Plan,
-    ) -> Self {
+    pub fn new(b: SceneBuilder, mats: Mats, rng: Rng, cfg: &'a HouseConfig, plan: &'a Plan) -> Self {
         let mut rooms: Vec<RoomState> = plan
             .rooms
             .iter()
@@ -268,6 +269,7 @@ impl<'a> Furnisher<'a> {
                     rect: r.clear,
                     zones: Vec::new(),
                     anchors: Vec::new(),
+                    need: Vec::new(),
                     items: Vec::new(),
                     grid,
                     free0: 0,
@@ -293,31 +295,25 @@ impl<'a> Furnisher<'a> {
                 if let Some(z) = Rect::new(p, q).intersect(&room.rect) {
                     room.zones.push(z);
                 }
-                let anchor = compose(
-                    (op.s0 + op.s1) * 0.5,
-                    face + sign * ANCHOR_DEPTH_M,
-                    op.along_x,
-                );
+                let anchor = compose((op.s0 + op.s1) * 0.5, face + sign * ANCHOR_DEPTH_M, op.along_x);
                 let cell = room.grid.cell_of(anchor);
                 room.anchors.push(cell);
             }
             if let Some((r, rect)) = op.leaf_rect(&plan.rooms) {
                 let room = &mut rooms[r];
-                room.items.push(Item {
-                    rect,
-                    y0: 0.0,
-                    y1: op.top_m,
-                });
-                room.grid.dist = room.grid.with(&[rect]);
+                room.items.push(Item { rect, y0: 0.0, y1: op.top_m });
+                room.grid.dist = room.grid.with(&[Shape::Rect(rect)]);
             }
         }
+        let radius = cfg.agent_radius_m;
+        let passage = (cfg.min_passage_m * 0.5).max(radius);
+        let mut best = Vec::new();
         for room in &mut rooms {
-            room.free0 = room
-                .grid
-                .dist
-                .iter()
-                .filter(|&&d| d >= cfg.agent_radius_m)
-                .count();
+            room.free0 = room.grid.dist.iter().filter(|&&d| d >= radius).count();
+            if let Some(&first) = room.anchors.first() {
+                room.grid.widest(&room.grid.dist, first, radius - POCKET_MARGIN_M, passage, &mut best);
+                room.need = room.anchors.iter().map(|&a| best[a].min(passage)).collect();
+            }
         }
         Self {
             b,
@@ -329,8 +325,17 @@ impl<'a> Furnisher<'a> {
             counts: [0; NUM_CLASSES],
             names: Vec::new(),
             surfaces: Vec::new(),
-            seen: Vec::new(),
+            scratch: Vec::new(),
         }
+    }
+
+    /// Whether every bare room (walls, doors and their leaves) passes the walkability checks;
+    /// if one does not, no furniture could ever go into it.
+    pub fn bare_rooms_walkable(&mut self) -> bool {
+        (0..self.rooms.len()).all(|r| {
+            let dist = self.rooms[r].grid.dist.clone();
+            self.nav_ok(r, &dist)
+        })
     }
 
     /// Number of pieces of each class placed so far.
@@ -341,37 +346,56 @@ impl<'a> Furnisher<'a> {
     // -----------------------------------------------------------------------------------------
     // The placer.
 
+    /// The walkability checks of room `r` with distance field `dist`.
+    ///
+    /// Rather than flood-filling at a few radii, this computes for every cell the bottleneck
+    /// clearance of the best path to the first door approach (a widest-path search). A cell of
+    /// clearance `d` that can only be reached through a narrower neck `b < d` is an island for
+    /// every radius in (b, d]; the house is rejected if that range meets
+    /// [radius − POCKET_MARGIN_M, radius + POCKET_MARGIN_M], so that grids which blur
+    /// obstacles by up to that margin still see one connected region.
     fn nav_ok(&mut self, r: usize, dist: &[f32]) -> bool {
         let room = &self.rooms[r];
         let Some(&first) = room.anchors.first() else {
             return true;
         };
-        let grid = room.grid.clone();
-        let anchors = room.anchors.clone();
-        let free0 = room.free0;
         let radius = self.cfg.agent_radius_m;
         let passage = (self.cfg.min_passage_m * 0.5).max(radius);
-        if anchors.iter().any(|&a| dist[a] < passage) {
+        if room.anchors.iter().zip(&room.need).any(|(&a, &n)| dist[a] < n) {
             return false;
         }
-        let mut seen = std::mem::take(&mut self.seen);
-        grid.flood(dist, passage, first, &mut seen);
-        let mut ok = anchors.iter().all(|&a| seen[a]);
-        if ok {
-            let free = dist.iter().filter(|&&d| d >= radius).count();
-            ok = free as f32 >= self.cfg.min_free_fraction * free0 as f32;
+        let free = dist.iter().filter(|&&d| d >= radius).count();
+        if (free as f32) < self.cfg.min_free_fraction * room.free0 as f32 {
+            return false;
         }
+        let (lo, hi) = (radius - POCKET_MARGIN_M, radius + POCKET_MARGIN_M);
+        let mut best = std::mem::take(&mut self.scratch);
+        room.grid.widest(dist, first, lo, passage.max(hi), &mut best);
+        let mut ok = room.anchors.iter().zip(&room.need).all(|(&a, &n)| best[a] >= n - 1e-5)
+            && dist.iter().zip(&best).all(|(&d, &b)| d < lo || b >= d.min(hi) - 1e-5);
         if ok {
-            for off in POCKET_RADII_M {
-                let rr = radius + off;
-                let total = dist.iter().filter(|&&d| d >= rr).count();
-                if grid.flood(dist, rr, first, &mut seen) != total {
-                    ok = false;
-                    break;
+            // A grid that blurs obstacles by a little can break a long strip of barely-free
+            // floor into pieces: every cell free at the agent's radius must lie next to floor
+            // that is free, and connected, with a margin to spare.
+            let solid = radius + AMBIGUOUS_M;
+            let mut near: Vec<bool> = best.iter().map(|&b| b >= solid).collect();
+            let g = &room.grid;
+            for _ in 0..AMBIGUOUS_REACH_CELLS {
+                let prev = near.clone();
+                for k in 0..near.len() {
+                    if prev[k] {
+                        continue;
+                    }
+                    let (i, j) = (k % g.nx, k / g.nx);
+                    near[k] = (i > 0 && prev[k - 1])
+                        || (i + 1 < g.nx && prev[k + 1])
+                        || (j > 0 && prev[k - g.nx])
+                        || (j + 1 < g.nz && prev[k + g.nx]);
                 }
             }
+            ok = dist.iter().zip(&near).all(|(&d, &n)| d < radius || n);
         }
-        self.seen = seen;
+        self.scratch = best;
         ok
     }
 
@@ -395,15 +419,15 @@ impl<'a> Furnisher<'a> {
                     if room.zones.iter().any(|z| z.overlaps(&fp, EPS)) {
                         return false;
                     }
-                    if room.items.iter().any(|it| {
-                        it.rect.overlaps(&fp, EPS) && it.y0 < hi.y - EPS && lo.y < it.y1 - EPS
-                    }) {
+                    if room
+                        .items
+                        .iter()
+                        .any(|it| it.rect.overlaps(&fp, EPS) && it.y0 < hi.y - EPS && lo.y < it.y1 - EPS)
+                    {
                         return false;
                     }
                 }
-                if let Some(b) = o.band_footprint(BAND_LO_M, band_hi) {
-                    obstacles.push(b);
-                }
+                obstacles.extend(o.band_shapes(BAND_LO_M, band_hi));
             }
         }
         if !obstacles.is_empty() {
@@ -417,11 +441,7 @@ impl<'a> Furnisher<'a> {
             let (lo, hi) = o.bounds();
             if hi.y > 0.03 {
                 let rect = Rect::new(Vec2::new(lo.x, lo.z), Vec2::new(hi.x, hi.z));
-                self.rooms[r].items.push(Item {
-                    rect,
-                    y0: lo.y,
-                    y1: hi.y,
-                });
+                self.rooms[r].items.push(Item { rect, y0: lo.y, y1: hi.y });
             }
             self.commit(o, *label);
         }
@@ -432,11 +452,7 @@ impl<'a> Furnisher<'a> {
         let (name, class, kind) = match label {
             Label::Class(c) => {
                 self.counts[c.index()] += 1;
-                (
-                    format!("{}_{}", c.name(), self.counts[c.index()]),
-                    Some(c),
-                    ObjectKind::Furniture,
-                )
+                (format!("{}_{}", c.name(), self.counts[c.index()]), Some(c), ObjectKind::Furniture)
             }
             Label::Clutter(n) => (format!("{n}_{}", self.bump(n)), None, ObjectKind::Clutter),
             Label::Structure(n) => (format!("{n}_{}", self.bump(n)), None, ObjectKind::Structure),
@@ -508,18 +524,11 @@ impl<'a> Furnisher<'a> {
         gap: f32,
     ) -> Option<Placed> {
         let xf = wall_frame(&self.rooms[r].rect, side, along, gap, y);
-        self.try_group(r, &moved(group, &xf))
-            .then_some(Placed { xf, side, along })
+        self.try_group(r, &moved(group, &xf)).then_some(Placed { xf, side, along })
     }
 
     /// Tries `group` (local frame centred on the origin) free-standing in room `r`.
-    fn try_free(
-        &mut self,
-        r: usize,
-        group: &Group,
-        tries: usize,
-        thetas: &[f32],
-    ) -> Option<Affine3A> {
+    fn try_free(&mut self, r: usize, group: &Group, tries: usize, thetas: &[f32]) -> Option<Affine3A> {
         let rect = self.rooms[r].rect;
         for t in 0..tries {
             let theta = thetas[t % thetas.len().max(1)];
@@ -534,10 +543,7 @@ impl<'a> Furnisher<'a> {
             let (x, z) = if t % 2 == 0 {
                 let (cx, cz) = ((x0 + x1) * 0.5, (z0 + z1) * 0.5);
                 let (sx, sz) = ((x1 - x0) * 0.2, (z1 - z0) * 0.2);
-                (
-                    u(&mut self.rng, cx - sx, cx + sx),
-                    u(&mut self.rng, cz - sz, cz + sz),
-                )
+                (u(&mut self.rng, cx - sx, cx + sx), u(&mut self.rng, cz - sz, cz + sz))
             } else {
                 (u(&mut self.rng, x0, x1), u(&mut self.rng, z0, z1))
             };
@@ -570,18 +576,9 @@ impl<'a> Furnisher<'a> {
 
     fn add_surface(&mut self, room: usize, o: &Obj, theta: f32, kind: SurfaceKind, inset: f32) {
         let (lo, hi) = o.bounds();
-        let top = Rect::new(
-            Vec2::new(lo.x + inset, lo.z + inset),
-            Vec2::new(hi.x - inset, hi.z - inset),
-        );
+        let top = Rect::new(Vec2::new(lo.x + inset, lo.z + inset), Vec2::new(hi.x - inset, hi.z - inset));
         if top.lo.x < top.hi.x && top.lo.y < top.hi.y {
-            self.surfaces.push(Surface {
-                room,
-                top,
-                y: hi.y,
-                theta,
-                kind,
-            });
+            self.surfaces.push(Surface { room, top, y: hi.y, theta, kind });
         }
     }
 
@@ -600,12 +597,7 @@ impl<'a> Furnisher<'a> {
         }
         let master = (0..n)
             .filter(|&r| self.rooms[r].kind == RoomKind::Bedroom)
-            .max_by(|&a, &b| {
-                self.rooms[a]
-                    .rect
-                    .area()
-                    .total_cmp(&self.rooms[b].rect.area())
-            });
+            .max_by(|&a, &b| self.rooms[a].rect.area().total_cmp(&self.rooms[b].rect.area()));
         // The rooms that hold mandatory classes first, so that extras never crowd them out.
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by_key(|&r| match self.rooms[r].kind {
@@ -664,15 +656,7 @@ impl<'a> Furnisher<'a> {
                     continue;
                 }
                 let o = m::window(&mut self.rng, w, h);
-                self.try_wall(
-                    r,
-                    &Self::one(o, Label::Structure("window")),
-                    &[side],
-                    8,
-                    sill,
-                    0.0,
-                    0.0,
-                );
+                self.try_wall(r, &Self::one(o, Label::Structure("window")), &[side], 8, sill, 0.0, 0.0);
             }
         }
     }
@@ -686,15 +670,7 @@ impl<'a> Furnisher<'a> {
             }
             let o = m::panel(&mut self.rng, w, h, PanelKind::Picture);
             let sides = self.shuffled_sides();
-            self.try_wall(
-                r,
-                &Self::one(o, Label::Clutter("picture")),
-                &sides,
-                10,
-                y,
-                0.0,
-                0.0,
-            );
+            self.try_wall(r, &Self::one(o, Label::Clutter("picture")), &sides, 10, y, 0.0, 0.0);
         }
     }
 
@@ -702,16 +678,8 @@ impl<'a> Furnisher<'a> {
         let o = m::clock(&mut self.rng);
         let y = u(&mut self.rng, 1.75, 2.0).min(self.plan.ceiling_m - 0.4);
         let sides = self.shuffled_sides();
-        self.try_wall(
-            r,
-            &Self::one(o, Label::Class(ObjectClass::Clock)),
-            &sides,
-            tries,
-            y,
-            0.0,
-            0.0,
-        )
-        .is_some()
+        self.try_wall(r, &Self::one(o, Label::Class(ObjectClass::Clock)), &sides, tries, y, 0.0, 0.0)
+            .is_some()
     }
 
     fn plant(&mut self, r: usize, tall: bool, tries: usize) -> bool {
@@ -732,27 +700,13 @@ impl<'a> Furnisher<'a> {
         .is_some()
     }
 
-    fn simple_wall(
-        &mut self,
-        r: usize,
-        o: Obj,
-        label: Label,
-        tries: usize,
-        corner: f64,
-    ) -> Option<Placed> {
+    fn simple_wall(&mut self, r: usize, o: Obj, label: Label, tries: usize, corner: f64) -> Option<Placed> {
         let sides = self.shuffled_sides();
-        self.try_wall(
-            r,
-            &Self::one(o, label),
-            &sides,
-            tries,
-            0.0,
-            WALL_GAP_M,
-            corner,
-        )
+        self.try_wall(r, &Self::one(o, label), &sides, tries, 0.0, WALL_GAP_M, corner)
     }
 
     /// A cabinet of the given size against a wall; its top becomes a surface.
+    #[allow(clippy::too_many_arguments)]
     fn cabinet_surface(
         &mut self,
         r: usize,
@@ -785,10 +739,7 @@ impl<'a> Furnisher<'a> {
                 .collect();
             for s in cands {
                 let o = m::vase(&mut self.rng, false);
-                if self
-                    .try_on(&Self::one(o, Label::Class(ObjectClass::Vase)), &s, 8)
-                    .is_some()
-                {
+                if self.try_on(&Self::one(o, Label::Class(ObjectClass::Vase)), &s, 8).is_some() {
                     return true;
                 }
             }
@@ -830,13 +781,7 @@ impl<'a> Furnisher<'a> {
         let body = m::furniture_body(&mut self.rng);
         let top_mat = m::tone(
             &mut self.rng,
-            &[
-                [60, 60, 62],
-                [230, 225, 215],
-                [150, 120, 90],
-                [200, 200, 200],
-                [30, 30, 35],
-            ],
+            &[[60, 60, 62], [230, 225, 215], [150, 120, 90], [200, 200, 200], [30, 30, 35]],
             6,
         );
         let fridge_in = self.chance(0.8);
@@ -844,38 +789,20 @@ impl<'a> Furnisher<'a> {
         let reverse = self.chance(0.5);
         let uppers = self.chance(0.75);
         let mut placed_run = None;
-        for shrink in 0..3 {
-            let a = if shrink == 0 {
-                u(&mut self.rng, 0.6, 1.0)
+        for shrink in 0..4 {
+            let a = if shrink == 0 { u(&mut self.rng, 0.6, 1.0) } else { 0.6 };
+            let bw = if shrink == 0 { u(&mut self.rng, 0.3, 0.6) } else { 0.3 };
+            let c = if shrink == 0 { u(&mut self.rng, 0.3, 0.8) } else { 0.3 };
+            let mut mods = if shrink < 3 {
+                vec![Module::Counter(a), Module::Sink, Module::Counter(bw), Module::Oven, Module::Counter(c)]
             } else {
-                0.6
+                vec![Module::Counter(a), Module::Sink, Module::Oven]
             };
-            let bw = if shrink == 0 {
-                u(&mut self.rng, 0.3, 0.6)
-            } else {
-                0.3
-            };
-            let c = if shrink == 0 {
-                u(&mut self.rng, 0.3, 0.8)
-            } else {
-                0.3
-            };
-            let mut mods = vec![
-                Module::Counter(a),
-                Module::Sink,
-                Module::Counter(bw),
-                Module::Oven,
-                Module::Counter(c),
-            ];
             if reverse {
                 mods.reverse();
             }
             if fridge_in && shrink < 2 {
-                if fridge_first {
-                    mods.insert(0, Module::Fridge)
-                } else {
-                    mods.push(Module::Fridge)
-                }
+                if fridge_first { mods.insert(0, Module::Fridge) } else { mods.push(Module::Fridge) }
             }
             let widths: Vec<f32> = mods
                 .iter()
@@ -896,8 +823,7 @@ impl<'a> Furnisher<'a> {
                 let xf = at(xc, 0.0, 0.0);
                 match md {
                     Module::Counter(w) => {
-                        let mut o =
-                            m::cabinet(&mut self.rng, *w, m::COUNTER_H - 0.04, m::COUNTER_D, body);
+                        let mut o = m::cabinet(&mut self.rng, *w, m::COUNTER_H - 0.04, m::COUNTER_D, body);
                         o.cuboid(
                             top_mat,
                             [-w / 2.0, m::COUNTER_H - 0.04, 0.0],
@@ -906,8 +832,7 @@ impl<'a> Furnisher<'a> {
                         group.push((o.transformed(&xf), Label::Clutter("counter")));
                     }
                     Module::Sink => {
-                        let cab =
-                            m::cabinet(&mut self.rng, 0.8, m::COUNTER_H - 0.07, m::COUNTER_D, body);
+                        let cab = m::cabinet(&mut self.rng, 0.8, m::COUNTER_H - 0.07, m::COUNTER_D, body);
                         group.push((cab.transformed(&xf), Label::Clutter("base_cabinet")));
                         let s = m::sink_top(&mut self.rng, 0.8, m::COUNTER_D + 0.02, true);
                         group.push((
@@ -915,10 +840,9 @@ impl<'a> Furnisher<'a> {
                             Label::Class(ObjectClass::Sink),
                         ));
                     }
-                    Module::Oven => group.push((
-                        m::oven(&mut self.rng).transformed(&xf),
-                        Label::Class(ObjectClass::Oven),
-                    )),
+                    Module::Oven => {
+                        group.push((m::oven(&mut self.rng).transformed(&xf), Label::Class(ObjectClass::Oven)))
+                    }
                     Module::Fridge => group.push((
                         m::refrigerator(&mut self.rng).transformed(&xf),
                         Label::Class(ObjectClass::Refrigerator),
@@ -952,9 +876,7 @@ impl<'a> Furnisher<'a> {
                     let (h, y) = (0.7, 1.5 + 0.35);
                     for &(xc, w, md) in &centres {
                         let (kind, name) = match md {
-                            Module::Counter(_) | Module::Sink => {
-                                (PanelKind::UpperCabinet, "wall_cabinet")
-                            }
+                            Module::Counter(_) | Module::Sink => (PanelKind::UpperCabinet, "wall_cabinet"),
                             Module::Oven => (PanelKind::Hood, "cooker_hood"),
                             Module::Fridge => continue,
                         };
@@ -969,10 +891,12 @@ impl<'a> Furnisher<'a> {
             }
             None => {
                 // No wall takes the whole run: the modules one by one.
-                let mut cab =
-                    m::cabinet(&mut self.rng, 0.8, m::COUNTER_H - 0.07, m::COUNTER_D, body);
-                let s = m::sink_top(&mut self.rng, 0.8, m::COUNTER_D + 0.02, true)
-                    .transformed(&at(0.0, m::COUNTER_H - 0.07, 0.0));
+                let mut cab = m::cabinet(&mut self.rng, 0.8, m::COUNTER_H - 0.07, m::COUNTER_D, body);
+                let s = m::sink_top(&mut self.rng, 0.8, m::COUNTER_D + 0.02, true).transformed(&at(
+                    0.0,
+                    m::COUNTER_H - 0.07,
+                    0.0,
+                ));
                 let sides = self.shuffled_sides();
                 let g = vec![
                     (std::mem::take(&mut cab), Label::Clutter("base_cabinet")),
@@ -981,15 +905,7 @@ impl<'a> Furnisher<'a> {
                 self.try_wall(r, &g, &sides, 30, 0.0, WALL_GAP_M, 0.5);
                 let o = m::oven(&mut self.rng);
                 self.simple_wall(r, o, Label::Class(ObjectClass::Oven), 30, 0.5);
-                self.cabinet_surface(
-                    r,
-                    0.6,
-                    m::COUNTER_H,
-                    m::COUNTER_D,
-                    "counter",
-                    SurfaceKind::Counter,
-                    20,
-                );
+                self.cabinet_surface(r, 0.6, m::COUNTER_H, m::COUNTER_D, "counter", SurfaceKind::Counter, 20);
             }
         }
         if !fridge_in || self.counts[ObjectClass::Refrigerator.index()] == 0 {
@@ -1000,11 +916,7 @@ impl<'a> Furnisher<'a> {
     }
 
     fn microwave(&mut self, r: Option<usize>) -> bool {
-        for kind in [
-            SurfaceKind::Counter,
-            SurfaceKind::Cabinet,
-            SurfaceKind::Table,
-        ] {
+        for kind in [SurfaceKind::Counter, SurfaceKind::Cabinet, SurfaceKind::Table] {
             let cands: Vec<Surface> = self
                 .surfaces
                 .iter()
@@ -1016,10 +928,7 @@ impl<'a> Furnisher<'a> {
                 // Back to the wall: the surface's frame has its back at local z = 0.
                 let (lo, hi) = o.bounds();
                 let o = o.transformed(&at(0.0, 0.0, -(lo.z + hi.z) / 2.0));
-                if self
-                    .try_on(&Self::one(o, Label::Class(ObjectClass::Microwave)), &s, 10)
-                    .is_some()
-                {
+                if self.try_on(&Self::one(o, Label::Class(ObjectClass::Microwave)), &s, 10).is_some() {
                     return true;
                 }
             }
@@ -1091,15 +1000,7 @@ impl<'a> Furnisher<'a> {
         if self.chance(0.6) {
             let o = m::panel(&mut self.rng, 0.5, 0.5, PanelKind::Towel);
             let sides = self.shuffled_sides();
-            self.try_wall(
-                r,
-                &Self::one(o, Label::Clutter("towel")),
-                &sides,
-                10,
-                1.2,
-                0.0,
-                0.0,
-            );
+            self.try_wall(r, &Self::one(o, Label::Clutter("towel")), &sides, 10, 1.2, 0.0, 0.0);
         }
         if self.chance(0.4) {
             let o = m::bin(&mut self.rng);
@@ -1112,19 +1013,13 @@ impl<'a> Furnisher<'a> {
 
     fn bath_sink(&mut self, r: usize) -> bool {
         let group = if self.chance(0.5) {
-            Self::one(
-                m::sink_pedestal(&mut self.rng),
-                Label::Class(ObjectClass::Sink),
-            )
+            Self::one(m::sink_pedestal(&mut self.rng), Label::Class(ObjectClass::Sink))
         } else {
             let w = u(&mut self.rng, 0.6, 0.9);
             let body = m::furniture_body(&mut self.rng);
             let cab = m::cabinet(&mut self.rng, w, 0.8, 0.46, body);
             let s = m::sink_top(&mut self.rng, w, 0.48, false).transformed(&at(0.0, 0.8, 0.0));
-            vec![
-                (cab, Label::Clutter("vanity")),
-                (s, Label::Class(ObjectClass::Sink)),
-            ]
+            vec![(cab, Label::Clutter("vanity")), (s, Label::Class(ObjectClass::Sink))]
         };
         let sides = self.shuffled_sides();
         let Some(p) = self.try_wall(r, &group, &sides, 40, 0.0, WALL_GAP_M, 0.3) else {
@@ -1132,24 +1027,13 @@ impl<'a> Furnisher<'a> {
         };
         let mirror = m::panel(&mut self.rng, 0.55, 0.7, PanelKind::Mirror);
         let y = 1.6_f32.min(self.plan.ceiling_m - 0.45);
-        self.try_wall_at(
-            r,
-            &Self::one(mirror, Label::Clutter("mirror")),
-            p.side,
-            p.along,
-            y,
-            0.0,
-        );
+        self.try_wall_at(r, &Self::one(mirror, Label::Clutter("mirror")), p.side, p.along, y, 0.0);
         true
     }
 
     fn bed(&mut self, r: usize, widths: &[f32]) -> bool {
         for &w in widths {
-            let l = if w < 1.2 {
-                1.95
-            } else {
-                u(&mut self.rng, 2.0, 2.1)
-            };
+            let l = if w < 1.2 { 1.95 } else { u(&mut self.rng, 2.0, 2.1) };
             let o = m::bed(&mut self.rng, w, l);
             let Some(p) = self.simple_wall(r, o, Label::Class(ObjectClass::Bed), 40, 0.3) else {
                 continue;
@@ -1190,26 +1074,13 @@ impl<'a> Furnisher<'a> {
     fn desk_set(&mut self, r: usize, tries: usize) -> Option<Surface> {
         let (w, d) = (u(&mut self.rng, 1.0, 1.3), u(&mut self.rng, 0.55, 0.65));
         let (desk, _) = m::desk(&mut self.rng, w, d);
-        let chair = m::chair(&mut self.rng).transformed(&frame(
-            u(&mut self.rng, -0.2, 0.2),
-            0.0,
-            d + 0.28,
-            PI,
-        ));
-        let group = vec![
-            (desk.clone(), Label::Clutter("desk")),
-            (chair, Label::Class(ObjectClass::Chair)),
-        ];
+        let chair =
+            m::chair(&mut self.rng).transformed(&frame(u(&mut self.rng, -0.2, 0.2), 0.0, d + 0.28, PI));
+        let group = vec![(desk.clone(), Label::Clutter("desk")), (chair, Label::Class(ObjectClass::Chair))];
         let sides = self.shuffled_sides();
         let p = self.try_wall(r, &group, &sides, tries, 0.0, WALL_GAP_M, 0.4)?;
         let before = self.surfaces.len();
-        self.add_surface(
-            r,
-            &desk.transformed(&p.xf),
-            side_theta(p.side),
-            SurfaceKind::Desk,
-            0.03,
-        );
+        self.add_surface(r, &desk.transformed(&p.xf), side_theta(p.side), SurfaceKind::Desk, 0.03);
         self.surfaces.get(before).copied()
     }
 
@@ -1225,10 +1096,7 @@ impl<'a> Furnisher<'a> {
                 let o = m::laptop(&mut self.rng);
                 let (lo, hi) = o.bounds();
                 let o = o.transformed(&at(0.0, 0.0, -(lo.z + hi.z) / 2.0));
-                if self
-                    .try_on(&Self::one(o, Label::Class(ObjectClass::Laptop)), &s, 10)
-                    .is_some()
-                {
+                if self.try_on(&Self::one(o, Label::Class(ObjectClass::Laptop)), &s, 10).is_some() {
                     return true;
                 }
             }
@@ -1246,18 +1114,13 @@ impl<'a> Furnisher<'a> {
         if master || self.chance(0.85) {
             let w = u(&mut self.rng, 1.0, 1.8);
             let o = m::wardrobe(&mut self.rng, w);
-            if self
-                .simple_wall(r, o, Label::Clutter("wardrobe"), 30, 0.5)
-                .is_none()
-            {
+            if self.simple_wall(r, o, Label::Clutter("wardrobe"), 30, 0.5).is_none() {
                 let o = m::wardrobe(&mut self.rng, 0.9);
                 self.simple_wall(r, o, Label::Clutter("wardrobe"), 15, 0.5);
             }
         }
-        if master || self.chance(0.5) {
-            if self.desk_set(r, 30).is_some() && (master || self.chance(0.5)) {
-                self.laptop_on(Some(r), &[SurfaceKind::Desk]);
-            }
+        if (master || self.chance(0.5)) && self.desk_set(r, 30).is_some() && (master || self.chance(0.5)) {
+            self.laptop_on(Some(r), &[SurfaceKind::Desk]);
         }
         if master || self.chance(0.3) {
             self.clock(r, 40);
@@ -1284,12 +1147,7 @@ impl<'a> Furnisher<'a> {
         if self.chance(0.4) {
             let (w, d) = (u(&mut self.rng, 1.2, 2.0), u(&mut self.rng, 0.8, 1.4));
             let o = m::rug(&mut self.rng, w, d);
-            self.try_free(
-                r,
-                &Self::one(o, Label::Clutter("rug")),
-                6,
-                &[0.0, FRAC_PI_2],
-            );
+            self.try_free(r, &Self::one(o, Label::Clutter("rug")), 6, &[0.0, FRAC_PI_2]);
         }
         if self.chance(0.2) {
             let o = m::floor_lamp(&mut self.rng);
@@ -1307,43 +1165,29 @@ impl<'a> Furnisher<'a> {
         let o = m::tv(&mut self.rng, w, true);
         let (lo, hi) = o.bounds();
         let o = o.transformed(&at(0.0, 0.0, -(lo.z + hi.z) / 2.0));
-        self.try_on(&Self::one(o, Label::Class(ObjectClass::Tv)), &s, 6)
-            .is_some()
+        self.try_on(&Self::one(o, Label::Class(ObjectClass::Tv)), &s, 6).is_some()
     }
 
     /// A TV on a low cabinet, against side `side` near `along` when given.
     fn tv_set(&mut self, r: usize, hint: Option<(usize, f32)>) -> bool {
         for attempt in 0..2 {
-            let sw = if attempt == 0 {
-                u(&mut self.rng, 1.2, 1.8)
-            } else {
-                1.0
-            };
+            let sw = if attempt == 0 { u(&mut self.rng, 1.2, 1.8) } else { 1.0 };
             let sh = u(&mut self.rng, 0.42, 0.55);
             let body = m::furniture_body(&mut self.rng);
             let stand = m::cabinet(&mut self.rng, sw, sh, 0.42, body);
             let tw = u(&mut self.rng, 0.9, 1.4).min(sw);
             let tv = m::tv(&mut self.rng, tw, true).transformed(&at(0.0, sh, 0.0));
-            let group = vec![
-                (stand, Label::Clutter("tvstand")),
-                (tv, Label::Class(ObjectClass::Tv)),
-            ];
+            let group = vec![(stand, Label::Clutter("tvstand")), (tv, Label::Class(ObjectClass::Tv))];
             if let Some((side, along)) = hint {
                 for _ in 0..10 {
                     let a = along + self.rng.normal(0.0, 0.4) as f32;
-                    if self
-                        .try_wall_at(r, &group, side, a, 0.0, WALL_GAP_M)
-                        .is_some()
-                    {
+                    if self.try_wall_at(r, &group, side, a, 0.0, WALL_GAP_M).is_some() {
                         return true;
                     }
                 }
             }
             let sides = self.shuffled_sides();
-            if self
-                .try_wall(r, &group, &sides, 30, 0.0, WALL_GAP_M, 0.2)
-                .is_some()
-            {
+            if self.try_wall(r, &group, &sides, 30, 0.0, WALL_GAP_M, 0.2).is_some() {
                 return true;
             }
         }
@@ -1355,16 +1199,7 @@ impl<'a> Furnisher<'a> {
         let o = m::tv(&mut self.rng, w, false);
         let y = 1.05;
         let sides = self.shuffled_sides();
-        self.try_wall(
-            r,
-            &Self::one(o, Label::Class(ObjectClass::Tv)),
-            &sides,
-            30,
-            y,
-            0.0,
-            0.0,
-        )
-        .is_some()
+        self.try_wall(r, &Self::one(o, Label::Class(ObjectClass::Tv)), &sides, 30, y, 0.0, 0.0).is_some()
     }
 
     fn couch_set(&mut self, r: usize, widths: &[f32]) -> Option<Placed> {
@@ -1375,16 +1210,10 @@ impl<'a> Furnisher<'a> {
             let Some(p) = self.simple_wall(r, o, Label::Class(ObjectClass::Couch), 40, 0.2) else {
                 continue;
             };
-            let (ct_w, ct_d) = (
-                u(&mut self.rng, 0.8, 1.2).min(w - 0.3),
-                u(&mut self.rng, 0.45, 0.6),
-            );
+            let (ct_w, ct_d) = (u(&mut self.rng, 0.8, 1.2).min(w - 0.3), u(&mut self.rng, 0.45, 0.6));
             let xf = p.xf * at(0.0, 0.0, d + 0.42 + ct_d / 2.0);
             if self.chance(0.6) {
-                let (rw, rd) = (
-                    ct_w + u(&mut self.rng, 0.6, 1.0),
-                    ct_d + u(&mut self.rng, 0.6, 1.0),
-                );
+                let (rw, rd) = (ct_w + u(&mut self.rng, 0.6, 1.0), ct_d + u(&mut self.rng, 0.6, 1.0));
                 let rug = m::rug(&mut self.rng, rw, rd);
                 self.try_group(r, &Self::one(rug.transformed(&xf), Label::Clutter("rug")));
             }
@@ -1471,9 +1300,7 @@ impl<'a> Furnisher<'a> {
         if self.chance(0.6) {
             let w = u(&mut self.rng, 0.8, 1.2);
             let h = u(&mut self.rng, 0.8, 0.95);
-            if self.cabinet_surface(r, w, h, 0.32, "console", SurfaceKind::Cabinet, 20)
-                && self.chance(0.5)
-            {
+            if self.cabinet_surface(r, w, h, 0.32, "console", SurfaceKind::Cabinet, 20) && self.chance(0.5) {
                 self.vase_on(Some(r), &[SurfaceKind::Cabinet]);
             }
         }
@@ -1501,10 +1328,7 @@ impl<'a> Furnisher<'a> {
                 ObjectClass::Chair => {
                     for r in self.rooms_of(&[Dining, Living, Bedroom, Kitchen, Hall]) {
                         let o = m::chair(&mut self.rng);
-                        if self
-                            .simple_wall(r, o, Label::Class(class), 20, 0.3)
-                            .is_some()
-                        {
+                        if self.simple_wall(r, o, Label::Class(class), 20, 0.3).is_some() {
                             break;
                         }
                     }
@@ -1541,10 +1365,7 @@ impl<'a> Furnisher<'a> {
                 ObjectClass::Toilet => {
                     for r in self.rooms_of(&[Bathroom]) {
                         let o = m::toilet(&mut self.rng);
-                        if self
-                            .simple_wall(r, o, Label::Class(class), 40, 0.5)
-                            .is_some()
-                        {
+                        if self.simple_wall(r, o, Label::Class(class), 40, 0.5).is_some() {
                             break;
                         }
                     }
@@ -1559,18 +1380,10 @@ impl<'a> Furnisher<'a> {
                 ObjectClass::Laptop => {
                     if !self.laptop_on(
                         None,
-                        &[
-                            S::Desk,
-                            S::Table,
-                            S::Coffee,
-                            S::Cabinet,
-                            S::Nightstand,
-                            S::Counter,
-                        ],
+                        &[S::Desk, S::Table, S::Coffee, S::Cabinet, S::Nightstand, S::Counter],
                     ) {
                         for r in self.rooms_of(&[Bedroom, Living, Dining]) {
-                            if self.desk_set(r, 20).is_some() && self.laptop_on(Some(r), &[S::Desk])
-                            {
+                            if self.desk_set(r, 20).is_some() && self.laptop_on(Some(r), &[S::Desk]) {
                                 break;
                             }
                         }
@@ -1590,10 +1403,7 @@ impl<'a> Furnisher<'a> {
                 ObjectClass::Oven => {
                     for r in self.rooms_of(&[Kitchen, Dining, Living]) {
                         let o = m::oven(&mut self.rng);
-                        if self
-                            .simple_wall(r, o, Label::Class(class), 30, 0.5)
-                            .is_some()
-                        {
+                        if self.simple_wall(r, o, Label::Class(class), 30, 0.5).is_some() {
                             break;
                         }
                     }
@@ -1608,10 +1418,7 @@ impl<'a> Furnisher<'a> {
                 ObjectClass::Refrigerator => {
                     for r in self.rooms_of(&[Kitchen, Dining, Hall, Living]) {
                         let o = m::refrigerator(&mut self.rng);
-                        if self
-                            .simple_wall(r, o, Label::Class(class), 30, 0.5)
-                            .is_some()
-                        {
+                        if self.simple_wall(r, o, Label::Class(class), 30, 0.5).is_some() {
                             break;
                         }
                     }
@@ -1624,25 +1431,14 @@ impl<'a> Furnisher<'a> {
                     }
                 }
                 ObjectClass::Vase => {
-                    if !self.vase_on(
-                        None,
-                        &[
-                            S::Cabinet,
-                            S::Table,
-                            S::Coffee,
-                            S::Nightstand,
-                            S::Desk,
-                            S::Counter,
-                        ],
-                    ) {
+                    if !self
+                        .vase_on(None, &[S::Cabinet, S::Table, S::Coffee, S::Nightstand, S::Desk, S::Counter])
+                    {
                         for r in self.rooms_of(&all) {
                             let o = m::vase(&mut self.rng, true);
                             let (lo, _) = o.bounds();
                             let o = o.transformed(&at(0.0, 0.0, -lo.z));
-                            if self
-                                .simple_wall(r, o, Label::Class(class), 20, 0.7)
-                                .is_some()
-                            {
+                            if self.simple_wall(r, o, Label::Class(class), 20, 0.7).is_some() {
                                 break;
                             }
                         }

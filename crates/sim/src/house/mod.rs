@@ -106,12 +106,7 @@ impl Default for HouseConfig {
 
 impl HouseConfig {
     fn validate(&self, name: &str) -> Result<()> {
-        let bad = |message: String| {
-            Err(SimError::InvalidScene {
-                scene: name.to_string(),
-                message,
-            })
-        };
+        let bad = |message: String| Err(SimError::InvalidScene { scene: name.to_string(), message });
         let finite = [
             self.min_footprint_m2,
             self.max_footprint_m2,
@@ -129,9 +124,7 @@ impl HouseConfig {
             self.min_free_fraction,
         ];
         if finite.iter().any(|v| !v.is_finite() || *v < 0.0) {
-            return bad(
-                "house config: every length and area must be finite and non-negative".into(),
-            );
+            return bad("house config: every length and area must be finite and non-negative".into());
         }
         if self.min_footprint_m2 > self.max_footprint_m2 || self.max_footprint_m2 < 40.0 {
             return bad(format!(
@@ -139,16 +132,14 @@ impl HouseConfig {
                 self.min_footprint_m2, self.max_footprint_m2
             ));
         }
-        if self.door_width_min_m < 2.0 * self.agent_radius_m
-            || self.door_width_min_m > self.door_width_max_m
+        if self.door_width_min_m < 2.0 * self.agent_radius_m || self.door_width_min_m > self.door_width_max_m
         {
             return bad(format!(
                 "house config: door widths [{}, {}] m must be ordered and let the agent (radius {} m) through",
                 self.door_width_min_m, self.door_width_max_m, self.agent_radius_m
             ));
         }
-        if self.ceiling_min_m > self.ceiling_max_m || self.ceiling_min_m < self.door_height_m + 0.2
-        {
+        if self.ceiling_min_m > self.ceiling_max_m || self.ceiling_min_m < self.door_height_m + 0.2 {
             return bad(format!(
                 "house config: ceiling [{}, {}] m must be ordered and above the doors ({} m)",
                 self.ceiling_min_m, self.ceiling_max_m, self.door_height_m
@@ -208,34 +199,26 @@ pub fn generate_house_with_doors(seed: u64, name: &str, config: &HouseConfig) ->
     }
     Err(SimError::InvalidScene {
         scene: name.to_string(),
-        message: format!(
-            "no house for seed {seed:#x} after {} attempts: {why}",
-            config.max_attempts.max(1)
-        ),
+        message: format!("no house for seed {seed:#x} after {} attempts: {why}", config.max_attempts.max(1)),
     })
 }
 
 /// One try: `Ok(Err(reason))` when this stream of the seed gave no acceptable house.
-fn attempt_house(
-    mut rng: Rng,
-    name: &str,
-    cfg: &HouseConfig,
-) -> Result<std::result::Result<House, String>> {
+fn attempt_house(mut rng: Rng, name: &str, cfg: &HouseConfig) -> Result<std::result::Result<House, String>> {
     let Some(plan) = plan::make_plan(&mut rng, cfg) else {
         return Ok(Err("no floor plan fits the configured footprint".into()));
     };
     let mut b = SceneBuilder::new(name);
     let mut mats = models::Mats::default();
-    let _looks = structure::build_structure(&mut b, &mut mats, &mut rng, &plan, cfg);
+    structure::build_structure(&mut b, &mut mats, &mut rng, &plan, cfg);
     for r in &plan.rooms {
-        b.room(Room {
-            kind: r.kind,
-            min: r.clear.lo.to_array(),
-            max: r.clear.hi.to_array(),
-        });
+        b.room(Room { kind: r.kind, min: r.clear.lo.to_array(), max: r.clear.hi.to_array() });
     }
     let furnish_rng = Rng::derived(rng.next_u64(), 1);
     let mut f = furnish::Furnisher::new(b, mats, furnish_rng, cfg, &plan);
+    if !f.bare_rooms_walkable() {
+        return Ok(Err("a bare room is not walkable (door leaves wall off a pocket)".into()));
+    }
     f.furnish();
     let counts = f.class_counts();
     if let Some(c) = ObjectClass::ALL.iter().find(|c| counts[c.index()] == 0) {

@@ -20,30 +20,16 @@ const BLOB_RINGS: u32 = 6;
 /// One primitive in its own frame.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Prim {
-    Cuboid {
-        min: Vec3,
-        max: Vec3,
-    },
-    Frustum {
-        base: Vec3,
-        r0: f32,
-        r1: f32,
-        h: f32,
-        seg: u32,
-    },
-    Ellipsoid {
-        center: Vec3,
-        radii: Vec3,
-    },
+    Cuboid { min: Vec3, max: Vec3 },
+    Frustum { base: Vec3, r0: f32, r1: f32, h: f32, seg: u32 },
+    Ellipsoid { center: Vec3, radii: Vec3 },
 }
 
 impl Prim {
     fn local_bounds(&self) -> (Vec3, Vec3) {
         match *self {
             Prim::Cuboid { min, max } => (min, max),
-            Prim::Frustum {
-                base, r0, r1, h, ..
-            } => {
+            Prim::Frustum { base, r0, r1, h, .. } => {
                 let r = r0.max(r1);
                 (base - Vec3::new(r, 0.0, r), base + Vec3::new(r, h, r))
             }
@@ -98,22 +84,9 @@ impl Obj {
         self.cuboid_xf(mat, Affine3A::IDENTITY, min, max)
     }
 
-    pub fn cuboid_xf(
-        &mut self,
-        mat: Material,
-        xf: Affine3A,
-        min: [f32; 3],
-        max: [f32; 3],
-    ) -> &mut Self {
+    pub fn cuboid_xf(&mut self, mat: Material, xf: Affine3A, min: [f32; 3], max: [f32; 3]) -> &mut Self {
         let (a, b) = (v3(min), v3(max));
-        self.parts.push(Part {
-            prim: Prim::Cuboid {
-                min: a.min(b),
-                max: a.max(b),
-            },
-            mat,
-            xf,
-        });
+        self.parts.push(Part { prim: Prim::Cuboid { min: a.min(b), max: a.max(b) }, mat, xf });
         self
     }
 
@@ -141,26 +114,13 @@ impl Obj {
         h: f32,
         seg: u32,
     ) -> &mut Self {
-        self.parts.push(Part {
-            prim: Prim::Frustum {
-                base: v3(base),
-                r0,
-                r1,
-                h,
-                seg,
-            },
-            mat,
-            xf,
-        });
+        self.parts.push(Part { prim: Prim::Frustum { base: v3(base), r0, r1, h, seg }, mat, xf });
         self
     }
 
     pub fn ellipsoid(&mut self, mat: Material, center: [f32; 3], radii: [f32; 3]) -> &mut Self {
         self.parts.push(Part {
-            prim: Prim::Ellipsoid {
-                center: v3(center),
-                radii: v3(radii),
-            },
+            prim: Prim::Ellipsoid { center: v3(center), radii: v3(radii) },
             mat,
             xf: Affine3A::IDENTITY,
         });
@@ -175,16 +135,7 @@ impl Obj {
 
     /// The piece moved by `xf` (applied after the parts' own transforms).
     pub fn transformed(&self, xf: &Affine3A) -> Obj {
-        Obj {
-            parts: self
-                .parts
-                .iter()
-                .map(|p| Part {
-                    xf: *xf * p.xf,
-                    ..*p
-                })
-                .collect(),
-        }
+        Obj { parts: self.parts.iter().map(|p| Part { xf: *xf * p.xf, ..*p }).collect() }
     }
 
     /// Axis-aligned bounds of all parts.
@@ -199,19 +150,11 @@ impl Obj {
         (a, b)
     }
 
-    /// Floor footprint of the parts that reach into the height band [y0, y1]; `None` if none does.
-    pub fn band_footprint(&self, y0: f32, y1: f32) -> Option<Rect> {
-        self.parts
-            .iter()
-            .map(Part::bounds)
-            .filter(|(lo, hi)| lo.y < y1 && hi.y > y0)
-            .fold(None, |acc, (lo, hi)| {
-                let r = Rect::new(Vec2::new(lo.x, lo.z), Vec2::new(hi.x, hi.z));
-                Some(match acc {
-                    None => r,
-                    Some(a) => a.union(&r),
-                })
-            })
+    /// Floor outlines of the parts that reach into the height band [y0, y1]: round parts as
+    /// circles, everything else as its bounding rectangle, so that the gaps the placer sees are
+    /// the gaps a navigability grid rasterising the triangles will see.
+    pub fn band_shapes(&self, y0: f32, y1: f32) -> Vec<Shape> {
+        self.parts.iter().filter_map(|p| band_shape(p, y0, y1)).collect()
     }
 
     /// Adds the parts to the scene as triangles of `object`.
@@ -225,13 +168,9 @@ impl Obj {
                         b.add_quad(object, m, &p.xf, q);
                     }
                 }
-                Prim::Frustum {
-                    base,
-                    r0,
-                    r1,
-                    h,
-                    seg,
-                } => b.add_frustum(object, m, &p.xf, base, r0, r1, h, seg),
+                Prim::Frustum { base, r0, r1, h, seg } => {
+                    b.add_frustum(object, m, &p.xf, base, r0, r1, h, seg)
+                }
                 Prim::Ellipsoid { center, radii } => {
                     b.add_ellipsoid(object, m, &p.xf, center, radii, BLOB_SEGMENTS, BLOB_RINGS)
                 }
@@ -263,6 +202,86 @@ fn filler(p: &Part, min: Vec3, max: Vec3) -> Option<[Vec3; 4]> {
     // Only for boxes turned about Y alone, where local height maps straight to world height.
     let world = p.xf.transform_point3(q[0]);
     ((world.y - FILLER_Y_M).abs() < 1e-3).then_some(q)
+}
+
+/// The floor outline of the slice of `p` between heights `y0` and `y1`, like a navigability
+/// grid that clips triangles to the band sees it: a box by its bounds, a round part (upright
+/// frustum, ellipsoid) by the widest ring of its tessellation inside the band.
+fn band_shape(p: &Part, y0: f32, y1: f32) -> Option<Shape> {
+    let (lo, hi) = p.bounds();
+    if lo.y >= y1 || hi.y <= y0 {
+        return None;
+    }
+    let rect = Rect::new(Vec2::new(lo.x, lo.z), Vec2::new(hi.x, hi.z));
+    let size = rect.size();
+    // Round parts are only ever turned about Y and moved, so local heights are world heights
+    // less the translation; anything else keeps its (conservative) bounds.
+    let ty = p.xf.translation.y;
+    let upright = (p.xf.transform_vector3(Vec3::Y) - Vec3::Y).length() < 1e-4;
+    if !upright || (size.x - size.y).abs() > 1e-3 {
+        return Some(Shape::Rect(rect));
+    }
+    let (b0, b1) = (y0 - ty, y1 - ty);
+    // Widest radius of a piecewise-linear profile (height, radius) inside [b0, b1].
+    let widest = |profile: &[(f32, f32)]| -> f32 {
+        let mut best: f32 = 0.0;
+        for w in profile.windows(2) {
+            let ((ya, ra), (yb, rb)) = (w[0], w[1]);
+            let (lo, hi) = (ya.min(yb), ya.max(yb));
+            let (c0, c1) = (lo.max(b0), hi.min(b1));
+            if c0 > c1 {
+                continue;
+            }
+            let at = |y: f32| {
+                if (yb - ya).abs() < 1e-6 { ra.max(rb) } else { ra + (rb - ra) * (y - ya) / (yb - ya) }
+            };
+            best = best.max(at(c0)).max(at(c1));
+        }
+        best
+    };
+    let (full, r) = match p.prim {
+        Prim::Cuboid { .. } => return Some(Shape::Rect(rect)),
+        Prim::Frustum { base, r0, r1, h, .. } => {
+            (r0.max(r1), widest(&[(base.y, 0.0), (base.y, r0), (base.y + h, r1), (base.y + h, 0.0)]))
+        }
+        Prim::Ellipsoid { center, radii } => {
+            let rings: Vec<(f32, f32)> = (0..=BLOB_RINGS)
+                .map(|k| {
+                    let phi = std::f32::consts::PI * k as f32 / BLOB_RINGS as f32;
+                    (center.y + radii.y * phi.cos(), radii.x * phi.sin())
+                })
+                .collect();
+            (radii.x, widest(&rings))
+        }
+    };
+    if full <= 0.0 || r <= 0.0 {
+        return None;
+    }
+    Some(Shape::Circle { c: rect.center(), r: size.x * 0.5 * r / full })
+}
+
+/// The floor outline of an obstacle.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Shape {
+    Rect(Rect),
+    Circle { c: Vec2, r: f32 },
+}
+
+impl Shape {
+    /// Distance from `p` to the outline, 0 inside.
+    pub fn distance(&self, p: Vec2) -> f32 {
+        match *self {
+            Shape::Rect(r) => r.distance(p),
+            Shape::Circle { c, r } => (p.distance(c) - r).max(0.0),
+        }
+    }
+
+    pub fn bounds(&self) -> Rect {
+        match *self {
+            Shape::Rect(r) => r,
+            Shape::Circle { c, r } => Rect::new(c - Vec2::splat(r), c + Vec2::splat(r)),
+        }
+    }
 }
 
 /// Materials added to the scene once each.
@@ -315,21 +334,10 @@ pub(super) fn tone(rng: &mut Rng, palette: &[[u8; 3]], amount: i32) -> Material 
     solid(jitter(rng, c, amount))
 }
 
-pub(super) const WOODS: &[[u8; 3]] = &[
-    [196, 160, 112],
-    [160, 115, 70],
-    [110, 75, 50],
-    [222, 196, 150],
-    [90, 60, 40],
-    [180, 140, 95],
-];
-const PAINTED: &[[u8; 3]] = &[
-    [235, 235, 230],
-    [40, 40, 42],
-    [200, 205, 210],
-    [120, 130, 140],
-    [225, 215, 195],
-];
+pub(super) const WOODS: &[[u8; 3]] =
+    &[[196, 160, 112], [160, 115, 70], [110, 75, 50], [222, 196, 150], [90, 60, 40], [180, 140, 95]];
+const PAINTED: &[[u8; 3]] =
+    &[[235, 235, 230], [40, 40, 42], [200, 205, 210], [120, 130, 140], [225, 215, 195]];
 const FABRICS: &[[u8; 3]] = &[
     [70, 90, 130],
     [120, 120, 125],
@@ -340,14 +348,8 @@ const FABRICS: &[[u8; 3]] = &[
     [200, 120, 60],
     [100, 80, 140],
 ];
-const BEDDING: &[[u8; 3]] = &[
-    [235, 235, 240],
-    [170, 190, 220],
-    [220, 190, 190],
-    [190, 210, 180],
-    [230, 220, 170],
-    [140, 150, 170],
-];
+const BEDDING: &[[u8; 3]] =
+    &[[235, 235, 240], [170, 190, 220], [220, 190, 190], [190, 210, 180], [230, 220, 170], [140, 150, 170]];
 const CERAMIC: [u8; 3] = [244, 244, 240];
 const STEEL: &[[u8; 3]] = &[[190, 192, 196], [160, 163, 168], [225, 225, 222]];
 const DARK_GLASS: [u8; 3] = [25, 28, 35];
@@ -392,11 +394,7 @@ pub(super) fn frame(x: f32, y: f32, z: f32, theta: f32) -> Affine3A {
 /// A dining or desk chair facing +z (its back at z = 0).
 pub(super) fn chair(rng: &mut Rng) -> Obj {
     let wood = tone(rng, WOODS, 10);
-    let seat = if rng.chance(0.5) {
-        wood
-    } else {
-        tone(rng, FABRICS, 10)
-    };
+    let seat = if rng.chance(0.5) { wood } else { tone(rng, FABRICS, 10) };
     let w = u(rng, 0.42, 0.48);
     let d = u(rng, 0.42, 0.47);
     let hs = u(rng, 0.44, 0.47);
@@ -413,19 +411,11 @@ pub(super) fn chair(rng: &mut Rng) -> Obj {
     }
     o.cuboid(seat, [-w / 2.0, hs - 0.045, 0.0], [w / 2.0, hs, d]);
     if rng.chance(0.5) {
-        o.cuboid(
-            seat,
-            [-w / 2.0 + l, hs + 0.12, 0.005],
-            [w / 2.0 - l, hb - 0.02, 0.03],
-        );
+        o.cuboid(seat, [-w / 2.0 + l, hs + 0.12, 0.005], [w / 2.0 - l, hb - 0.02, 0.03]);
     } else {
         for k in 0..2 {
             let y = hb - 0.05 - 0.14 * k as f32;
-            o.cuboid(
-                wood,
-                [-w / 2.0 + l, y - 0.07, 0.005],
-                [w / 2.0 - l, y, 0.03],
-            );
+            o.cuboid(wood, [-w / 2.0 + l, y - 0.07, 0.005], [w / 2.0 - l, y, 0.03]);
         }
     }
     o
@@ -463,11 +453,7 @@ fn couch_like(rng: &mut Rng, fabric: Material, w: f32, d: f32, cushions: usize) 
     for k in 0..n {
         let x0 = -w / 2.0 + arm + inner * k as f32 / n as f32;
         let x1 = x0 + inner / n as f32 - 0.01;
-        o.cuboid(
-            cushion,
-            [x0 + 0.005, hs - 0.08, back],
-            [x1, hs + 0.02, d - 0.01],
-        );
+        o.cuboid(cushion, [x0 + 0.005, hs - 0.08, back], [x1, hs + 0.02, d - 0.01]);
     }
     o
 }
@@ -487,11 +473,7 @@ pub(super) fn couch(rng: &mut Rng, w: f32) -> Obj {
 /// A dining table centred on the origin, `w` along x, `d` along z: a top on four legs.
 pub(super) fn dining_table(rng: &mut Rng, w: f32, d: f32) -> Obj {
     let wood = tone(rng, WOODS, 10);
-    let legs = if rng.chance(0.7) {
-        wood
-    } else {
-        tone(rng, PAINTED, 5)
-    };
+    let legs = if rng.chance(0.7) { wood } else { tone(rng, PAINTED, 5) };
     let h = u(rng, 0.73, 0.77);
     let mut o = Obj::new();
     o.cuboid(wood, [-w / 2.0, h - 0.04, -d / 2.0], [w / 2.0, h, d / 2.0]);
@@ -506,11 +488,7 @@ pub(super) fn dining_table(rng: &mut Rng, w: f32, d: f32) -> Obj {
 
 /// A bed with its headboard at z = 0, `w` wide and `l` long.
 pub(super) fn bed(rng: &mut Rng, w: f32, l: f32) -> Obj {
-    let wood = if rng.chance(0.3) {
-        tone(rng, FABRICS, 10)
-    } else {
-        tone(rng, WOODS, 10)
-    };
+    let wood = if rng.chance(0.3) { tone(rng, FABRICS, 10) } else { tone(rng, WOODS, 10) };
     let sheet = tone(rng, &[[240, 240, 238], [230, 228, 220]], 4);
     let duvet = tone(rng, BEDDING, 10);
     let pillow = tone(rng, &[[245, 245, 245], [230, 230, 235]], 4);
@@ -522,11 +500,7 @@ pub(super) fn bed(rng: &mut Rng, w: f32, l: f32) -> Obj {
     }
     o.cuboid(wood, [-hw, 0.12, 0.06], [hw, 0.3, l]);
     o.cuboid(sheet, [-w / 2.0, 0.3, 0.08], [w / 2.0, 0.52, l - 0.02]);
-    o.cuboid(
-        duvet,
-        [-w / 2.0 - 0.02, 0.42, 0.65],
-        [w / 2.0 + 0.02, 0.57, l + 0.01],
-    );
+    o.cuboid(duvet, [-w / 2.0 - 0.02, 0.42, 0.65], [w / 2.0 + 0.02, 0.57, l + 0.01]);
     let pillows = if w > 1.2 { 2 } else { 1 };
     for k in 0..pillows {
         let pw = w / pillows as f32 - 0.1;
@@ -541,34 +515,14 @@ pub(super) fn bed(rng: &mut Rng, w: f32, l: f32) -> Obj {
 /// A toilet against the wall: tank, elliptic bowl, seat.
 pub(super) fn toilet(rng: &mut Rng) -> Obj {
     let white = solid(jitter(rng, CERAMIC, 4));
-    let seat = if rng.chance(0.7) {
-        white
-    } else {
-        tone(rng, &[[60, 60, 62], [200, 170, 130]], 6)
-    };
+    let seat = if rng.chance(0.7) { white } else { tone(rng, &[[60, 60, 62], [200, 170, 130]], 6) };
     let mut o = Obj::new();
     o.cuboid(white, [-0.19, 0.4, 0.01], [0.19, 0.78, 0.19]);
     o.cuboid(white, [-0.2, 0.78, 0.0], [0.2, 0.8, 0.2]);
     o.cuboid(white, [-0.11, 0.0, 0.12], [0.11, 0.3, 0.42]);
     let bowl = at(0.0, 0.0, 0.44) * Affine3A::from_scale(Vec3::new(1.0, 1.0, 1.3));
-    o.frustum_xf(
-        white,
-        bowl,
-        [0.0, 0.15, 0.0],
-        0.13,
-        0.18,
-        0.23,
-        ROUND_SEGMENTS,
-    );
-    o.frustum_xf(
-        seat,
-        bowl,
-        [0.0, 0.38, 0.0],
-        0.185,
-        0.185,
-        0.025,
-        ROUND_SEGMENTS,
-    );
+    o.frustum_xf(white, bowl, [0.0, 0.15, 0.0], 0.13, 0.18, 0.23, ROUND_SEGMENTS);
+    o.frustum_xf(seat, bowl, [0.0, 0.38, 0.0], 0.185, 0.185, 0.025, ROUND_SEGMENTS);
     o
 }
 
@@ -589,29 +543,14 @@ fn basin_fittings(rng: &mut Rng, w: f32, d: f32, y: f32, z0: f32) -> Obj {
     let bowl = solid([150, 155, 160]);
     let mut o = Obj::new();
     o.cuboid(bowl, [-w / 2.0, y, z0], [w / 2.0, y + 0.004, z0 + d]);
-    o.frustum(
-        steel,
-        [0.0, y, z0 - 0.04],
-        0.018,
-        0.015,
-        0.16,
-        SMALL_SEGMENTS,
-    );
-    o.cuboid(
-        steel,
-        [-0.012, y + 0.13, z0 - 0.04],
-        [0.012, y + 0.155, z0 + 0.08],
-    );
+    o.frustum(steel, [0.0, y, z0 - 0.04], 0.018, 0.015, 0.16, SMALL_SEGMENTS);
+    o.cuboid(steel, [-0.012, y + 0.13, z0 - 0.04], [0.012, y + 0.155, z0 + 0.08]);
     o
 }
 
 /// A basin sitting on a cabinet (its local y = 0 on the cabinet top), `w` wide, `d` deep.
 pub(super) fn sink_top(rng: &mut Rng, w: f32, d: f32, kitchen: bool) -> Obj {
-    let body = if kitchen {
-        tone(rng, STEEL, 6)
-    } else {
-        solid(jitter(rng, CERAMIC, 4))
-    };
+    let body = if kitchen { tone(rng, STEEL, 6) } else { solid(jitter(rng, CERAMIC, 4)) };
     let mut o = Obj::new();
     o.cuboid(body, [-w / 2.0, 0.0, 0.0], [w / 2.0, 0.07, d]);
     o.merge(basin_fittings(rng, w - 0.14, d - 0.2, 0.07, 0.12));
@@ -631,11 +570,7 @@ pub(super) fn tv(rng: &mut Rng, w: f32, on_stand: bool) -> Obj {
         o.cuboid(frame, [-0.03, 0.02, 0.1], [0.03, y0 + 0.1, 0.13]);
     }
     o.cuboid(frame, [-w / 2.0, y0, z0], [w / 2.0, y0 + h, z0 + 0.045]);
-    o.cuboid(
-        screen,
-        [-w / 2.0 + 0.02, y0 + 0.02, z0 + 0.045],
-        [w / 2.0 - 0.02, y0 + h - 0.02, z0 + 0.05],
-    );
+    o.cuboid(screen, [-w / 2.0 + 0.02, y0 + 0.02, z0 + 0.045], [w / 2.0 - 0.02, y0 + h - 0.02, z0 + 0.05]);
     o
 }
 
@@ -647,19 +582,10 @@ pub(super) fn laptop(rng: &mut Rng) -> Obj {
     let (w, d) = (u(rng, 0.3, 0.36), u(rng, 0.21, 0.25));
     let mut o = Obj::new();
     o.cuboid(body, [-w / 2.0, 0.0, 0.0], [w / 2.0, 0.018, d]);
-    o.cuboid(
-        keys,
-        [-w / 2.0 + 0.02, 0.018, 0.03],
-        [w / 2.0 - 0.02, 0.02, d * 0.6],
-    );
+    o.cuboid(keys, [-w / 2.0 + 0.02, 0.018, 0.03], [w / 2.0 - 0.02, 0.02, d * 0.6]);
     let lid = at(0.0, 0.018, 0.01) * Affine3A::from_rotation_x(-u(rng, 0.15, 0.35));
     o.cuboid_xf(body, lid, [-w / 2.0, 0.0, -0.008], [w / 2.0, d, 0.0]);
-    o.cuboid_xf(
-        screen,
-        lid,
-        [-w / 2.0 + 0.015, 0.015, 0.0],
-        [w / 2.0 - 0.015, d - 0.015, 0.002],
-    );
+    o.cuboid_xf(screen, lid, [-w / 2.0 + 0.015, 0.015, 0.0], [w / 2.0 - 0.015, d - 0.015, 0.002]);
     o
 }
 
@@ -674,16 +600,8 @@ pub(super) fn microwave(rng: &mut Rng) -> Obj {
         o.cuboid(panel, [x, 0.0, 0.05], [x + 0.02, 0.01, d - 0.05]);
     }
     o.cuboid(body, [-w / 2.0, 0.01, 0.02], [w / 2.0, 0.01 + h, d]);
-    o.cuboid(
-        glass,
-        [-w / 2.0 + 0.03, 0.05, d],
-        [w / 2.0 - 0.15, h - 0.03, d + 0.005],
-    );
-    o.cuboid(
-        panel,
-        [w / 2.0 - 0.12, 0.04, d],
-        [w / 2.0 - 0.03, h - 0.02, d + 0.004],
-    );
+    o.cuboid(glass, [-w / 2.0 + 0.03, 0.05, d], [w / 2.0 - 0.15, h - 0.03, d + 0.005]);
+    o.cuboid(panel, [w / 2.0 - 0.12, 0.04, d], [w / 2.0 - 0.03, h - 0.02, d + 0.004]);
     o
 }
 
@@ -702,18 +620,10 @@ pub(super) fn oven(rng: &mut Rng) -> Obj {
     let d = COUNTER_D;
     let mut o = Obj::new();
     o.cuboid(body, [-w / 2.0, 0.0, 0.0], [w / 2.0, COUNTER_H - 0.04, d]);
-    o.cuboid(
-        hob,
-        [-w / 2.0, COUNTER_H - 0.04, 0.0],
-        [w / 2.0, COUNTER_H, d + 0.02],
-    );
+    o.cuboid(hob, [-w / 2.0, COUNTER_H - 0.04, 0.0], [w / 2.0, COUNTER_H, d + 0.02]);
     o.cuboid(glass, [-0.23, 0.17, d], [0.23, 0.56, d + 0.01]);
     o.cuboid(handle, [-0.22, 0.6, d + 0.01], [0.22, 0.62, d + 0.04]);
-    o.cuboid(
-        solid([60, 60, 62]),
-        [-0.28, 0.7, d],
-        [0.28, 0.82, d + 0.005],
-    );
+    o.cuboid(solid([60, 60, 62]), [-0.28, 0.7, d], [0.28, 0.82, d + 0.005]);
     for k in 0..4 {
         let x = -0.2 + 0.13 * k as f32;
         o.frustum_xf(
@@ -731,77 +641,30 @@ pub(super) fn oven(rng: &mut Rng) -> Obj {
 
 /// A refrigerator against the wall: tall body, two doors, handles.
 pub(super) fn refrigerator(rng: &mut Rng) -> Obj {
-    let body = tone(
-        rng,
-        &[
-            [238, 238, 236],
-            [190, 192, 196],
-            [40, 40, 44],
-            [215, 225, 230],
-        ],
-        5,
-    );
+    let body = tone(rng, &[[238, 238, 236], [190, 192, 196], [40, 40, 44], [215, 225, 230]], 5);
     let handle = tone(rng, &[[160, 163, 168], [60, 60, 62]], 4);
     let (w, h, d) = (u(rng, 0.6, 0.72), u(rng, 1.75, 1.95), u(rng, 0.64, 0.7));
     let split = h * u(rng, 0.6, 0.7);
     let mut o = Obj::new();
-    o.cuboid(
-        solid([35, 35, 38]),
-        [-w / 2.0 + 0.03, 0.0, 0.05],
-        [w / 2.0 - 0.03, 0.06, d - 0.05],
-    );
+    o.cuboid(solid([35, 35, 38]), [-w / 2.0 + 0.03, 0.0, 0.05], [w / 2.0 - 0.03, 0.06, d - 0.05]);
     o.cuboid(body, [-w / 2.0, 0.06, 0.0], [w / 2.0, h, d]);
-    o.cuboid(
-        solid([50, 50, 52]),
-        [-w / 2.0, split - 0.008, d],
-        [w / 2.0, split + 0.008, d + 0.004],
-    );
+    o.cuboid(solid([50, 50, 52]), [-w / 2.0, split - 0.008, d], [w / 2.0, split + 0.008, d + 0.004]);
     let x = w / 2.0 - 0.07;
-    o.cuboid(
-        handle,
-        [x, split + 0.08, d],
-        [x + 0.025, split + 0.45, d + 0.04],
-    );
-    o.cuboid(
-        handle,
-        [x, split - 0.5, d],
-        [x + 0.025, split - 0.08, d + 0.04],
-    );
+    o.cuboid(handle, [x, split + 0.08, d], [x + 0.025, split + 0.45, d + 0.04]);
+    o.cuboid(handle, [x, split - 0.5, d], [x + 0.025, split - 0.08, d + 0.04]);
     o
 }
 
 /// A wall clock: a disc on the wall (local z = 0 on the wall, centred at the origin), with hands.
 pub(super) fn clock(rng: &mut Rng) -> Obj {
-    let rim = tone(
-        rng,
-        &[
-            [30, 30, 32],
-            [150, 110, 70],
-            [190, 160, 60],
-            [200, 200, 205],
-            [160, 30, 30],
-        ],
-        8,
-    );
+    let rim = tone(rng, &[[30, 30, 32], [150, 110, 70], [190, 160, 60], [200, 200, 205], [160, 30, 30]], 8);
     let face = tone(rng, &[[245, 245, 240], [240, 235, 215], [30, 30, 30]], 4);
-    let hand = if linear_rgb_bytes(face)[0] > 128 {
-        solid([15, 15, 15])
-    } else {
-        solid([240, 240, 240])
-    };
+    let hand = if linear_rgb_bytes(face)[0] > 128 { solid([15, 15, 15]) } else { solid([240, 240, 240]) };
     let r = u(rng, 0.13, 0.2);
     let facing = Affine3A::from_rotation_x(FRAC_PI_2);
     let mut o = Obj::new();
     o.frustum_xf(rim, facing, [0.0; 3], r, r, 0.035, ROUND_SEGMENTS + 4);
-    o.frustum_xf(
-        face,
-        facing,
-        [0.0, 0.035, 0.0],
-        r * 0.88,
-        r * 0.88,
-        0.006,
-        ROUND_SEGMENTS + 4,
-    );
+    o.frustum_xf(face, facing, [0.0, 0.035, 0.0], r * 0.88, r * 0.88, 0.006, ROUND_SEGMENTS + 4);
     let a = u(rng, 0.0, std::f32::consts::TAU);
     let b = u(rng, 0.0, std::f32::consts::TAU);
     for (angle, len, wd) in [(a, r * 0.5, 0.014), (b, r * 0.75, 0.008)] {
@@ -819,53 +682,23 @@ pub(super) fn vase(rng: &mut Rng, big: bool) -> Obj {
     match rng.below(3) {
         0 => {
             let h = u(rng, 0.2, 0.34) * s;
-            o.frustum(
-                glaze,
-                [0.0; 3],
-                0.05 * s,
-                u(rng, 0.07, 0.1) * s,
-                h,
-                ROUND_SEGMENTS,
-            );
+            o.frustum(glaze, [0.0; 3], 0.05 * s, u(rng, 0.07, 0.1) * s, h, ROUND_SEGMENTS);
         }
         1 => {
             let r = u(rng, 0.07, 0.1) * s;
             o.frustum(glaze, [0.0; 3], r * 0.5, r * 0.8, r * 0.4, ROUND_SEGMENTS);
             o.ellipsoid(glaze, [0.0, r * 1.1, 0.0], [r, r * 0.9, r]);
-            o.frustum(
-                glaze,
-                [0.0, r * 1.8, 0.0],
-                r * 0.35,
-                r * 0.45,
-                r * 0.9,
-                ROUND_SEGMENTS,
-            );
+            o.frustum(glaze, [0.0, r * 1.8, 0.0], r * 0.35, r * 0.45, r * 0.9, ROUND_SEGMENTS);
         }
         _ => {
             let h = u(rng, 0.22, 0.3) * s;
             o.frustum(glaze, [0.0; 3], 0.06 * s, 0.09 * s, h * 0.6, ROUND_SEGMENTS);
-            o.frustum(
-                glaze,
-                [0.0, h * 0.6, 0.0],
-                0.09 * s,
-                0.04 * s,
-                h * 0.4,
-                ROUND_SEGMENTS,
-            );
+            o.frustum(glaze, [0.0, h * 0.6, 0.0], 0.09 * s, 0.04 * s, h * 0.4, ROUND_SEGMENTS);
         }
     }
     if !big && rng.chance(0.4) {
         let leaf = tone(rng, LEAVES, 10);
-        let flower = tone(
-            rng,
-            &[
-                [220, 60, 80],
-                [250, 220, 60],
-                [240, 240, 240],
-                [160, 80, 200],
-            ],
-            10,
-        );
+        let flower = tone(rng, &[[220, 60, 80], [250, 220, 60], [240, 240, 240], [160, 80, 200]], 10);
         let (_, hi) = o.bounds();
         o.frustum(leaf, [0.0, hi.y, 0.0], 0.01, 0.01, 0.12, 6);
         o.ellipsoid(flower, [0.0, hi.y + 0.15, 0.0], [0.07, 0.05, 0.07]);
@@ -882,19 +715,8 @@ pub(super) fn potted_plant(rng: &mut Rng, tall: bool) -> Obj {
     let (r, h) = (u(rng, 0.13, 0.2), u(rng, 0.28, 0.42));
     let mut o = Obj::new();
     o.frustum(pot, [0.0; 3], r * 0.75, r, h, ROUND_SEGMENTS);
-    o.frustum(
-        soil,
-        [0.0, h, 0.0],
-        r * 0.92,
-        r * 0.92,
-        0.005,
-        SMALL_SEGMENTS,
-    );
-    let top = if tall {
-        u(rng, 1.1, 1.6)
-    } else {
-        u(rng, 0.7, 1.0)
-    };
+    o.frustum(soil, [0.0, h, 0.0], r * 0.92, r * 0.92, 0.005, SMALL_SEGMENTS);
+    let top = if tall { u(rng, 1.1, 1.6) } else { u(rng, 0.7, 1.0) };
     o.frustum(stem, [0.0, h, 0.0], 0.02, 0.015, top - h - 0.1, 6);
     let fr = (r * 1.6).min(0.3);
     let blobs = 1 + rng.below(3);
@@ -916,11 +738,7 @@ pub(super) fn cabinet(rng: &mut Rng, w: f32, h: f32, d: f32, body: Material) -> 
     let seam = solid(jitter(rng, linear_rgb_bytes(body), 30).map(|c| c / 2));
     let knob = tone(rng, STEEL, 4);
     let mut o = Obj::new();
-    o.cuboid(
-        seam,
-        [-w / 2.0 + 0.03, 0.0, 0.03],
-        [w / 2.0 - 0.03, 0.06, d - 0.03],
-    );
+    o.cuboid(seam, [-w / 2.0 + 0.03, 0.0, 0.03], [w / 2.0 - 0.03, 0.06, d - 0.03]);
     o.cuboid(body, [-w / 2.0, 0.06, 0.0], [w / 2.0, h, d]);
     let doors = ((w / 0.5).round() as usize).clamp(1, 4);
     for k in 1..doors {
@@ -929,21 +747,13 @@ pub(super) fn cabinet(rng: &mut Rng, w: f32, h: f32, d: f32, body: Material) -> 
     }
     for k in 0..doors {
         let x = -w / 2.0 + w * (k as f32 + 0.5) / doors as f32;
-        o.cuboid(
-            knob,
-            [x - 0.04, h - 0.12, d],
-            [x + 0.04, h - 0.1, d + 0.025],
-        );
+        o.cuboid(knob, [x - 0.04, h - 0.12, d], [x + 0.04, h - 0.1, d + 0.025]);
     }
     o
 }
 
 pub(super) fn furniture_body(rng: &mut Rng) -> Material {
-    if rng.chance(0.5) {
-        tone(rng, WOODS, 10)
-    } else {
-        tone(rng, PAINTED, 6)
-    }
+    if rng.chance(0.5) { tone(rng, WOODS, 10) } else { tone(rng, PAINTED, 6) }
 }
 
 /// A wardrobe: a tall cabinet.
@@ -976,11 +786,7 @@ pub(super) fn bookcase(rng: &mut Rng, w: f32, h: f32) -> Obj {
                 let bw = u(rng, 0.12, 0.35).min(end - x);
                 let bh = u(rng, 0.18, 0.3).min((h - t) / shelves as f32 - 0.04);
                 let c = tone(rng, BOOKS, 15);
-                o.cuboid(
-                    c,
-                    [x, y + t, 0.03],
-                    [x + bw, y + t + bh, d - u(rng, 0.02, 0.06)],
-                );
+                o.cuboid(c, [x, y + t, 0.03], [x + bw, y + t + bh, d - u(rng, 0.02, 0.06)]);
                 x += bw + u(rng, 0.05, 0.25);
                 runs += 1;
             }
@@ -997,21 +803,9 @@ pub(super) fn desk(rng: &mut Rng, w: f32, d: f32) -> (Obj, f32) {
     o.cuboid(body, [-w / 2.0, h - 0.03, 0.0], [w / 2.0, h, d]);
     let l = 0.05;
     if rng.chance(0.5) {
-        o.cuboid(
-            body,
-            [w / 2.0 - 0.42, 0.0, 0.02],
-            [w / 2.0 - 0.02, h - 0.03, d - 0.04],
-        );
-        o.cuboid(
-            body,
-            [-w / 2.0 + 0.02, 0.0, 0.02],
-            [-w / 2.0 + 0.02 + l, h - 0.03, 0.02 + l],
-        );
-        o.cuboid(
-            body,
-            [-w / 2.0 + 0.02, 0.0, d - 0.04 - l],
-            [-w / 2.0 + 0.02 + l, h - 0.03, d - 0.04],
-        );
+        o.cuboid(body, [w / 2.0 - 0.42, 0.0, 0.02], [w / 2.0 - 0.02, h - 0.03, d - 0.04]);
+        o.cuboid(body, [-w / 2.0 + 0.02, 0.0, 0.02], [-w / 2.0 + 0.02 + l, h - 0.03, 0.02 + l]);
+        o.cuboid(body, [-w / 2.0 + 0.02, 0.0, d - 0.04 - l], [-w / 2.0 + 0.02 + l, h - 0.03, d - 0.04]);
     } else {
         for (x, z) in [
             (-w / 2.0 + 0.02, 0.02),
@@ -1040,11 +834,7 @@ pub(super) fn low_table(rng: &mut Rng, w: f32, d: f32, h: f32) -> Obj {
         o.cuboid(body, [x, 0.0, z], [x + l, h - 0.04, z + l]);
     }
     if rng.chance(0.5) {
-        o.cuboid(
-            body,
-            [-w / 2.0 + 0.05, 0.12, -d / 2.0 + 0.05],
-            [w / 2.0 - 0.05, 0.14, d / 2.0 - 0.05],
-        );
+        o.cuboid(body, [-w / 2.0 + 0.05, 0.12, -d / 2.0 + 0.05], [w / 2.0 - 0.05, 0.14, d / 2.0 - 0.05]);
     }
     o
 }
@@ -1053,24 +843,13 @@ pub(super) fn low_table(rng: &mut Rng, w: f32, d: f32, h: f32) -> Obj {
 pub(super) fn rug(rng: &mut Rng, w: f32, d: f32) -> Obj {
     let c = tone(
         rng,
-        &[
-            [150, 40, 40],
-            [60, 70, 110],
-            [200, 190, 170],
-            [90, 110, 80],
-            [120, 100, 90],
-            [40, 40, 45],
-        ],
+        &[[150, 40, 40], [60, 70, 110], [200, 190, 170], [90, 110, 80], [120, 100, 90], [40, 40, 45]],
         12,
     );
     let border = solid(jitter(rng, linear_rgb_bytes(c), 40));
     let mut o = Obj::new();
     o.cuboid(border, [-w / 2.0, 0.0, -d / 2.0], [w / 2.0, 0.008, d / 2.0]);
-    o.cuboid(
-        c,
-        [-w / 2.0 + 0.08, 0.008, -d / 2.0 + 0.08],
-        [w / 2.0 - 0.08, 0.01, d / 2.0 - 0.08],
-    );
+    o.cuboid(c, [-w / 2.0 + 0.08, 0.008, -d / 2.0 + 0.08], [w / 2.0 - 0.08, 0.01, d / 2.0 - 0.08]);
     o
 }
 
@@ -1088,14 +867,7 @@ pub(super) fn bathtub(rng: &mut Rng, l: f32, w: f32) -> Obj {
     o.cuboid(white, [-l / 2.0, 0.12, t], [-l / 2.0 + t, h, w - t]);
     o.cuboid(white, [l / 2.0 - t, 0.12, t], [l / 2.0, h, w - t]);
     let steel = tone(rng, STEEL, 4);
-    o.frustum(
-        steel,
-        [-l / 2.0 + 0.2, h, 0.03],
-        0.02,
-        0.015,
-        0.15,
-        SMALL_SEGMENTS,
-    );
+    o.frustum(steel, [-l / 2.0 + 0.2, h, 0.03], 0.02, 0.015, 0.15, SMALL_SEGMENTS);
     o
 }
 
@@ -1105,29 +877,9 @@ pub(super) fn washing_machine(rng: &mut Rng) -> Obj {
     let mut o = Obj::new();
     o.cuboid(white, [-0.3, 0.0, 0.0], [0.3, 0.85, 0.58]);
     let facing = at(0.0, 0.42, 0.58) * Affine3A::from_rotation_x(FRAC_PI_2);
-    o.frustum_xf(
-        solid([120, 125, 130]),
-        facing,
-        [0.0; 3],
-        0.2,
-        0.2,
-        0.01,
-        ROUND_SEGMENTS,
-    );
-    o.frustum_xf(
-        solid(DARK_GLASS),
-        facing,
-        [0.0, 0.01, 0.0],
-        0.15,
-        0.15,
-        0.01,
-        ROUND_SEGMENTS,
-    );
-    o.cuboid(
-        solid([90, 90, 95]),
-        [-0.28, 0.74, 0.58],
-        [0.28, 0.82, 0.585],
-    );
+    o.frustum_xf(solid([120, 125, 130]), facing, [0.0; 3], 0.2, 0.2, 0.01, ROUND_SEGMENTS);
+    o.frustum_xf(solid(DARK_GLASS), facing, [0.0, 0.01, 0.0], 0.15, 0.15, 0.01, ROUND_SEGMENTS);
+    o.cuboid(solid([90, 90, 95]), [-0.28, 0.74, 0.58], [0.28, 0.82, 0.585]);
     o
 }
 
@@ -1136,36 +888,19 @@ pub(super) fn panel(rng: &mut Rng, w: f32, h: f32, kind: PanelKind) -> Obj {
     let mut o = Obj::new();
     match kind {
         PanelKind::Picture => {
-            let fr = tone(
-                rng,
-                &[
-                    [30, 30, 30],
-                    [160, 120, 70],
-                    [230, 230, 225],
-                    [190, 160, 60],
-                ],
-                6,
-            );
+            let fr = tone(rng, &[[30, 30, 30], [160, 120, 70], [230, 230, 225], [190, 160, 60]], 6);
             o.cuboid(fr, [-w / 2.0, -h / 2.0, 0.0], [w / 2.0, h / 2.0, 0.025]);
             // A few blocks of colour: the picture itself, seen from across the room.
             let n = 1 + rng.below(3);
             for k in 0..n {
-                let c = solid([
-                    rng.below(256) as u8,
-                    rng.below(256) as u8,
-                    rng.below(256) as u8,
-                ]);
+                let c = solid([rng.below(256) as u8, rng.below(256) as u8, rng.below(256) as u8]);
                 let x0 = -w / 2.0 + 0.04 + (w - 0.08) * k as f32 / n as f32;
                 let x1 = -w / 2.0 + 0.04 + (w - 0.08) * (k + 1) as f32 / n as f32;
                 o.cuboid(c, [x0, -h / 2.0 + 0.04, 0.025], [x1, h / 2.0 - 0.04, 0.03]);
             }
         }
         PanelKind::Mirror => {
-            o.cuboid(
-                tone(rng, STEEL, 4),
-                [-w / 2.0, -h / 2.0, 0.0],
-                [w / 2.0, h / 2.0, 0.015],
-            );
+            o.cuboid(tone(rng, STEEL, 4), [-w / 2.0, -h / 2.0, 0.0], [w / 2.0, h / 2.0, 0.015]);
             o.cuboid(
                 solid([170, 185, 195]),
                 [-w / 2.0 + 0.02, -h / 2.0 + 0.02, 0.015],
@@ -1174,11 +909,7 @@ pub(super) fn panel(rng: &mut Rng, w: f32, h: f32, kind: PanelKind) -> Obj {
         }
         PanelKind::Towel => {
             let steel = tone(rng, STEEL, 4);
-            o.cuboid(
-                steel,
-                [-w / 2.0, h / 2.0 - 0.03, 0.02],
-                [w / 2.0, h / 2.0, 0.05],
-            );
+            o.cuboid(steel, [-w / 2.0, h / 2.0 - 0.03, 0.02], [w / 2.0, h / 2.0, 0.05]);
             o.cuboid(
                 tone(rng, BEDDING, 20),
                 [-w / 2.0 + 0.05, -h / 2.0, 0.03],
@@ -1191,11 +922,7 @@ pub(super) fn panel(rng: &mut Rng, w: f32, h: f32, kind: PanelKind) -> Obj {
         }
         PanelKind::Hood => {
             let steel = tone(rng, STEEL, 4);
-            o.cuboid(
-                steel,
-                [-w / 2.0, -h / 2.0, 0.0],
-                [w / 2.0, -h / 2.0 + 0.12, 0.5],
-            );
+            o.cuboid(steel, [-w / 2.0, -h / 2.0, 0.0], [w / 2.0, -h / 2.0 + 0.12, 0.5]);
             o.cuboid(steel, [-0.15, -h / 2.0 + 0.12, 0.0], [0.15, h / 2.0, 0.3]);
         }
     }
@@ -1279,25 +1006,9 @@ pub(super) fn ceiling_lamp(rng: &mut Rng) -> Obj {
 
 /// A waste bin on the floor.
 pub(super) fn bin(rng: &mut Rng) -> Obj {
-    let c = tone(
-        rng,
-        &[
-            [190, 192, 196],
-            [40, 40, 42],
-            [230, 230, 228],
-            [60, 120, 190],
-        ],
-        6,
-    );
+    let c = tone(rng, &[[190, 192, 196], [40, 40, 42], [230, 230, 228], [60, 120, 190]], 6);
     let mut o = Obj::new();
-    o.frustum(
-        c,
-        [0.0, 0.0, 0.18],
-        0.13,
-        0.15,
-        u(rng, 0.4, 0.6),
-        ROUND_SEGMENTS,
-    );
+    o.frustum(c, [0.0, 0.0, 0.18], 0.13, 0.15, u(rng, 0.4, 0.6), ROUND_SEGMENTS);
     o
 }
 
@@ -1339,38 +1050,12 @@ pub(super) fn room_look(rng: &mut Rng, kind: crate::RoomKind) -> RoomLook {
     let (floor, wall) = match kind {
         Bathroom => (
             Material::textured_srgb(
-                tone_rgb(
-                    rng,
-                    &[
-                        [200, 200, 200],
-                        [215, 205, 185],
-                        [150, 165, 180],
-                        [80, 85, 95],
-                    ],
-                    8,
-                ),
-                Texture::Tiles {
-                    size_m: u(rng, 0.2, 0.33),
-                    grout_m: 0.006,
-                    grout: grout(rng),
-                },
+                tone_rgb(rng, &[[200, 200, 200], [215, 205, 185], [150, 165, 180], [80, 85, 95]], 8),
+                Texture::Tiles { size_m: u(rng, 0.2, 0.33), grout_m: 0.006, grout: grout(rng) },
             ),
             Material::textured_srgb(
-                tone_rgb(
-                    rng,
-                    &[
-                        [245, 245, 245],
-                        [200, 225, 235],
-                        [210, 235, 220],
-                        [235, 230, 220],
-                    ],
-                    6,
-                ),
-                Texture::Tiles {
-                    size_m: u(rng, 0.12, 0.25),
-                    grout_m: 0.004,
-                    grout: grout(rng),
-                },
+                tone_rgb(rng, &[[245, 245, 245], [200, 225, 235], [210, 235, 220], [235, 230, 220]], 6),
+                Texture::Tiles { size_m: u(rng, 0.12, 0.25), grout_m: 0.004, grout: grout(rng) },
             ),
         ),
         Kitchen => {
@@ -1385,29 +1070,17 @@ pub(super) fn room_look(rng: &mut Rng, kind: crate::RoomKind) -> RoomLook {
                 );
                 Material::textured_srgb(
                     a,
-                    Texture::Checker {
-                        size_m: u(rng, 0.25, 0.4),
-                        other: crate::srgb_to_linear(b),
-                    },
+                    Texture::Checker { size_m: u(rng, 0.25, 0.4), other: crate::srgb_to_linear(b) },
                 )
             } else {
                 Material::textured_srgb(
                     tone_rgb(rng, &[[190, 170, 140], [140, 140, 140], [220, 210, 190]], 8),
-                    Texture::Tiles {
-                        size_m: u(rng, 0.3, 0.45),
-                        grout_m: 0.006,
-                        grout: grout(rng),
-                    },
+                    Texture::Tiles { size_m: u(rng, 0.3, 0.45), grout_m: 0.006, grout: grout(rng) },
                 )
             };
             let wall = solid(tone_rgb(
                 rng,
-                &[
-                    [245, 235, 190],
-                    [220, 235, 215],
-                    [245, 245, 240],
-                    [240, 215, 195],
-                ],
+                &[[245, 235, 190], [220, 235, 215], [245, 245, 240], [240, 215, 195]],
                 8,
             ));
             (floor, wall)
@@ -1417,20 +1090,8 @@ pub(super) fn room_look(rng: &mut Rng, kind: crate::RoomKind) -> RoomLook {
                 planks(rng)
             } else {
                 Material::textured_srgb(
-                    tone_rgb(
-                        rng,
-                        &[
-                            [190, 175, 150],
-                            [110, 120, 150],
-                            [150, 150, 150],
-                            [170, 130, 120],
-                        ],
-                        10,
-                    ),
-                    Texture::Noise {
-                        scale_m: u(rng, 0.04, 0.1),
-                        amplitude: u(rng, 0.08, 0.18),
-                    },
+                    tone_rgb(rng, &[[190, 175, 150], [110, 120, 150], [150, 150, 150], [170, 130, 120]], 10),
+                    Texture::Noise { scale_m: u(rng, 0.04, 0.1), amplitude: u(rng, 0.08, 0.18) },
                 )
             };
             let base = tone_rgb(rng, pastel, 10);
@@ -1453,10 +1114,7 @@ pub(super) fn room_look(rng: &mut Rng, kind: crate::RoomKind) -> RoomLook {
             let wall = if rng.chance(0.3) {
                 Material::textured_srgb(
                     tone_rgb(rng, pastel, 10),
-                    Texture::Noise {
-                        scale_m: 0.3,
-                        amplitude: 0.05,
-                    },
+                    Texture::Noise { scale_m: 0.3, amplitude: 0.05 },
                 )
             } else {
                 solid(tone_rgb(rng, pastel, 10))
@@ -1469,21 +1127,12 @@ pub(super) fn room_look(rng: &mut Rng, kind: crate::RoomKind) -> RoomLook {
             } else {
                 Material::textured_srgb(
                     tone_rgb(rng, &[[200, 190, 170], [160, 110, 90]], 8),
-                    Texture::Tiles {
-                        size_m: u(rng, 0.4, 0.6),
-                        grout_m: 0.005,
-                        grout: grout(rng),
-                    },
+                    Texture::Tiles { size_m: u(rng, 0.4, 0.6), grout_m: 0.005, grout: grout(rng) },
                 )
             };
             let wall = solid(tone_rgb(
                 rng,
-                &[
-                    [215, 160, 130],
-                    [240, 225, 170],
-                    [200, 215, 200],
-                    [225, 225, 235],
-                ],
+                &[[215, 160, 130], [240, 225, 170], [200, 215, 200], [225, 225, 235]],
                 10,
             ));
             (floor, wall)
@@ -1492,11 +1141,7 @@ pub(super) fn room_look(rng: &mut Rng, kind: crate::RoomKind) -> RoomLook {
             let floor = if rng.chance(0.5) {
                 Material::textured_srgb(
                     tone_rgb(rng, &[[170, 160, 150], [215, 210, 200], [110, 100, 95]], 8),
-                    Texture::Tiles {
-                        size_m: u(rng, 0.35, 0.5),
-                        grout_m: 0.005,
-                        grout: grout(rng),
-                    },
+                    Texture::Tiles { size_m: u(rng, 0.35, 0.5), grout_m: 0.005, grout: grout(rng) },
                 )
             } else {
                 planks(rng)
@@ -1513,11 +1158,7 @@ pub(super) fn room_look(rng: &mut Rng, kind: crate::RoomKind) -> RoomLook {
             (floor, wall)
         }
     };
-    RoomLook {
-        floor,
-        wall,
-        ceiling,
-    }
+    RoomLook { floor, wall, ceiling }
 }
 
 #[cfg(test)]
@@ -1540,13 +1181,21 @@ mod tests {
             assert!((lo.x + hi.x).abs() < 0.1, "{lo} {hi}");
         }
         let (lo, hi) = clock(&mut rng).bounds();
-        assert!(
-            lo.z > -1e-3 && hi.z < 0.06,
-            "clock sits on the wall: {lo} {hi}"
-        );
+        assert!(lo.z > -1e-3 && hi.z < 0.06, "clock sits on the wall: {lo} {hi}");
         let t = dining_table(&mut rng, 1.6, 0.9);
-        let fp = t.band_footprint(0.1, 0.88).expect("table is an obstacle");
-        assert!((fp.size().x - 1.6).abs() < 1e-3);
-        assert!(rug(&mut rng, 2.0, 1.5).band_footprint(0.1, 0.88).is_none());
+        let shapes = t.band_shapes(0.1, 0.88);
+        let x0 = shapes.iter().map(|s| s.bounds().lo.x).fold(f32::INFINITY, f32::min);
+        let x1 = shapes.iter().map(|s| s.bounds().hi.x).fold(f32::NEG_INFINITY, f32::max);
+        assert!((x1 - x0 - 1.6).abs() < 1e-3);
+        assert!(rug(&mut rng, 2.0, 1.5).band_shapes(0.1, 0.88).is_empty());
+        let pot = potted_plant(&mut rng, false).band_shapes(0.1, 0.88);
+        assert!(pot.iter().all(|s| matches!(s, Shape::Circle { .. })));
+        // A blob of foliage reaching only its lower cap into the band is a small circle there.
+        let mut o = Obj::new();
+        o.ellipsoid(solid([0, 0, 0]), [0.0, 1.2, 0.0], [0.3, 0.4, 0.3]);
+        match o.band_shapes(0.1, 0.88).as_slice() {
+            [Shape::Circle { r, .. }] => assert!(*r > 0.0 && *r < 0.2, "{r}"),
+            other => panic!("{other:?}"),
+        }
     }
 }

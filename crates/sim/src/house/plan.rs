@@ -22,6 +22,10 @@ pub(super) const LEAF_M: f32 = 0.04;
 const DOOR_CORNER_M: f32 = 0.1;
 /// Clear wall kept at each end of an open-plan opening, metres.
 const OPEN_CORNER_M: f32 = 0.1;
+/// A door this close to a corner of the room its leaf opens into is hinged on that side, metres.
+const LEAF_CORNER_M: f32 = 0.6;
+/// A leaf is left off a door whose centre is this close to another opening of the same room, metres.
+const LEAF_CLEAR_M: f32 = 1.8;
 /// Narrowest open-plan opening, metres.
 const OPEN_MIN_M: f32 = 1.0;
 
@@ -34,10 +38,7 @@ pub(super) struct Rect {
 
 impl Rect {
     pub fn new(a: Vec2, b: Vec2) -> Self {
-        Self {
-            lo: a.min(b),
-            hi: a.max(b),
-        }
+        Self { lo: a.min(b), hi: a.max(b) }
     }
 
     pub fn size(&self) -> Vec2 {
@@ -75,13 +76,6 @@ impl Rect {
         (lo.x < hi.x && lo.y < hi.y).then_some(Rect { lo, hi })
     }
 
-    pub fn union(&self, o: &Rect) -> Rect {
-        Rect {
-            lo: self.lo.min(o.lo),
-            hi: self.hi.max(o.hi),
-        }
-    }
-
     /// Euclidean distance from `p` to the rectangle, 0 inside.
     pub fn distance(&self, p: Vec2) -> f32 {
         (self.lo - p).max(p - self.hi).max(Vec2::ZERO).length()
@@ -100,11 +94,7 @@ pub(super) fn across_of(p: Vec2, along_x: bool) -> f32 {
 
 /// The plane point at `along` along and `across` across a wall.
 pub(super) fn compose(along: f32, across: f32, along_x: bool) -> Vec2 {
-    if along_x {
-        Vec2::new(along, across)
-    } else {
-        Vec2::new(across, along)
-    }
+    if along_x { Vec2::new(along, across) } else { Vec2::new(across, along) }
 }
 
 /// One room of the plan.
@@ -165,21 +155,13 @@ impl Opening {
     /// Clear width: the opening less the leaf standing in it.
     pub fn clear_width(&self) -> f32 {
         let w = self.s1 - self.s0;
-        if self.leaf.is_some() {
-            w - LEAF_M - 0.005
-        } else {
-            w
-        }
+        if self.leaf.is_some() { w - LEAF_M - 0.005 } else { w }
     }
 
     /// The wall face of room `rooms[k]` at this opening (its across coordinate).
     pub fn face(&self, rooms: &[PlanRoom], k: usize) -> f32 {
         let clear = &rooms[self.rooms[k]].clear;
-        if k == 0 {
-            across_of(clear.hi, self.along_x)
-        } else {
-            across_of(clear.lo, self.along_x)
-        }
+        if k == 0 { across_of(clear.hi, self.along_x) } else { across_of(clear.lo, self.along_x) }
     }
 
     /// Direction from the wall into room `rooms[k]` along the across axis.
@@ -256,21 +238,13 @@ fn try_plan(rng: &mut Rng, cfg: &HouseConfig) -> Option<Plan> {
         4..=6 => Dining::InLiving,
         _ => Dining::InKitchen,
     };
-    let living_w = if dining == Dining::InLiving {
-        u(rng, 4.6, 6.0)
-    } else {
-        u(rng, 3.8, 5.4)
-    };
+    let living_w = if dining == Dining::InLiving { u(rng, 4.6, 6.0) } else { u(rng, 3.8, 5.4) };
     let far = rng.chance(0.45);
     let far_w = u(rng, 3.2, 4.2);
     let n_bed = rng.range_inclusive(1, 3) as usize;
     let n_bath = if rng.chance(0.3) { 2 } else { 1 };
 
-    let kitchen_w = if dining == Dining::InKitchen {
-        u(rng, 3.4, 4.4)
-    } else {
-        u(rng, 2.6, 3.4)
-    };
+    let kitchen_w = if dining == Dining::InKitchen { u(rng, 3.4, 4.4) } else { u(rng, 2.6, 3.4) };
     let mut south = vec![(RoomKind::Kitchen, kitchen_w)];
     let mut north = Vec::new();
     if dining == Dining::Own {
@@ -290,11 +264,7 @@ fn try_plan(rng: &mut Rng, cfg: &HouseConfig) -> Option<Plan> {
     for room in rest {
         let sum = |band: &Vec<(RoomKind, f32)>| band.iter().map(|r| r.1).sum::<f32>();
         let (s, n) = (sum(&south), sum(&north));
-        if s < n || (s == n && rng.chance(0.5)) {
-            south.push(room)
-        } else {
-            north.push(room)
-        }
+        if s < n || (s == n && rng.chance(0.5)) { south.push(room) } else { north.push(room) }
     }
     if north.is_empty() {
         north.push((RoomKind::Bedroom, u(rng, 2.9, 3.8)));
@@ -316,11 +286,7 @@ fn try_plan(rng: &mut Rng, cfg: &HouseConfig) -> Option<Plan> {
         if diff <= 0.0 {
             continue;
         }
-        let stretchable: f32 = band
-            .iter()
-            .filter(|r| r.0 != RoomKind::Bathroom)
-            .map(|r| r.1)
-            .sum();
+        let stretchable: f32 = band.iter().filter(|r| r.0 != RoomKind::Bathroom).map(|r| r.1).sum();
         let all = stretchable <= 0.0;
         let base = if all { sum } else { stretchable };
         for r in band.iter_mut() {
@@ -352,21 +318,13 @@ fn try_plan(rng: &mut Rng, cfg: &HouseConfig) -> Option<Plan> {
     let mut x = living_w;
     for (i, (kind, w)) in south.iter().enumerate() {
         // The last room of a band ends exactly where the hall does (no round-off slivers).
-        let x1 = if i + 1 == south.len() {
-            hall_end
-        } else {
-            x + w
-        };
+        let x1 = if i + 1 == south.len() { hall_end } else { x + w };
         cells.push((*kind, rect(x, 0.0, x1, ds)));
         x = x1;
     }
     let mut x = living_w;
     for (i, (kind, w)) in north.iter().enumerate() {
-        let x1 = if i + 1 == north.len() {
-            hall_end
-        } else {
-            x + w
-        };
+        let x1 = if i + 1 == north.len() { hall_end } else { x + w };
         cells.push((*kind, rect(x, ds + hall_w, x1, depth)));
         x = x1;
     }
@@ -380,16 +338,10 @@ fn try_plan(rng: &mut Rng, cfg: &HouseConfig) -> Option<Plan> {
     for (_, c) in cells.iter_mut() {
         let mut r = *c;
         if mx {
-            r = Rect::new(
-                Vec2::new(size.x - r.hi.x, r.lo.y),
-                Vec2::new(size.x - r.lo.x, r.hi.y),
-            );
+            r = Rect::new(Vec2::new(size.x - r.hi.x, r.lo.y), Vec2::new(size.x - r.lo.x, r.hi.y));
         }
         if mz {
-            r = Rect::new(
-                Vec2::new(r.lo.x, size.y - r.hi.y),
-                Vec2::new(r.hi.x, size.y - r.lo.y),
-            );
+            r = Rect::new(Vec2::new(r.lo.x, size.y - r.hi.y), Vec2::new(r.hi.x, size.y - r.lo.y));
         }
         if tr {
             r = Rect::new(Vec2::new(r.lo.y, r.lo.x), Vec2::new(r.hi.y, r.hi.x));
@@ -405,41 +357,21 @@ fn try_plan(rng: &mut Rng, cfg: &HouseConfig) -> Option<Plan> {
         .iter()
         .map(|&(kind, cell)| {
             let inset = |v: f32, edge: f32| if (v - edge).abs() < EPS { 0.0 } else { half };
-            let lo = Vec2::new(
-                cell.lo.x + inset(cell.lo.x, 0.0),
-                cell.lo.y + inset(cell.lo.y, 0.0),
-            );
-            let hi = Vec2::new(
-                cell.hi.x - inset(cell.hi.x, size.x),
-                cell.hi.y - inset(cell.hi.y, size.y),
-            );
-            PlanRoom {
-                kind,
-                cell,
-                clear: Rect { lo, hi },
-            }
+            let lo = Vec2::new(cell.lo.x + inset(cell.lo.x, 0.0), cell.lo.y + inset(cell.lo.y, 0.0));
+            let hi = Vec2::new(cell.hi.x - inset(cell.hi.x, size.x), cell.hi.y - inset(cell.hi.y, size.y));
+            PlanRoom { kind, cell, clear: Rect { lo, hi } }
         })
         .collect();
     let walls = shared_walls(&rooms);
-    let ceiling_m = u(
-        rng,
-        cfg.ceiling_min_m,
-        cfg.ceiling_max_m.max(cfg.ceiling_min_m),
-    );
-    let openings = choose_openings(rng, cfg, &rooms, &walls, ceiling_m)?;
+    let ceiling_m = u(rng, cfg.ceiling_min_m, cfg.ceiling_max_m.max(cfg.ceiling_min_m));
+    let mut openings = choose_openings(rng, cfg, &rooms, &walls, ceiling_m)?;
+    drop_crowded_leaves(&mut openings);
     let dining_in = match dining {
         Dining::Own => RoomKind::Dining,
         Dining::InLiving => RoomKind::Living,
         Dining::InKitchen => RoomKind::Kitchen,
     };
-    let plan = Plan {
-        rooms,
-        walls,
-        openings,
-        size,
-        ceiling_m,
-        dining_in,
-    };
+    let plan = Plan { rooms, walls, openings, size, ceiling_m, dining_in };
     connected(&plan).then_some(plan)
 }
 
@@ -454,27 +386,13 @@ fn shared_walls(rooms: &[PlanRoom]) -> Vec<Shared> {
             if (a.cell.hi.x - b.cell.lo.x).abs() < EPS {
                 let (s0, s1) = (a.cell.lo.y.max(b.cell.lo.y), a.cell.hi.y.min(b.cell.hi.y));
                 if s1 - s0 > EPS {
-                    out.push(Shared {
-                        a: i,
-                        b: j,
-                        along_x: false,
-                        c: a.cell.hi.x,
-                        s0,
-                        s1,
-                    });
+                    out.push(Shared { a: i, b: j, along_x: false, c: a.cell.hi.x, s0, s1 });
                 }
             }
             if (a.cell.hi.y - b.cell.lo.y).abs() < EPS {
                 let (s0, s1) = (a.cell.lo.x.max(b.cell.lo.x), a.cell.hi.x.min(b.cell.hi.x));
                 if s1 - s0 > EPS {
-                    out.push(Shared {
-                        a: i,
-                        b: j,
-                        along_x: true,
-                        c: a.cell.hi.y,
-                        s0,
-                        s1,
-                    });
+                    out.push(Shared { a: i, b: j, along_x: true, c: a.cell.hi.y, s0, s1 });
                 }
             }
         }
@@ -500,23 +418,11 @@ fn choose_openings(
         let (ka, kb) = (rooms[w.a].kind, rooms[w.b].kind);
         let pair = |x: RoomKind, y: RoomKind| (ka == x && kb == y) || (ka == y && kb == x);
         let kind = if pair(Living, Hall) {
-            Some(if hall_open {
-                OpeningKind::Open
-            } else {
-                OpeningKind::Door
-            })
+            Some(if hall_open { OpeningKind::Open } else { OpeningKind::Door })
         } else if pair(Kitchen, Living) {
-            Some(if kitchen_open {
-                OpeningKind::Open
-            } else {
-                OpeningKind::Door
-            })
+            Some(if kitchen_open { OpeningKind::Open } else { OpeningKind::Door })
         } else if pair(Dining, Living) {
-            Some(if dining_open {
-                OpeningKind::Open
-            } else {
-                OpeningKind::Door
-            })
+            Some(if dining_open { OpeningKind::Open } else { OpeningKind::Door })
         } else if pair(Kitchen, Hall) {
             kitchen_hall.then_some(OpeningKind::Door)
         } else if pair(Dining, Hall) {
@@ -557,11 +463,8 @@ fn place_opening(
             let extra = if has_leaf { LEAF_M + 0.01 } else { 0.0 };
             let margin = CASING_M + DOOR_CORNER_M;
             let wmin = cfg.door_width_min_m + extra;
-            let mut width = u(
-                rng,
-                cfg.door_width_min_m,
-                cfg.door_width_max_m.max(cfg.door_width_min_m),
-            ) + extra;
+            let mut width =
+                u(rng, cfg.door_width_min_m, cfg.door_width_max_m.max(cfg.door_width_min_m)) + extra;
             if hi - lo < width + 2.0 * margin {
                 width = wmin;
             }
@@ -583,10 +486,13 @@ fn place_opening(
                 } else {
                     rng.below(2)
                 };
-                Leaf {
-                    into,
-                    at_s0: rng.chance(0.5),
-                }
+                // Hinged on the side of a nearby corner, as real doors are, so that the leaf
+                // stands against that wall instead of walling off a pocket of floor.
+                let r = &rooms[[w.a, w.b][into]];
+                let (r_lo, r_hi) = (along_of(r.clear.lo, w.along_x), along_of(r.clear.hi, w.along_x));
+                let (to_lo, to_hi) = (s0 - r_lo, r_hi - (s0 + width));
+                let at_s0 = if to_lo.min(to_hi) < LEAF_CORNER_M { to_lo <= to_hi } else { rng.chance(0.5) };
+                Leaf { into, at_s0 }
             });
             Some(Opening {
                 rooms: rooms_ab,
@@ -629,6 +535,26 @@ fn place_opening(
     }
 }
 
+/// Removes the leaves of doors next to another opening of the room they open into, where the
+/// leaf would stand in that opening's approach or close off the corner between them.
+fn drop_crowded_leaves(openings: &mut [Opening]) {
+    let centre = |op: &Opening| compose((op.s0 + op.s1) * 0.5, op.c, op.along_x);
+    for i in 0..openings.len() {
+        let Some(leaf) = openings[i].leaf else {
+            continue;
+        };
+        let room = openings[i].rooms[leaf.into];
+        let c = centre(&openings[i]);
+        let crowded = openings
+            .iter()
+            .enumerate()
+            .any(|(j, o)| j != i && o.rooms.contains(&room) && centre(o).distance(c) < LEAF_CLEAR_M);
+        if crowded {
+            openings[i].leaf = None;
+        }
+    }
+}
+
 /// Every room reachable from the first through openings.
 fn connected(plan: &Plan) -> bool {
     let n = plan.rooms.len();
@@ -660,24 +586,15 @@ mod tests {
             let plan = make_plan(&mut rng, &cfg).expect("a plan");
             let cells: f32 = plan.rooms.iter().map(|r| r.cell.area()).sum();
             let fp = plan.size.x * plan.size.y;
-            assert!(
-                (cells - fp).abs() < 1e-2,
-                "seed {seed}: rooms {cells} vs footprint {fp}"
-            );
+            assert!((cells - fp).abs() < 1e-2, "seed {seed}: rooms {cells} vs footprint {fp}");
             for (i, a) in plan.rooms.iter().enumerate() {
                 for b in &plan.rooms[i + 1..] {
-                    assert!(
-                        !a.cell.overlaps(&b.cell, 1e-3),
-                        "seed {seed}: rooms overlap"
-                    );
+                    assert!(!a.cell.overlaps(&b.cell, 1e-3), "seed {seed}: rooms overlap");
                 }
             }
             assert!(connected(&plan));
             for op in &plan.openings {
-                assert!(
-                    op.clear_width() >= cfg.door_width_min_m - 1e-4,
-                    "seed {seed}: narrow opening"
-                );
+                assert!(op.clear_width() >= cfg.door_width_min_m - 1e-4, "seed {seed}: narrow opening");
             }
         }
     }

@@ -21,20 +21,8 @@ pub(super) const BASEBOARD_T_M: f32 = 0.012;
 const CASING_PROUD_M: f32 = 0.015;
 
 /// A box given along/across a wall line.
-fn wall_box(
-    along_x: bool,
-    a0: f32,
-    a1: f32,
-    c0: f32,
-    c1: f32,
-    y0: f32,
-    y1: f32,
-) -> ([f32; 3], [f32; 3]) {
-    if along_x {
-        ([a0, y0, c0], [a1, y1, c1])
-    } else {
-        ([c0, y0, a0], [c1, y1, a1])
-    }
+fn wall_box(along_x: bool, a0: f32, a1: f32, c0: f32, c1: f32, y0: f32, y1: f32) -> ([f32; 3], [f32; 3]) {
+    if along_x { ([a0, y0, c0], [a1, y1, c1]) } else { ([c0, y0, a0], [c1, y1, a1]) }
 }
 
 /// `[a0, a1]` less the `holes`, as sorted intervals longer than 1 mm.
@@ -65,32 +53,22 @@ pub(super) fn opening_side(along_x: bool, k: usize) -> usize {
     }
 }
 
-/// Adds the shell to the scene and returns each room's surface materials.
+/// Adds the shell to the scene.
 pub(super) fn build_structure(
     b: &mut SceneBuilder,
     mats: &mut Mats,
     rng: &mut Rng,
     plan: &Plan,
     cfg: &HouseConfig,
-) -> Vec<RoomLook> {
-    let looks: Vec<RoomLook> = plan
-        .rooms
-        .iter()
-        .map(|r| super::models::room_look(rng, r.kind))
-        .collect();
+) {
+    let looks: Vec<RoomLook> = plan.rooms.iter().map(|r| super::models::room_look(rng, r.kind)).collect();
     let h = plan.ceiling_m;
     let t = cfg.interior_wall_m;
     let te = cfg.exterior_wall_m;
-    let trim = if rng.chance(0.6) {
-        solid(jitter(rng, [242, 242, 238], 4))
-    } else {
-        solid(tone_rgb(rng, WOODS, 8))
-    };
-    let leaf_mat = if rng.chance(0.5) {
-        solid(jitter(rng, [238, 238, 235], 4))
-    } else {
-        solid(tone_rgb(rng, WOODS, 8))
-    };
+    let trim =
+        if rng.chance(0.6) { solid(jitter(rng, [242, 242, 238], 4)) } else { solid(tone_rgb(rng, WOODS, 8)) };
+    let leaf_mat =
+        if rng.chance(0.5) { solid(jitter(rng, [238, 238, 235], 4)) } else { solid(tone_rgb(rng, WOODS, 8)) };
     let handle = solid([170, 172, 176]);
 
     for (i, room) in plan.rooms.iter().enumerate() {
@@ -116,16 +94,11 @@ pub(super) fn build_structure(
         let ops: Vec<_> = plan
             .openings
             .iter()
-            .filter(|op| {
-                op.rooms == [w.a, w.b] && op.along_x == w.along_x && (op.c - w.c).abs() < 1e-4
-            })
+            .filter(|op| op.rooms == [w.a, w.b] && op.along_x == w.along_x && (op.c - w.c).abs() < 1e-4)
             .collect();
         let mut holes: Vec<(f32, f32)> = ops.iter().map(|op| (op.s0, op.s1)).collect();
         let mut o = Obj::new();
-        let halves = [
-            (w.c - t / 2.0, w.c, looks[w.a].wall),
-            (w.c, w.c + t / 2.0, looks[w.b].wall),
-        ];
+        let halves = [(w.c - t / 2.0, w.c, looks[w.a].wall), (w.c, w.c + t / 2.0, looks[w.b].wall)];
         for (a0, a1) in subtract(w.s0, w.s1, &mut holes) {
             for &(c0, c1, m) in &halves {
                 let (lo, hi) = wall_box(w.along_x, a0, a1, c0, c1, 0.0, h);
@@ -149,11 +122,7 @@ pub(super) fn build_structure(
         let mut o = Obj::new();
         let m = looks[i].wall;
         let x0 = if c.lo.x.abs() < 1e-4 { -te } else { c.lo.x };
-        let x1 = if (c.hi.x - plan.size.x).abs() < 1e-4 {
-            plan.size.x + te
-        } else {
-            c.hi.x
-        };
+        let x1 = if (c.hi.x - plan.size.x).abs() < 1e-4 { plan.size.x + te } else { c.hi.x };
         if plan.exterior(i, 0) {
             o.cuboid(m, [x0, 0.0, -te], [x1, h, 0.0]);
         }
@@ -174,10 +143,7 @@ pub(super) fn build_structure(
         if op.kind != OpeningKind::Door {
             continue;
         }
-        let (f0, f1) = (
-            op.face(&plan.rooms, 0) - CASING_PROUD_M,
-            op.face(&plan.rooms, 1) + CASING_PROUD_M,
-        );
+        let (f0, f1) = (op.face(&plan.rooms, 0) - CASING_PROUD_M, op.face(&plan.rooms, 1) + CASING_PROUD_M);
         let top = op.top_m;
         let mut o = Obj::new();
         for (a0, a1) in [(op.s0 - CASING_M, op.s0), (op.s1, op.s1 + CASING_M)] {
@@ -185,34 +151,19 @@ pub(super) fn build_structure(
             o.cuboid(trim, lo, hi);
         }
         if top + CASING_M < h {
-            let (lo, hi) = wall_box(
-                op.along_x,
-                op.s0 - CASING_M,
-                op.s1 + CASING_M,
-                f0,
-                f1,
-                top,
-                top + CASING_M,
-            );
+            let (lo, hi) =
+                wall_box(op.along_x, op.s0 - CASING_M, op.s1 + CASING_M, f0, f1, top, top + CASING_M);
             o.cuboid(trim, lo, hi);
         }
         emit(b, mats, &o, format!("door_frame_{k}"));
         if let Some((_, r)) = op.leaf_rect(&plan.rooms) {
             let mut o = Obj::new();
-            o.cuboid(
-                leaf_mat,
-                [r.lo.x, 0.01, r.lo.y],
-                [r.hi.x, top - 0.01, r.hi.y],
-            );
+            o.cuboid(leaf_mat, [r.lo.x, 0.01, r.lo.y], [r.hi.x, top - 0.01, r.hi.y]);
             // A handle through the leaf near its free edge.
             let into = op.leaf.map_or(0, |l| l.into);
             let face = op.face(&plan.rooms, into);
             let (ac0, ac1) = (across_of(r.lo, op.along_x), across_of(r.hi, op.along_x));
-            let free = if (ac0 - face).abs() > (ac1 - face).abs() {
-                ac0
-            } else {
-                ac1
-            };
+            let free = if (ac0 - face).abs() > (ac1 - face).abs() { ac0 } else { ac1 };
             let across = free - (free - face).signum() * 0.08;
             let along = along_of(r.center(), op.along_x);
             let (lo, hi) = wall_box(
@@ -235,11 +186,7 @@ pub(super) fn build_structure(
         for op in &plan.openings {
             for k in 0..2 {
                 if op.rooms[k] == i {
-                    let pad = if op.kind == OpeningKind::Door {
-                        CASING_M
-                    } else {
-                        0.0
-                    };
+                    let pad = if op.kind == OpeningKind::Door { CASING_M } else { 0.0 };
                     holes[opening_side(op.along_x, k)].push((op.s0 - pad, op.s1 + pad));
                 }
             }
@@ -264,15 +211,8 @@ pub(super) fn build_structure(
         let mut lamp = super::models::ceiling_lamp(rng);
         let p = c.center();
         lamp = lamp.transformed(&Affine3A::from_translation(Vec3::new(p.x, h, p.y)));
-        emit_kind(
-            b,
-            mats,
-            &lamp,
-            format!("ceiling_lamp_{i}"),
-            ObjectKind::Clutter,
-        );
+        emit_kind(b, mats, &lamp, format!("ceiling_lamp_{i}"), ObjectKind::Clutter);
     }
-    looks
 }
 
 fn emit(b: &mut SceneBuilder, mats: &mut Mats, o: &Obj, name: String) {
@@ -291,10 +231,7 @@ mod tests {
     #[test]
     fn subtract_intervals() {
         let mut holes = vec![(3.0, 4.0), (1.0, 2.0)];
-        assert_eq!(
-            subtract(0.0, 5.0, &mut holes),
-            vec![(0.0, 1.0), (2.0, 3.0), (4.0, 5.0)]
-        );
+        assert_eq!(subtract(0.0, 5.0, &mut holes), vec![(0.0, 1.0), (2.0, 3.0), (4.0, 5.0)]);
         let mut holes = vec![(-1.0, 0.5), (4.5, 6.0)];
         assert_eq!(subtract(0.0, 5.0, &mut holes), vec![(0.5, 4.5)]);
     }

@@ -13,17 +13,11 @@ fn all_houses() -> &'static Vec<(String, House)> {
         let mut out = Vec::new();
         for i in 0..TRAIN_HOUSES {
             let name = format!("house:train/{i}");
-            out.push((
-                name.clone(),
-                generate_house_with_doors(train_seed(i), &name, &cfg).unwrap(),
-            ));
+            out.push((name.clone(), generate_house_with_doors(train_seed(i), &name, &cfg).unwrap()));
         }
         for i in 0..TEST_HOUSES {
             let name = format!("house:test/{i}");
-            out.push((
-                name.clone(),
-                generate_house_with_doors(test_seed(i), &name, &cfg).unwrap(),
-            ));
+            out.push((name.clone(), generate_house_with_doors(test_seed(i), &name, &cfg).unwrap()));
         }
         out
     })
@@ -47,8 +41,7 @@ impl NavOracle {
         let nx = ((hi.x - lo.x + 0.2) / CELL).ceil() as usize;
         let nz = ((hi.z - lo.z + 0.2) / CELL).ceil() as usize;
         let mut blocked = vec![false; nx * nz];
-        let cell =
-            |v: f32, o: f32, n: usize| (((v - o) / CELL).floor().max(0.0) as usize).min(n - 1);
+        let cell = |v: f32, o: f32, n: usize| (((v - o) / CELL).floor().max(0.0) as usize).min(n - 1);
         for t in 0..scene.triangles.len() {
             let [a, b, c] = scene.triangle(t);
             let (y0, y1) = (a.y.min(b.y).min(c.y), a.y.max(b.y).max(c.y));
@@ -71,10 +64,7 @@ impl NavOracle {
         let mut free = vec![false; nx * nz];
         for j in 0..nz {
             for i in 0..nx {
-                let p = [
-                    origin[0] + (i as f32 + 0.5) * CELL,
-                    origin[1] + (j as f32 + 0.5) * CELL,
-                ];
+                let p = [origin[0] + (i as f32 + 0.5) * CELL, origin[1] + (j as f32 + 0.5) * CELL];
                 let on_floor = scene.rooms.iter().any(|r| {
                     p[0] >= r.min[0] - 0.1
                         && p[0] <= r.max[0] + 0.1
@@ -94,12 +84,7 @@ impl NavOracle {
                 });
             }
         }
-        Self {
-            nx,
-            nz,
-            origin,
-            free,
-        }
+        Self { nx, nz, origin, free }
     }
 
     /// Component label of each free cell (4-connected) and the component sizes.
@@ -145,10 +130,8 @@ impl NavOracle {
 
 #[test]
 fn seeds_are_distinct() {
-    let mut seeds: Vec<u64> = (0..TRAIN_HOUSES)
-        .map(train_seed)
-        .chain((0..TEST_HOUSES).map(test_seed))
-        .collect();
+    let mut seeds: Vec<u64> =
+        (0..TRAIN_HOUSES).map(train_seed).chain((0..TEST_HOUSES).map(test_seed)).collect();
     seeds.sort_unstable();
     seeds.dedup();
     assert_eq!(seeds.len(), TRAIN_HOUSES + TEST_HOUSES);
@@ -160,28 +143,16 @@ fn every_house_has_the_rooms_classes_and_doors() {
     let mut areas = Vec::new();
     for (name, h) in all_houses() {
         let s = &h.scene;
-        assert!(
-            s.rooms.len() >= 5 && s.rooms.len() <= 9,
-            "{name}: {} rooms",
-            s.rooms.len()
-        );
+        assert!(s.rooms.len() >= 5 && s.rooms.len() <= 9, "{name}: {} rooms", s.rooms.len());
         let mut kinds: Vec<RoomKind> = s.rooms.iter().map(|r| r.kind).collect();
-        for k in [
-            RoomKind::Bedroom,
-            RoomKind::Bathroom,
-            RoomKind::Kitchen,
-            RoomKind::Living,
-        ] {
+        for k in [RoomKind::Bedroom, RoomKind::Bathroom, RoomKind::Kitchen, RoomKind::Living] {
             assert!(kinds.contains(&k), "{name}: no {}", k.name());
         }
         kinds.sort_by_key(|k| k.name());
         kinds.dedup();
         assert!(kinds.len() >= 4, "{name}");
         for c in ObjectClass::ALL {
-            assert!(
-                s.objects.iter().any(|o| o.class == Some(c)),
-                "{name}: no {c}"
-            );
+            assert!(s.objects.iter().any(|o| o.class == Some(c)), "{name}: no {c}");
         }
         for o in &s.objects {
             assert_eq!(
@@ -190,12 +161,7 @@ fn every_house_has_the_rooms_classes_and_doors() {
                 "{name}: object {} is mislabelled by its name",
                 o.name
             );
-            assert_eq!(
-                o.class.is_some(),
-                o.kind == ObjectKind::Furniture,
-                "{name}: {}",
-                o.name
-            );
+            assert_eq!(o.class.is_some(), o.kind == ObjectKind::Furniture, "{name}: {}", o.name);
         }
         for d in &h.doorways {
             assert!(d.width_m >= 0.9 - 1e-4, "{name}: doorway {d:?}");
@@ -204,29 +170,14 @@ fn every_house_has_the_rooms_classes_and_doors() {
         let (lo, _) = s.bounds();
         assert!(lo.y >= -0.06, "{name}: something below the floor slab");
         tris.push(s.triangles.len());
-        let gross: f32 = s
-            .rooms
-            .iter()
-            .map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1]))
-            .sum();
-        assert!(
-            (60.0..=170.0).contains(&gross),
-            "{name}: gross floor {gross} m²"
-        );
+        let gross: f32 = s.rooms.iter().map(|r| (r.max[0] - r.min[0]) * (r.max[1] - r.min[1])).sum();
+        assert!((60.0..=170.0).contains(&gross), "{name}: gross floor {gross} m²");
         areas.push(gross);
-        assert!(
-            s.triangles.len() < 25_000,
-            "{name}: {} triangles",
-            s.triangles.len()
-        );
+        assert!(s.triangles.len() < 25_000, "{name}: {} triangles", s.triangles.len());
     }
     let stats = |v: &[f32]| {
         let mean = v.iter().sum::<f32>() / v.len() as f32;
-        (
-            v.iter().copied().fold(f32::INFINITY, f32::min),
-            mean,
-            v.iter().copied().fold(0.0, f32::max),
-        )
+        (v.iter().copied().fold(f32::INFINITY, f32::min), mean, v.iter().copied().fold(0.0, f32::max))
     };
     let tris: Vec<f32> = tris.iter().map(|&t| t as f32).collect();
     println!("triangles min/mean/max {:?}", stats(&tris));
@@ -246,21 +197,13 @@ fn floor_is_at_zero_and_rooms_are_closed() {
                 let o = &s.objects[s.triangle_object[*t] as usize];
                 o.kind == ObjectKind::Structure && o.name.starts_with("floor_")
             })
-            .map(|(t, _)| {
-                s.triangle(t)
-                    .iter()
-                    .map(|p| p.y)
-                    .fold(f32::NEG_INFINITY, f32::max)
-            })
+            .map(|(t, _)| s.triangle(t).iter().map(|p| p.y).fold(f32::NEG_INFINITY, f32::max))
             .fold(f32::NEG_INFINITY, f32::max);
         assert_eq!(floor_top, 0.0, "{name}");
         // The exterior walls stand all round: their union covers the footprint's outline.
         let (lo, hi) = s.bounds();
         assert!(hi.y >= 2.5 && hi.y <= 2.9, "{name}: top {hi}");
-        assert!(
-            lo.x < -0.1 && lo.z < -0.1,
-            "{name}: exterior walls outside the footprint"
-        );
+        assert!(lo.x < -0.1 && lo.z < -0.1, "{name}: exterior walls outside the footprint");
     }
 }
 
@@ -296,17 +239,12 @@ fn navigable_floor_is_one_region_of_plausible_size() {
                 stray,
                 sizes.len()
             );
-            assert!(
-                (40.0..=150.0).contains(&area),
-                "{name}: navigable {area} m²"
-            );
+            assert!((40.0..=150.0).contains(&area), "{name}: navigable {area} m²");
             for (ri, r) in s.rooms.iter().enumerate() {
                 let reached = (0..nav.free.len()).any(|k| {
                     let (i, j) = (k % nav.nx, k / nav.nx);
-                    let p = [
-                        nav.origin[0] + (i as f32 + 0.5) * CELL,
-                        nav.origin[1] + (j as f32 + 0.5) * CELL,
-                    ];
+                    let p =
+                        [nav.origin[0] + (i as f32 + 0.5) * CELL, nav.origin[1] + (j as f32 + 0.5) * CELL];
                     label[k] == big
                         && p[0] >= r.min[0]
                         && p[0] <= r.max[0]
@@ -329,20 +267,9 @@ fn navigable_floor_is_one_region_of_plausible_size() {
 
 #[test]
 fn config_is_validated() {
-    let cfg = HouseConfig {
-        door_width_min_m: 0.3,
-        ..HouseConfig::default()
-    };
-    assert!(
-        generate_house(1, "x", &cfg)
-            .unwrap_err()
-            .to_string()
-            .contains("door")
-    );
-    let cfg = HouseConfig {
-        min_footprint_m2: f32::NAN,
-        ..HouseConfig::default()
-    };
+    let cfg = HouseConfig { door_width_min_m: 0.3, ..HouseConfig::default() };
+    assert!(generate_house(1, "x", &cfg).unwrap_err().to_string().contains("door"));
+    let cfg = HouseConfig { min_footprint_m2: f32::NAN, ..HouseConfig::default() };
     assert!(generate_house(1, "x", &cfg).is_err());
     let json = serde_json::to_string(&HouseConfig::default()).unwrap();
     let back: HouseConfig = serde_json::from_str(&json).unwrap();
@@ -394,60 +321,4 @@ fn write_top_down_maps() {
         let file = format!("{dir}/{}.ppm", name.replace([':', '/'], "_"));
         std::fs::write(file, bytes).unwrap();
     }
-}
-
-#[test]
-#[ignore]
-fn debug_dump() {
-    for (name, h) in all_houses().iter() {
-        let s = &h.scene;
-        let mut lowest = (f32::INFINITY, String::new());
-        for t in 0..s.triangles.len() {
-            for p in s.triangle(t) {
-                if p.y < lowest.0 {
-                    lowest = (p.y, s.objects[s.triangle_object[t] as usize].name.clone());
-                }
-            }
-        }
-        let nav = NavOracle::new(s, 0.18);
-        let (label, sizes) = nav.components();
-        let big = sizes.iter().enumerate().max_by_key(|(_, n)| **n).unwrap().0;
-        let mut strays = Vec::new();
-        for (id, n) in sizes.iter().enumerate() {
-            if id == big {
-                continue;
-            }
-            let k = label.iter().position(|&l| l == id).unwrap();
-            let (i, j) = (k % nav.nx, k / nav.nx);
-            strays.push((
-                n,
-                nav.origin[0] + i as f32 * CELL,
-                nav.origin[1] + j as f32 * CELL,
-            ));
-        }
-        println!(
-            "{name}: lowest {lowest:?} tris {} strays {strays:?}",
-            s.triangles.len()
-        );
-    }
-}
-
-#[test]
-#[ignore]
-fn debug_plan() {
-    let (name, h) = &all_houses()[2];
-    for r in &h.scene.rooms {
-        println!("{name} {:?} {:?} {:?}", r.kind, r.min, r.max);
-    }
-    for d in &h.doorways {
-        println!("{d:?}");
-    }
-    let walls: Vec<_> = h
-        .scene
-        .objects
-        .iter()
-        .filter(|o| o.name.starts_with("wall_"))
-        .map(|o| o.name.clone())
-        .collect();
-    println!("{walls:?}");
 }

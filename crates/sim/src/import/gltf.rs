@@ -33,24 +33,14 @@ const GLB_HEADER_BYTES: usize = 12;
 
 /// Loads a `.gltf` or `.glb` file as a scene named by the path.
 pub fn load_gltf(path: &Path) -> Result<Scene> {
-    let parse = |message: String| SimError::Parse {
-        path: path.to_path_buf(),
-        message,
-    };
-    let bytes = std::fs::read(path).map_err(|source| SimError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let parse = |message: String| SimError::Parse { path: path.to_path_buf(), message };
+    let bytes = std::fs::read(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let gltf = parse_document(&bytes).map_err(parse)?;
     let buffers = load_buffers(path, &gltf)?;
 
     let mut builder = SceneBuilder::new(path.display().to_string());
-    let mut walker = Walker {
-        buffers: &buffers,
-        materials: HashMap::new(),
-        objects: Vec::new(),
-        triangles: 0,
-    };
+    let mut walker =
+        Walker { buffers: &buffers, materials: HashMap::new(), objects: Vec::new(), triangles: 0 };
     let roots: Vec<Node> = match gltf.default_scene().or_else(|| gltf.scenes().next()) {
         Some(scene) => scene.nodes().collect(),
         None => {
@@ -77,16 +67,14 @@ pub fn load_gltf(path: &Path) -> Result<Scene> {
 /// exist (its validation hook indexes before checking).
 fn parse_document(bytes: &[u8]) -> std::result::Result<Gltf, String> {
     if bytes.starts_with(b"glTF") {
-        let declared = bytes
-            .get(8..12)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
+        let declared = bytes.get(8..12).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
         match declared {
             Some(len) if len >= GLB_HEADER_BYTES => {}
             _ => return Err("not a valid GLB file: truncated or inconsistent header".into()),
         }
     }
-    let gltf = Gltf::from_slice_without_validation(bytes)
-        .map_err(|e| format!("not a valid glTF file: {e}"))?;
+    let gltf =
+        Gltf::from_slice_without_validation(bytes).map_err(|e| format!("not a valid glTF file: {e}"))?;
     let root = gltf.document.as_json();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
@@ -114,33 +102,25 @@ fn parse_document(bytes: &[u8]) -> std::result::Result<Gltf, String> {
 
 /// The bytes of every buffer, in document order.
 fn load_buffers(path: &Path, gltf: &Gltf) -> Result<Vec<Vec<u8>>> {
-    let parse = |message: String| SimError::Parse {
-        path: path.to_path_buf(),
-        message,
-    };
+    let parse = |message: String| SimError::Parse { path: path.to_path_buf(), message };
     let dir = path.parent().unwrap_or_else(|| Path::new(""));
     let mut buffers = Vec::with_capacity(gltf.buffers().len());
     for buffer in gltf.buffers() {
         let i = buffer.index();
         let data = match buffer.source() {
             ::gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
-                parse(format!(
-                    "buffer {i} refers to the GLB BIN chunk, which the file lacks"
-                ))
+                parse(format!("buffer {i} refers to the GLB BIN chunk, which the file lacks"))
             })?,
             ::gltf::buffer::Source::Uri(uri) => {
                 if let Some(data_uri) = uri.strip_prefix("data:") {
-                    decode_data_uri(data_uri)
-                        .map_err(|e| parse(format!("buffer {i}: data URI: {e}")))?
+                    decode_data_uri(data_uri).map_err(|e| parse(format!("buffer {i}: data URI: {e}")))?
                 } else if has_scheme(uri) {
                     return Err(parse(format!(
                         "buffer {i}: URI {uri:?} is not supported (only relative file paths and data: URIs)"
                     )));
                 } else {
                     let relative = percent_decode(uri)
-                        .and_then(|b| {
-                            String::from_utf8(b).map_err(|_| "not UTF-8 once decoded".to_owned())
-                        })
+                        .and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 once decoded".to_owned()))
                         .map_err(|e| parse(format!("buffer {i}: URI {uri:?}: {e}")))?;
                     let file = dir.join(relative);
                     std::fs::read(&file).map_err(|source| SimError::Io { path: file, source })?
@@ -187,45 +167,32 @@ impl Walker<'_> {
         // stack and a visited set: a malformed file with a cycle in its hierarchy must not recurse
         // forever.
         let mut visited = vec![false; gltf.nodes().len()];
-        let mut stack: Vec<(Node, Mat4, Option<usize>)> = roots
-            .into_iter()
-            .rev()
-            .map(|n| (n, Mat4::IDENTITY, None))
-            .collect();
+        let mut stack: Vec<(Node, Mat4, Option<usize>)> =
+            roots.into_iter().rev().map(|n| (n, Mat4::IDENTITY, None)).collect();
         while let Some((node, world_from_parent, inherited)) = stack.pop() {
             if std::mem::replace(&mut visited[node.index()], true) {
                 continue;
             }
-            let world_from_node =
-                world_from_parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+            let world_from_node = world_from_parent * Mat4::from_cols_array_2d(&node.transform().matrix());
             let mesh = node.mesh();
-            let own_class = node.name().and_then(class_from_object_name).or_else(|| {
-                mesh.as_ref()
-                    .and_then(|m| m.name())
-                    .and_then(class_from_object_name)
-            });
+            let own_class = node
+                .name()
+                .and_then(class_from_object_name)
+                .or_else(|| mesh.as_ref().and_then(|m| m.name()).and_then(class_from_object_name));
             let name = node
                 .name()
                 .or_else(|| mesh.as_ref().and_then(|m| m.name()))
                 .map_or_else(|| format!("node {}", node.index()), str::to_owned);
             let classed = match (own_class, inherited) {
                 (Some(class), _) => {
-                    self.objects.push(PendingObject {
-                        name: name.clone(),
-                        class: Some(class),
-                        id: None,
-                    });
+                    self.objects.push(PendingObject { name: name.clone(), class: Some(class), id: None });
                     Some(self.objects.len() - 1)
                 }
                 (None, inherited) => inherited,
             };
             if let Some(mesh) = mesh {
                 let slot = classed.unwrap_or_else(|| {
-                    self.objects.push(PendingObject {
-                        name,
-                        class: None,
-                        id: None,
-                    });
+                    self.objects.push(PendingObject { name, class: None, id: None });
                     self.objects.len() - 1
                 });
                 let world_from_local = Affine3A::from_mat4(world_from_node);
@@ -254,22 +221,14 @@ impl Walker<'_> {
             primitive.index()
         );
         let mode = primitive.mode();
-        if !matches!(
-            mode,
-            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-        ) {
+        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
             return Ok(());
         }
         let Some(position_accessor) = primitive.get(&::gltf::Semantic::Positions) else {
             return Err(format!("{what}: no POSITION attribute"));
         };
-        check_accessor(
-            &position_accessor,
-            &[DataType::F32],
-            Dimensions::Vec3,
-            self.buffers,
-        )
-        .map_err(|e| format!("{what}: POSITION: {e}"))?;
+        check_accessor(&position_accessor, &[DataType::F32], Dimensions::Vec3, self.buffers)
+            .map_err(|e| format!("{what}: POSITION: {e}"))?;
         if let Some(indices) = primitive.indices() {
             check_accessor(
                 &indices,
@@ -293,10 +252,7 @@ impl Walker<'_> {
             None => (0..positions.len() as u32).collect(),
         };
         if let Some(&bad) = indices.iter().find(|&&i| i as usize >= positions.len()) {
-            return Err(format!(
-                "{what}: index {bad} beyond its {} vertices",
-                positions.len()
-            ));
+            return Err(format!("{what}: index {bad} beyond its {} vertices", positions.len()));
         }
         let triangles = triangles_of(mode, &indices);
         if triangles.is_empty() {
@@ -307,10 +263,7 @@ impl Walker<'_> {
         let material = *self.materials.entry(material_index).or_insert_with(|| {
             let color = match material_index {
                 Some(_) => {
-                    let [r, g, b, _alpha] = primitive
-                        .material()
-                        .pbr_metallic_roughness()
-                        .base_color_factor();
+                    let [r, g, b, _alpha] = primitive.material().pbr_metallic_roughness().base_color_factor();
                     [r, g, b]
                 }
                 None => DEFAULT_COLOR,
@@ -360,32 +313,21 @@ fn check_accessor(
     if count == 0 {
         return Err(format!("accessor {i} has no elements"));
     }
-    let view = accessor
-        .view()
-        .ok_or_else(|| format!("accessor {i} has no buffer view"))?;
+    let view = accessor.view().ok_or_else(|| format!("accessor {i} has no buffer view"))?;
     let element = accessor.size();
     let stride = view.stride().unwrap_or(element);
     if stride < element {
-        return Err(format!(
-            "accessor {i}: byte stride {stride} is less than its element size {element}"
-        ));
+        return Err(format!("accessor {i}: byte stride {stride} is less than its element size {element}"));
     }
     let end = stride
         .checked_mul(count - 1)
         .and_then(|s| s.checked_add(element))
         .and_then(|s| s.checked_add(accessor.offset()));
     if end.is_none_or(|end| end > view.length()) {
-        return Err(format!(
-            "accessor {i} runs past the end of buffer view {}",
-            view.index()
-        ));
+        return Err(format!("accessor {i} runs past the end of buffer view {}", view.index()));
     }
     let buffer_len = buffers.get(view.buffer().index()).map_or(0, Vec::len);
-    if view
-        .offset()
-        .checked_add(view.length())
-        .is_none_or(|end| end > buffer_len)
-    {
+    if view.offset().checked_add(view.length()).is_none_or(|end| end > buffer_len) {
         return Err(format!(
             "buffer view {} runs past the end of buffer {}",
             view.index(),
@@ -399,20 +341,11 @@ fn check_accessor(
 /// `{v_i, v_(i+1+i%2), v_(i+2-i%2)}`, so that all face the same way; fans share the first vertex).
 fn triangles_of(mode: Mode, indices: &[u32]) -> Vec<[u32; 3]> {
     match mode {
-        Mode::Triangles => indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect(),
+        Mode::Triangles => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
         Mode::TriangleStrip => indices
             .windows(3)
             .enumerate()
-            .map(|(k, w)| {
-                if k % 2 == 0 {
-                    [w[0], w[1], w[2]]
-                } else {
-                    [w[0], w[2], w[1]]
-                }
-            })
+            .map(|(k, w)| if k % 2 == 0 { [w[0], w[1], w[2]] } else { [w[0], w[2], w[1]] })
             .collect(),
         Mode::TriangleFan => match indices.split_first() {
             Some((&first, rest)) => rest.windows(2).map(|w| [first, w[0], w[1]]).collect(),
@@ -429,9 +362,7 @@ fn has_scheme(uri: &str) -> bool {
         Some((scheme, _)) => {
             scheme.len() > 1
                 && scheme.starts_with(|c: char| c.is_ascii_alphabetic())
-                && scheme
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || matches!(c, '+' | '-' | '.'))
+                && scheme.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '+' | '-' | '.'))
         }
         None => false,
     }
@@ -440,11 +371,7 @@ fn has_scheme(uri: &str) -> bool {
 /// The payload of a `data:` URI (RFC 2397), given what follows `data:`.
 fn decode_data_uri(rest: &str) -> std::result::Result<Vec<u8>, String> {
     let (header, payload) = rest.split_once(',').ok_or("no ',' before the data")?;
-    if header.ends_with(";base64") {
-        decode_base64(payload)
-    } else {
-        percent_decode(payload)
-    }
+    if header.ends_with(";base64") { decode_base64(payload) } else { percent_decode(payload) }
 }
 
 /// Decodes `%XX` escapes (RFC 3986); other bytes pass through.
@@ -454,9 +381,7 @@ fn percent_decode(s: &str) -> std::result::Result<Vec<u8>, String> {
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = bytes
-                .get(i + 1..i + 3)
-                .and_then(|h| std::str::from_utf8(h).ok());
+            let hex = bytes.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok());
             let byte = hex
                 .filter(|h| h.bytes().all(|c| c.is_ascii_hexdigit()))
                 .and_then(|h| u8::from_str_radix(h, 16).ok())
@@ -489,16 +414,11 @@ fn decode_base64(s: &str) -> std::result::Result<Vec<u8>, String> {
             }
             c if c.is_ascii_whitespace() => continue,
             _ => {
-                return Err(format!(
-                    "invalid base64 character {:?} at byte {i}",
-                    c as char
-                ));
+                return Err(format!("invalid base64 character {:?} at byte {i}", c as char));
             }
         };
         if padding > 0 {
-            return Err(format!(
-                "base64 data continues after '=' padding at byte {i}"
-            ));
+            return Err(format!("base64 data continues after '=' padding at byte {i}"));
         }
         acc = (acc << 6) | u32::from(value);
         bits += 6;
@@ -526,15 +446,10 @@ mod tests {
     use serde_json::{Value, json};
 
     fn encode_base64(bytes: &[u8]) -> String {
-        const ALPHABET: &[u8; 64] =
-            b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
         let mut out = String::new();
         for chunk in bytes.chunks(3) {
-            let b = [
-                chunk[0],
-                *chunk.get(1).unwrap_or(&0),
-                *chunk.get(2).unwrap_or(&0),
-            ];
+            let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
             let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
             for k in 0..4 {
                 if k <= chunk.len() {
@@ -554,10 +469,7 @@ mod tests {
         assert_eq!(decode_base64("TQ==").unwrap(), b"M");
         assert_eq!(decode_base64("TWE").unwrap(), b"Ma", "padding is optional");
         assert_eq!(decode_base64("").unwrap(), b"");
-        assert_eq!(
-            decode_base64("-_8=").unwrap(),
-            decode_base64("+/8=").unwrap()
-        );
+        assert_eq!(decode_base64("-_8=").unwrap(), decode_base64("+/8=").unwrap());
         assert!(decode_base64("T").is_err());
         assert!(decode_base64("TW@u").is_err());
         assert!(decode_base64("TQ==TQ==").is_err());
@@ -565,11 +477,7 @@ mod tests {
         let mut rng = tlo2m_core::Rng::new(3);
         for len in 0..64 {
             let bytes: Vec<u8> = (0..len).map(|_| rng.below(256) as u8).collect();
-            assert_eq!(
-                decode_base64(&encode_base64(&bytes)).unwrap(),
-                bytes,
-                "length {len}"
-            );
+            assert_eq!(decode_base64(&encode_base64(&bytes)).unwrap(), bytes, "length {len}");
         }
     }
 
@@ -578,10 +486,7 @@ mod tests {
         assert_eq!(percent_decode("my%20file.bin").unwrap(), b"my file.bin");
         assert!(percent_decode("bad%2").is_err());
         assert!(percent_decode("bad%zz").is_err());
-        assert_eq!(
-            decode_data_uri("application/octet-stream;base64,TWFu").unwrap(),
-            b"Man"
-        );
+        assert_eq!(decode_data_uri("application/octet-stream;base64,TWFu").unwrap(), b"Man");
         assert_eq!(decode_data_uri(",a%41").unwrap(), b"aA");
         assert!(has_scheme("http://x/y.bin") && !has_scheme("y.bin") && !has_scheme("C:/y.bin"));
     }
@@ -590,12 +495,7 @@ mod tests {
     fn test_buffer() -> Vec<u8> {
         let mut bytes = Vec::new();
         let tri = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-        let quad = [
-            [0.0f32, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [1.0, 0.0, 1.0],
-        ];
+        let quad = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 1.0]];
         for p in tri.iter().chain(&quad) {
             for c in p {
                 bytes.extend_from_slice(&c.to_le_bytes());
@@ -647,11 +547,11 @@ mod tests {
 
     fn glb_bytes(document: &Value, bin: &[u8]) -> Vec<u8> {
         let mut json = serde_json::to_vec(document).unwrap();
-        while json.len() % 4 != 0 {
+        while !json.len().is_multiple_of(4) {
             json.push(b' ');
         }
         let mut bin = bin.to_vec();
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let total = GLB_HEADER_BYTES + 8 + json.len() + 8 + bin.len();
@@ -670,10 +570,7 @@ mod tests {
 
     fn embedded_gltf() -> Value {
         let buffer = test_buffer();
-        let uri = format!(
-            "data:application/octet-stream;base64,{}",
-            encode_base64(&buffer)
-        );
+        let uri = format!("data:application/octet-stream;base64,{}", encode_base64(&buffer));
         test_document(json!({"byteLength": buffer.len(), "uri": uri}))
     }
 
@@ -709,10 +606,7 @@ mod tests {
         );
         let v = Vec3::new;
         // Parent translation (+10 x) composed with the child's own (+5 z).
-        assert_eq!(
-            s[0].3,
-            [[v(10.0, 0.0, 5.0), v(11.0, 0.0, 5.0), v(10.0, 1.0, 5.0)]]
-        );
+        assert_eq!(s[0].3, [[v(10.0, 0.0, 5.0), v(11.0, 0.0, 5.0), v(10.0, 1.0, 5.0)]]);
         // Strip of 4 vertices: two triangles, the second with swapped winding; scaled by 2.
         assert_eq!(
             s[1].3,
@@ -722,19 +616,11 @@ mod tests {
             ]
         );
         // The unnamed child joins its classed parent's object and inherits its transform.
-        assert_eq!(
-            s[2].3,
-            [[v(0.0, 1.0, 0.0), v(1.0, 1.0, 0.0), v(0.0, 2.0, 0.0)]]
-        );
+        assert_eq!(s[2].3, [[v(0.0, 1.0, 0.0), v(1.0, 1.0, 0.0), v(0.0, 2.0, 0.0)]]);
         let chair_material = scene.materials[scene.triangle_material[0] as usize];
         assert_eq!(chair_material.color, [0.5, 0.25, 1.0]);
-        let box_t = (0..scene.triangles.len())
-            .find(|&t| scene.triangle_object[t] == 1)
-            .unwrap();
-        assert_eq!(
-            scene.materials[scene.triangle_material[box_t] as usize].color,
-            DEFAULT_COLOR
-        );
+        let box_t = (0..scene.triangles.len()).find(|&t| scene.triangle_object[t] == 1).unwrap();
+        assert_eq!(scene.materials[scene.triangle_material[box_t] as usize].color, DEFAULT_COLOR);
     }
 
     #[test]
@@ -753,11 +639,8 @@ mod tests {
         std::fs::write(&gltf_path, serde_json::to_vec(&embedded_gltf()).unwrap()).unwrap();
         let glb_path = temp_path("same", "glb");
         let buffer = test_buffer();
-        std::fs::write(
-            &glb_path,
-            glb_bytes(&test_document(json!({"byteLength": buffer.len()})), &buffer),
-        )
-        .unwrap();
+        std::fs::write(&glb_path, glb_bytes(&test_document(json!({"byteLength": buffer.len()})), &buffer))
+            .unwrap();
         let from_gltf = load_scene_file(&gltf_path).unwrap();
         let from_glb = load_scene_file(&glb_path).unwrap();
         check_test_scene(&from_glb);
@@ -810,35 +693,23 @@ mod tests {
             ("magic only", b"glTF".to_vec()),
             ("declared length below header", header_too_short),
             ("truncated", good[..good.len() / 2].to_vec()),
-            (
-                "garbage after magic",
-                [b"glTF".as_slice(), &[0xff; 40]].concat(),
-            ),
+            ("garbage after magic", [b"glTF".as_slice(), &[0xff; 40]].concat()),
             ("accessor out of range", glb_bytes(&bad_accessor, &buffer)),
             ("accessor past its view", glb_bytes(&short_view, &buffer)),
             ("float indices", glb_bytes(&wrong_type, &buffer)),
             ("zero-count accessor", glb_bytes(&zero_count, &buffer)),
             (
                 "index beyond vertices",
-                glb_bytes(
-                    &test_document(json!({"byteLength": buffer.len()})),
-                    &bad_index,
-                ),
+                glb_bytes(&test_document(json!({"byteLength": buffer.len()})), &bad_index),
             ),
-            (
-                "no BIN chunk",
-                glb_bytes(&test_document(json!({"byteLength": 92})), &[])[..].to_vec(),
-            ),
+            ("no BIN chunk", glb_bytes(&test_document(json!({"byteLength": 92})), &[])[..].to_vec()),
             ("no triangles", glb_bytes(&no_triangles, &[])),
         ];
         for (what, bytes) in cases {
             let path = temp_path("corrupt", "glb");
             std::fs::write(&path, &bytes).unwrap();
             let err = load_scene_file(&path).unwrap_err();
-            assert!(
-                err.to_string().contains(&path.display().to_string()),
-                "{what}: {err}"
-            );
+            assert!(err.to_string().contains(&path.display().to_string()), "{what}: {err}");
             std::fs::remove_file(&path).ok();
         }
         // A cycle in the hierarchy is tolerated (each node visited once), not a stack overflow.

@@ -58,10 +58,7 @@ const STRUCTURE_NAMES: [&str; 14] = [
 /// # Ok::<(), tlo2m_sim::SimError>(())
 /// ```
 pub fn load_scene_file(path: &Path) -> Result<Scene> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("obj") => load_obj(path),
         Some("gltf" | "glb") => load_gltf(path),
@@ -81,29 +78,15 @@ pub fn kind_from_name(name: &str, class: Option<ObjectClass>) -> ObjectKind {
     if class.is_some() {
         return ObjectKind::Furniture;
     }
-    let norm: String = name
-        .trim()
-        .chars()
-        .map(|c| {
-            if c == ' ' {
-                '_'
-            } else {
-                c.to_ascii_lowercase()
-            }
-        })
-        .collect();
+    let norm: String =
+        name.trim().chars().map(|c| if c == ' ' { '_' } else { c.to_ascii_lowercase() }).collect();
     let is_structure = STRUCTURE_NAMES.iter().any(|s| {
-        norm.strip_prefix(s)
-            .is_some_and(|rest| match rest.chars().next() {
-                None => true,
-                Some(ch) => matches!(ch, '_' | '.' | '-') || ch.is_ascii_digit(),
-            })
+        norm.strip_prefix(s).is_some_and(|rest| match rest.chars().next() {
+            None => true,
+            Some(ch) => matches!(ch, '_' | '.' | '-') || ch.is_ascii_digit(),
+        })
     });
-    if is_structure {
-        ObjectKind::Structure
-    } else {
-        ObjectKind::Clutter
-    }
+    if is_structure { ObjectKind::Structure } else { ObjectKind::Clutter }
 }
 
 /// A solid material of a linear colour read from a file: clamped to [0, 1], non-finite channels
@@ -115,10 +98,7 @@ fn solid_material(color: [f32; 3]) -> Material {
             *out = v.clamp(0.0, 1.0);
         }
     }
-    Material {
-        color: c,
-        texture: Texture::Solid,
-    }
+    Material { color: c, texture: Texture::Solid }
 }
 
 /// A unique scratch path under the system temp dir, for the importers' tests.
@@ -127,10 +107,7 @@ pub(crate) fn temp_path(stem: &str, ext: &str) -> std::path::PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    std::env::temp_dir().join(format!(
-        "tlo2m-import-{}-{n}-{stem}.{ext}",
-        std::process::id()
-    ))
+    std::env::temp_dir().join(format!("tlo2m-import-{}-{n}-{stem}.{ext}", std::process::id()))
 }
 
 #[cfg(test)]
@@ -144,13 +121,8 @@ mod tests {
         let err = load_scene_file(&path).unwrap_err();
         let msg = err.to_string();
         assert!(matches!(err, SimError::Parse { .. }), "{msg}");
-        assert!(
-            msg.contains(&path.display().to_string()) && msg.contains(".obj, .gltf, .glb"),
-            "{msg}"
-        );
-        let no_ext = load_scene_file(Path::new("no_extension"))
-            .unwrap_err()
-            .to_string();
+        assert!(msg.contains(&path.display().to_string()) && msg.contains(".obj, .gltf, .glb"), "{msg}");
+        let no_ext = load_scene_file(Path::new("no_extension")).unwrap_err().to_string();
         assert!(no_ext.contains("no_extension"), "{no_ext}");
         std::fs::remove_file(&path).ok();
     }
@@ -161,10 +133,7 @@ mod tests {
             let path = temp_path("does-not-exist", ext);
             let err = load_scene_file(&path).unwrap_err();
             assert!(matches!(err, SimError::Io { .. }), "{err}");
-            assert!(
-                err.to_string().contains(&path.display().to_string()),
-                "{err}"
-            );
+            assert!(err.to_string().contains(&path.display().to_string()), "{err}");
         }
     }
 
@@ -175,17 +144,11 @@ mod tests {
         assert_eq!(kind_from_name("door-kitchen", None), ObjectKind::Structure);
         assert_eq!(kind_from_name("wallpaper_box", None), ObjectKind::Clutter);
         assert_eq!(kind_from_name("shelf", None), ObjectKind::Clutter);
-        assert_eq!(
-            kind_from_name("chair_1", Some(ObjectClass::Chair)),
-            ObjectKind::Furniture
-        );
+        assert_eq!(kind_from_name("chair_1", Some(ObjectClass::Chair)), ObjectKind::Furniture);
     }
 
     #[test]
     fn file_colours_are_sanitised() {
-        assert_eq!(
-            solid_material([2.0, -1.0, f32::NAN]).color,
-            [1.0, 0.0, DEFAULT_COLOR[2]]
-        );
+        assert_eq!(solid_material([2.0, -1.0, f32::NAN]).color, [1.0, 0.0, DEFAULT_COLOR[2]]);
     }
 }

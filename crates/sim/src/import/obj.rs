@@ -19,14 +19,8 @@ use tlo2m_core::class_from_object_name;
 /// Loads an OBJ file (and the `.mtl` files it names, relative to its directory) as a scene named
 /// by the path.
 pub fn load_obj(path: &Path) -> Result<Scene> {
-    let parse = |message: String| SimError::Parse {
-        path: path.to_path_buf(),
-        message,
-    };
-    let bytes = std::fs::read(path).map_err(|source| SimError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let parse = |message: String| SimError::Parse { path: path.to_path_buf(), message };
+    let bytes = std::fs::read(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let text = String::from_utf8_lossy(&bytes);
     check_vertices_finite(&text).map_err(parse)?;
 
@@ -42,8 +36,7 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
         ..Default::default()
     };
     let (models, materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |mtl_path| {
-        let file =
-            std::fs::File::open(dir.join(mtl_path)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        let file = std::fs::File::open(dir.join(mtl_path)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
         tobj::load_mtl_buf(&mut BufReader::new(file))
     })
     .map_err(|e| parse(format!("not a valid OBJ file: {e}")))?;
@@ -63,45 +56,24 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
             Some((name, id)) if name == model.name => id,
             _ => {
                 let class = class_from_object_name(&model.name);
-                let id = builder.object(
-                    model.name.clone(),
-                    class,
-                    kind_from_name(&model.name, class),
-                );
+                let id = builder.object(model.name.clone(), class, kind_from_name(&model.name, class));
                 last_object = Some((&model.name, id));
                 id
             }
         };
         let material_index = mesh.material_id.filter(|&m| m < materials.len());
         let material = *material_ids.entry(material_index).or_insert_with(|| {
-            let color = material_index
-                .and_then(|m| materials[m].diffuse)
-                .unwrap_or(DEFAULT_COLOR);
+            let color = material_index.and_then(|m| materials[m].diffuse).unwrap_or(DEFAULT_COLOR);
             builder.material(solid_material(color))
         });
-        let positions: Vec<Vec3> = mesh
-            .positions
-            .chunks_exact(3)
-            .map(|p| Vec3::new(p[0], p[1], p[2]))
-            .collect();
-        let triangles: Vec<[u32; 3]> = mesh
-            .indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect();
+        let positions: Vec<Vec3> =
+            mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+        let triangles: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
         triangles_added += triangles.len();
-        builder.add_mesh(
-            object,
-            material,
-            &Affine3A::IDENTITY,
-            &positions,
-            &triangles,
-        );
+        builder.add_mesh(object, material, &Affine3A::IDENTITY, &positions, &triangles);
     }
     if triangles_added == 0 {
-        return Err(parse(
-            "no faces (an OBJ scene needs at least one `f` line with three vertices)".into(),
-        ));
+        return Err(parse("no faces (an OBJ scene needs at least one `f` line with three vertices)".into()));
     }
     builder.build()
 }
@@ -118,11 +90,9 @@ fn check_vertices_finite(text: &str) -> std::result::Result<(), String> {
         }
         vertex += 1;
         let words: Vec<&str> = words.collect();
-        let Some(xyz) = words.get(..3).and_then(|w| {
-            w.iter()
-                .map(|s| s.parse::<f32>().ok())
-                .collect::<Option<Vec<_>>>()
-        }) else {
+        let Some(xyz) =
+            words.get(..3).and_then(|w| w.iter().map(|s| s.parse::<f32>().ok()).collect::<Option<Vec<_>>>())
+        else {
             continue;
         };
         let w = match words.len() {
@@ -188,9 +158,7 @@ f 1 4 5
     }
 
     fn object_triangles(scene: &Scene, object: usize) -> Vec<usize> {
-        (0..scene.triangles.len())
-            .filter(|&t| scene.triangle_object[t] as usize == object)
-            .collect()
+        (0..scene.triangles.len()).filter(|&t| scene.triangle_object[t] as usize == object).collect()
     }
 
     #[test]
@@ -198,20 +166,13 @@ f 1 4 5
         let path = write_obj("three", THREE_OBJECTS, Some(MTL));
         let scene = load_scene_file(&path).unwrap();
         assert_eq!(scene.name, path.display().to_string());
-        let summary: Vec<(&str, Option<ObjectClass>, ObjectKind)> = scene
-            .objects
-            .iter()
-            .map(|o| (o.name.as_str(), o.class, o.kind))
-            .collect();
+        let summary: Vec<(&str, Option<ObjectClass>, ObjectKind)> =
+            scene.objects.iter().map(|o| (o.name.as_str(), o.class, o.kind)).collect();
         assert_eq!(
             summary,
             [
                 ("chair_1", Some(ObjectClass::Chair), ObjectKind::Furniture),
-                (
-                    "Potted_Plant.001",
-                    Some(ObjectClass::PottedPlant),
-                    ObjectKind::Furniture
-                ),
+                ("Potted_Plant.001", Some(ObjectClass::PottedPlant), ObjectKind::Furniture),
                 ("wall", None, ObjectKind::Structure),
             ]
         );
@@ -224,11 +185,7 @@ f 1 4 5
         let chair = object_triangles(&scene, 0);
         assert_eq!(color(chair[0]), [0.8, 0.1, 0.1]);
         assert_eq!(color(chair[2]), [0.1, 0.2, 1.0], "Kd is clamped to [0, 1]");
-        assert_eq!(
-            color(object_triangles(&scene, 2)[0]),
-            [0.1, 0.2, 1.0],
-            "usemtl carries over groups"
-        );
+        assert_eq!(color(object_triangles(&scene, 2)[0]), [0.1, 0.2, 1.0], "usemtl carries over groups");
         cleanup(&path);
     }
 
@@ -243,42 +200,26 @@ f 1 4 5
 
     #[test]
     fn no_faces_is_an_error() {
-        let path = write_obj(
-            "nofaces",
-            "v 0 0 0\nv 1 0 0\nv 0 1 0\no empty\nl 1 2\n",
-            None,
-        );
+        let path = write_obj("nofaces", "v 0 0 0\nv 1 0 0\nv 0 1 0\no empty\nl 1 2\n", None);
         let err = load_scene_file(&path).unwrap_err().to_string();
-        assert!(
-            err.contains("no faces") && err.contains(&path.display().to_string()),
-            "{err}"
-        );
+        assert!(err.contains("no faces") && err.contains(&path.display().to_string()), "{err}");
         cleanup(&path);
     }
 
     #[test]
     fn nan_vertex_names_file_and_vertex() {
-        let path = write_obj(
-            "nan",
-            "v 0 0 0\nv 1 0 0\nv nan 0 0\no chair\nf 1 2 3\n",
-            None,
-        );
+        let path = write_obj("nan", "v 0 0 0\nv 1 0 0\nv nan 0 0\no chair\nf 1 2 3\n", None);
         let err = load_scene_file(&path).unwrap_err();
         let msg = err.to_string();
         assert!(matches!(err, SimError::Parse { .. }), "{msg}");
         assert!(
-            msg.contains(&path.display().to_string())
-                && msg.contains("vertex 3")
-                && msg.contains("line 3"),
+            msg.contains(&path.display().to_string()) && msg.contains("vertex 3") && msg.contains("line 3"),
             "{msg}"
         );
 
         let path_w = write_obj("tiny-w", "v 1 0 0 1e-45\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", None);
         let msg = load_scene_file(&path_w).unwrap_err().to_string();
-        assert!(
-            msg.contains("vertex 1") && msg.contains("not finite"),
-            "{msg}"
-        );
+        assert!(msg.contains("vertex 1") && msg.contains("not finite"), "{msg}");
         cleanup(&path);
         cleanup(&path_w);
     }
