@@ -2,10 +2,12 @@
 //!
 //! Binned-SAH build (Wald 2007), flattened depth-first so that a node's left child follows it,
 //! leaves of at most [`MAX_LEAF_TRIANGLES`], triangles stored in leaf order as (v0, e1, e2) for the
-//! Möller–Trumbore test, and an ordered, stack-based traversal. It replaces parry3d here because
-//! the benchmark `bvh` (`cargo bench -p tlo2m-sim`) shows several times parry's 1 Mray/s per thread
-//! measured on this machine (shared/DEPENDENCIES.md), which the 5 ms panorama target needs.
-//! [`Bvh::cast_brute_force`] is the obvious reference that the tests check it against.
+//! Möller–Trumbore test, SSE box tests (glam `Vec4`), and an ordered, stack-based traversal.
+//! Written here rather than taken from parry3d: on panorama rays in `house:test/0` it casts
+//! 3.4 Mray/s against parry3d 0.31's 2.6 Mray/s on one thread, measured in the same run by
+//! `cargo bench -p tlo2m-sim --features parry-reference`, and it returns the triangle index the
+//! masks need without a second lookup. [`Bvh::cast_brute_force`] is the obvious reference that
+//! the tests check it against.
 
 use crate::scene::Scene;
 use glam::{Vec3, Vec3A, Vec4};
