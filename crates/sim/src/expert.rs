@@ -15,11 +15,23 @@ pub struct ExpertConfig {
     pub lookahead_m: f64,
     /// Turn instead of moving forward when the heading error exceeds this, radians (half a turn).
     pub heading_tolerance_rad: f64,
+    /// Clearance beyond the agent's radius that the expert prefers, metres: its path pays for
+    /// coming closer to obstacles and its line of sight keeps this margin, so that noisy steps
+    /// seldom bump.
+    pub margin_m: f64,
+    /// Relative extra cost of a step right at the agent's radius from an obstacle.
+    pub wall_penalty: f64,
 }
 
 impl Default for ExpertConfig {
     fn default() -> Self {
-        Self { goal_radius_m: 0.2, lookahead_m: 1.0, heading_tolerance_rad: TURN_STEP_RAD / 2.0 }
+        Self {
+            goal_radius_m: 0.2,
+            lookahead_m: 1.0,
+            heading_tolerance_rad: TURN_STEP_RAD / 2.0,
+            margin_m: 0.12,
+            wall_penalty: 4.0,
+        }
     }
 }
 
@@ -35,11 +47,11 @@ pub struct Expert<'a> {
 impl<'a> Expert<'a> {
     /// An expert towards `goal` (must be navigable).
     pub fn new(grid: &'a NavGrid, goal: (f64, f64), config: ExpertConfig) -> crate::Result<Self> {
-        let to_goal = grid.distances_from(goal.0, goal.1)?;
+        let to_goal = grid.weighted_distances_from(goal.0, goal.1, config.margin_m, config.wall_penalty)?;
         Ok(Self { grid, to_goal, goal, config })
     }
 
-    /// Geodesic distance from (x, z) to the goal, metres.
+    /// Clearance-weighted path length from (x, z) to the goal, metres (at least the geodesic distance).
     pub fn distance_to_goal(&self, x: f64, z: f64) -> Option<f64> {
         self.to_goal.at(x, z)
     }
@@ -62,7 +74,11 @@ impl<'a> Expert<'a> {
         let here = (pose.x, pose.z);
         let mut target = path.first().copied().unwrap_or(self.goal);
         for p in path.iter().rev() {
-            if self.grid.segment_is_free(here, *p) {
+            if self.grid.segment_has_clearance(
+                here,
+                *p,
+                self.grid.config().agent_radius_m + self.config.margin_m,
+            ) {
                 target = *p;
                 break;
             }

@@ -270,16 +270,38 @@ impl NavGrid {
     /// Whether the straight segment between two points keeps the agent free of obstacles
     /// (sampled every half cell).
     pub fn segment_is_free(&self, a: (f64, f64), b: (f64, f64)) -> bool {
+        self.segment_has_clearance(a, b, self.config.agent_radius_m)
+    }
+
+    /// Whether every point of the segment (sampled every half cell) keeps at least `clearance_m`
+    /// from obstacles, or, where the start is already closer than that, at least the start's
+    /// clearance (never less than the agent's radius).
+    pub fn segment_has_clearance(&self, a: (f64, f64), b: (f64, f64), clearance_m: f64) -> bool {
+        let need = clearance_m.min(self.clearance_at(a.0, a.1)).max(self.config.agent_radius_m);
         let len = (b.0 - a.0).hypot(b.1 - a.1);
         let n = (len / (0.5 * self.spec.cell_m)).ceil().max(1.0) as usize;
         (0..=n).all(|k| {
             let t = k as f64 / n as f64;
-            self.is_free(a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+            self.clearance_at(a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)) >= need
         })
     }
 
     /// Geodesic distances from (x, z) over the navigable region (8-connected Dijkstra).
     pub fn distances_from(&self, x: f64, z: f64) -> Result<DistanceField> {
+        self.weighted_distances_from(x, z, 0.0, 0.0)
+    }
+
+    /// Like [`NavGrid::distances_from`], but a step into a cell whose clearance is below
+    /// `radius + margin_m` costs up to `1 + penalty` times its length (linearly more the closer
+    /// the cell is to an obstacle), so that descending the field keeps off walls and corners.
+    /// Every weight is at least 1: the result never underestimates the geodesic distance.
+    pub fn weighted_distances_from(
+        &self,
+        x: f64,
+        z: f64,
+        margin_m: f64,
+        penalty: f64,
+    ) -> Result<DistanceField> {
         let fail = || SimError::NotNavigable {
             scene: self.scene_name.clone(),
             x_m: x,
@@ -298,6 +320,16 @@ impl NavGrid {
         let (w, h) = (self.spec.width as i64, self.spec.height as i64);
         let cell = self.spec.cell_m as f32;
         let diag = cell * std::f32::consts::SQRT_2;
+        let radius = self.config.agent_radius_m as f32;
+        let (margin, penalty) = (margin_m.max(0.0) as f32, penalty.max(0.0) as f32);
+        let weight = |j: usize| {
+            if margin > 0.0 && penalty > 0.0 {
+                let short = (radius + margin - self.clearance_m[j]).clamp(0.0, margin);
+                1.0 + penalty * short / margin
+            } else {
+                1.0
+            }
+        };
         while let Some(Reverse((bits, i))) = heap.pop() {
             let d = f32::from_bits(bits);
             let i = i as usize;
@@ -314,7 +346,7 @@ impl NavGrid {
                 if !self.navigable[j] {
                     continue;
                 }
-                let nd = d + if dc != 0 && dr != 0 { diag } else { cell };
+                let nd = d + weight(j) * if dc != 0 && dr != 0 { diag } else { cell };
                 if nd < dist[j] {
                     dist[j] = nd;
                     // Non-negative floats order like their bit patterns.

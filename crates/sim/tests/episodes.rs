@@ -9,6 +9,7 @@ fn hundred_seeded_episodes_have_protocol_lengths() {
     let worlds: Vec<World> = names.iter().take(5).map(|n| World::load(n).unwrap()).collect();
     let cfg = EpisodeConfig::default();
     let mut lengths = Vec::new();
+    let mut bumps = 0;
     for seed in 0..100u64 {
         let w = &worlds[seed as usize % worlds.len()];
         let ep = generate_episode(&w.nav, &w.scene.name, &cfg, seed).unwrap();
@@ -17,9 +18,13 @@ fn hundred_seeded_episodes_have_protocol_lengths() {
         assert_eq!(ep.actions.last(), Some(&Action::Stop));
         assert_eq!(ep.poses.len(), ep.actions.len());
         lengths.push(n as f64);
+        bumps += ep.collided.iter().filter(|c| **c).count();
     }
     let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
     assert!((45.0..=57.0).contains(&mean), "mean outbound length {mean:.1}");
+    // The expert keeps a margin from walls: without it, noisy steps bumped about twice an
+    // episode; with it, 38 bumps in these 100 episodes when this test was written.
+    assert!(bumps <= 60, "{bumps} bumps in 100 expert episodes");
 }
 
 #[test]
