@@ -4,7 +4,7 @@
 //! leaves of at most [`MAX_LEAF_TRIANGLES`], triangles stored in leaf order as (v0, e1, e2) for the
 //! Möller–Trumbore test, SSE box tests (glam `Vec4`), and an ordered, stack-based traversal.
 //! Written here rather than taken from parry3d: on panorama rays in `house:test/0` it casts
-//! 3.4 Mray/s against parry3d 0.31's 2.6 Mray/s on one thread, measured in the same run by
+//! 3.9 Mray/s against parry3d 0.31's 2.6 Mray/s on one thread, measured in the same run by
 //! `cargo bench -p tlo2m-sim --features parry-reference`, and it returns the triangle index the
 //! masks need without a second lookup. [`Bvh::cast_brute_force`] is the obvious reference that
 //! the tests check it against.
