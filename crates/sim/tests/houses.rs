@@ -11,8 +11,8 @@ fn check_split(split: Split) {
         let info = world.info();
         let area = info.navigable_area_m2;
         assert!((40.0..=150.0).contains(&area), "{name}: navigable area {area:.1} m²");
-        // Connected: the main region holds (nearly) every standable cell. Pockets such as the
-        // inside of a wardrobe may exist but must be tiny.
+        // Connected: one region where the agent can stand, and it is the navigable one.
+        assert_eq!(world.nav.free_component_count(), 1, "{name}: separate standable regions");
         let standable: usize = (0..world.nav.spec().len())
             .filter(|&i| !world.nav.is_blocked_index(i) && world.nav.clearance_at_index(i) >= 0.18)
             .count();
