@@ -10,7 +10,7 @@ ALLOWED = {
     "tlo2m-sequence": {"tlo2m-core"},
     "tlo2m-sim": {"tlo2m-core", "tlo2m-sequence"},
     "tlo2m-mapping": {"tlo2m-core", "tlo2m-sequence"},
-    "tlo2m-matching": {"tlo2m-core", "tlo2m-mapping"},
+    "tlo2m-matching": {"tlo2m-core"},
     "tlo2m-learn": {"tlo2m-core", "tlo2m-sequence", "tlo2m-mapping", "tlo2m-matching", "tlo2m-sim"},
     "tlo2m-nav": {"tlo2m-core", "tlo2m-sequence", "tlo2m-mapping", "tlo2m-matching", "tlo2m-learn"},
     "tlo2m-eval": None,  # anything but the cli

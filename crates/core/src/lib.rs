@@ -32,7 +32,7 @@ mod rng;
 pub use action::{Action, FORWARD_STEP_M, TURN_STEP_RAD};
 pub use camera::{Equirect, Pinhole};
 pub use class::{NUM_CLASSES, ObjectClass, class_from_object_name};
-pub use grid::GridSpec;
+pub use grid::{GridSpec, LocalGrid};
 pub use pose::{Se2, Se3, wrap_angle};
 pub use rng::Rng;
 

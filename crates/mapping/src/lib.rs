@@ -1,0 +1,1 @@
+//! Object occupancy maps (being written).
