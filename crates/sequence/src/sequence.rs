@@ -79,6 +79,19 @@ impl SequenceWriter {
         for sub in ["rgb", "depth", "semantic"] {
             let p = dir.join(sub);
             std::fs::create_dir_all(&p).map_err(io_err(&p))?;
+            // Frames of an earlier, longer recording would outlive this one: remove them (only
+            // files named like frames, nothing else of the user's).
+            for entry in std::fs::read_dir(&p).map_err(io_err(&p))? {
+                let path = entry.map_err(io_err(&p))?.path();
+                let is_frame = path.extension().is_some_and(|e| e == "png")
+                    && path
+                        .file_stem()
+                        .and_then(|s| s.to_str())
+                        .is_some_and(|s| s.len() == 6 && s.bytes().all(|b| b.is_ascii_digit()));
+                if is_frame {
+                    std::fs::remove_file(&path).map_err(io_err(&path))?;
+                }
+            }
         }
         // A stale sequence.json from an earlier recording would make a half-written folder look complete.
         let info = dir.join("sequence.json");
@@ -365,6 +378,24 @@ mod tests {
         std::fs::write(dir.join("sequence.json"), b"{ not json").unwrap();
         let e = SequenceReader::open(&dir).unwrap_err().to_string();
         assert!(e.contains("malformed"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn rewriting_a_folder_drops_the_old_frames() {
+        let dir = tmp("rewrite");
+        let mut w = SequenceWriter::create(&dir, camera()).unwrap();
+        for k in 0..3 {
+            w.push(&obs(k), Action::TurnLeft, false).unwrap();
+        }
+        w.finish(1.0, serde_json::Value::Null).unwrap();
+        std::fs::write(dir.join("rgb").join("notes.txt"), "mine").unwrap();
+        let mut w = SequenceWriter::create(&dir, camera()).unwrap();
+        w.push(&obs(0), Action::Stop, false).unwrap();
+        w.finish(1.0, serde_json::Value::Null).unwrap();
+        assert_eq!(SequenceReader::open(&dir).unwrap().len(), 1);
+        assert!(!dir.join("rgb").join("000002.png").exists());
+        assert!(dir.join("rgb").join("notes.txt").exists(), "other files are left alone");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
