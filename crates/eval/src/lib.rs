@@ -1,0 +1,7 @@
+//! Evaluations of tlo2m. This is the one crate where the simulator's ground truth meets the
+//! agent's maps: it draws poses and episodes in the simulator, runs the agent's pipeline on what
+//! the agent would observe, and scores the result against the truth.
+#![deny(missing_docs)]
+
+pub mod pairs;
+pub mod stats;
