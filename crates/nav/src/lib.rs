@@ -1,0 +1,19 @@
+//! The homing agent's side of tlo2m: planning on local maps (and, as the next issues land, the
+//! TLO2M graph, node selection, the homing agent and map files).
+//!
+//! This crate never depends on the simulator (`tlo2m-sim`): CI's layering check enforces it, so
+//! the agent cannot read ground truth even by mistake.
+//!
+//! ```
+//! use tlo2m_core::LocalGrid;
+//! use tlo2m_nav::{CellState, PlannerConfig, plan};
+//! let grid = LocalGrid::new(40, 40, 0.05);
+//! let cells = vec![CellState::Free; grid.len()];
+//! let path = plan(&grid, &cells, (-0.5, 0.0), (0.5, 0.0), &PlannerConfig::default()).unwrap();
+//! assert!((path.length_m - 1.0).abs() < 0.06);
+//! ```
+#![deny(missing_docs)]
+
+mod planner;
+
+pub use planner::{CellState, Path, PlannerConfig, dijkstra_reference, inflate, plan};
