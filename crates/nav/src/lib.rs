@@ -14,6 +14,9 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod envelope;
+mod error;
 mod planner;
 
+pub use error::{NavError, Result};
 pub use planner::{CellState, Path, PlannerConfig, dijkstra_reference, inflate, plan};

@@ -1,0 +1,155 @@
+//! The binary envelope of `.tlo2m` map files: a fixed header that identifies the file, its
+//! format version and a checksum of the body, then the body as MessagePack with named fields
+//! (rmp-serde), which is the encoding that still reads back after fields are added
+//! (shared/DEPENDENCIES.md). Files are written atomically.
+//!
+//! ```text
+//! offset  size  field
+//! 0       8     magic  b"TLO2MMAP"
+//! 8       4     format version, u32 little-endian
+//! 12      8     body length in bytes, u64 little-endian
+//! 20      4     CRC-32 (IEEE) of the body, u32 little-endian
+//! 24      …     body: MessagePack, named fields
+//! ```
+
+use crate::error::{NavError, Result};
+use serde::{Serialize, de::DeserializeOwned};
+use std::path::Path;
+
+/// The first bytes of every map file.
+pub const MAGIC: [u8; 8] = *b"TLO2MMAP";
+/// Header length in bytes.
+const HEADER_LEN: usize = 24;
+
+/// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), bitwise table-free: map files are
+/// read once, so the few megabytes per second this does are plenty.
+pub fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            let mask = (crc & 1).wrapping_neg();
+            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
+        }
+    }
+    !crc
+}
+
+/// Encodes `body` in the envelope of format `version`.
+pub fn encode<T: Serialize>(version: u32, body: &T) -> Result<Vec<u8>, String> {
+    let payload = rmp_serde::to_vec_named(body).map_err(|e| format!("cannot encode the map: {e}"))?;
+    let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&version.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+/// Decodes an envelope, accepting format versions up to `max_version`; returns the file's
+/// version and its body.
+pub fn decode<T: DeserializeOwned>(bytes: &[u8], max_version: u32) -> Result<(u32, T), String> {
+    if bytes.len() < HEADER_LEN || bytes[..8] != MAGIC {
+        return Err("not a tlo2m map file (no TLO2MMAP header)".into());
+    }
+    let word = |a: usize, b: usize| bytes[a..b].iter().rev().fold(0u64, |acc, &x| (acc << 8) | x as u64);
+    let version = word(8, 12) as u32;
+    if version == 0 || version > max_version {
+        return Err(format!(
+            "format version {version} is not supported (this build reads 1 to {max_version})"
+        ));
+    }
+    let len = word(12, 20);
+    let have = (bytes.len() - HEADER_LEN) as u64;
+    if len != have {
+        return Err(format!(
+            "truncated or padded: the header announces {len} body bytes, the file has {have}"
+        ));
+    }
+    let payload = &bytes[HEADER_LEN..];
+    let crc = word(20, 24) as u32;
+    if crc32(payload) != crc {
+        return Err("checksum mismatch: the file is damaged".into());
+    }
+    let body = rmp_serde::from_slice(payload).map_err(|e| format!("unreadable map body: {e}"))?;
+    Ok((version, body))
+}
+
+/// Writes `body` to `path` atomically (temporary file, fsync, rename).
+pub fn write_file<T: Serialize>(path: &Path, version: u32, body: &T) -> Result<()> {
+    let bytes =
+        encode(version, body).map_err(|message| NavError::MapFile { path: path.to_path_buf(), message })?;
+    tlo2m_sequence::write_atomically(path, &bytes)
+        .map_err(|e| NavError::MapFile { path: path.to_path_buf(), message: e.to_string() })
+}
+
+/// Reads a map file written by [`write_file`].
+pub fn read_file<T: DeserializeOwned>(path: &Path, max_version: u32) -> Result<(u32, T)> {
+    let bytes = std::fs::read(path).map_err(|source| NavError::Io { path: path.to_path_buf(), source })?;
+    decode(&bytes, max_version).map_err(|message| NavError::MapFile { path: path.to_path_buf(), message })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, PartialEq, Serialize, Deserialize)]
+    struct V1 {
+        nodes: Vec<u32>,
+        name: String,
+    }
+
+    #[derive(Debug, PartialEq, Serialize, Deserialize)]
+    struct V2 {
+        nodes: Vec<u32>,
+        name: String,
+        #[serde(default)]
+        extra: Option<f32>,
+    }
+
+    #[test]
+    fn crc_reference_value() {
+        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
+        assert_eq!(crc32(b""), 0);
+    }
+
+    #[test]
+    fn round_trip_and_added_fields() {
+        let v1 = V1 { nodes: vec![1, 2, 3], name: "house".into() };
+        let bytes = encode(1, &v1).unwrap();
+        let (ver, back): (u32, V1) = decode(&bytes, 1).unwrap();
+        assert_eq!((ver, back), (1, V1 { nodes: vec![1, 2, 3], name: "house".into() }));
+        // A newer reader with an added field reads the old body.
+        let (_, v2): (u32, V2) = decode(&bytes, 2).unwrap();
+        assert_eq!(v2.extra, None);
+        assert_eq!(v2.nodes, vec![1, 2, 3]);
+    }
+
+    #[test]
+    fn damaged_files_are_refused_with_a_reason() {
+        let bytes = encode(1, &V1 { nodes: vec![7; 100], name: "x".into() }).unwrap();
+        let err = |b: &[u8]| decode::<V1>(b, 1).unwrap_err();
+        assert!(err(&bytes[..bytes.len() - 1]).contains("truncated"));
+        assert!(err(&bytes[..10]).contains("not a tlo2m map"));
+        assert!(err(b"PNG\x89 garbage garbage garbage").contains("not a tlo2m map"));
+        let mut flipped = bytes.clone();
+        let last = flipped.len() - 3;
+        flipped[last] ^= 0x40;
+        assert!(err(&flipped).contains("checksum"));
+        let mut future = bytes.clone();
+        future[8] = 9;
+        assert!(err(&future).contains("version 9"));
+        let path = std::env::temp_dir().join(format!("tlo2m-envelope-{}.tlo2m", std::process::id()));
+        write_file(&path, 1, &V1 { nodes: vec![], name: "y".into() }).unwrap();
+        let (_, back): (u32, V1) = read_file(&path, 1).unwrap();
+        assert_eq!(back.name, "y");
+        std::fs::write(&path, &bytes[..30]).unwrap();
+        let e = read_file::<V1>(&path, 1).unwrap_err().to_string();
+        assert!(e.contains("tlo2m-envelope") && e.contains("truncated"), "{e}");
+        std::fs::remove_file(&path).unwrap();
+        let e = read_file::<V1>(&path, 1).unwrap_err().to_string();
+        assert!(e.contains("tlo2m-envelope"), "{e}");
+    }
+}
