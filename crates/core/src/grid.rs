@@ -132,7 +132,7 @@ impl LocalGrid {
         let (c, r) = self.cell_coords(x, z);
         let (c, r) = (c.floor(), r.floor());
         (c >= 0.0 && r >= 0.0 && (c as usize) < self.width && (r as usize) < self.height)
-            .then(|| (c as usize, r as usize))
+            .then_some((c as usize, r as usize))
     }
 
     /// Body-frame (x, z) of a cell's centre.
