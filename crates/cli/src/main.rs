@@ -23,7 +23,12 @@ enum Command {
     Scene(cmd::scene::Command),
     /// Record an outbound episode as a sequence.
     Record(cmd::record::Args),
-    /// Time the simulator's kernels on a fixed seeded workload.
+    /// Evaluate against the simulator's ground truth.
+    #[command(subcommand)]
+    Eval(cmd::eval::Command),
+    /// Build and draw the object occupancy map (O2M) of one panorama.
+    O2m(cmd::o2m::Args),
+    /// Time the kernels on a fixed seeded workload.
     Perf(cmd::perf::Args),
 }
 
@@ -33,6 +38,8 @@ fn main() -> std::process::ExitCode {
         Command::Render(a) => cmd::render::run(a),
         Command::Scene(c) => cmd::scene::run(c),
         Command::Record(a) => cmd::record::run(a),
+        Command::Eval(c) => cmd::eval::run(c),
+        Command::O2m(a) => cmd::o2m::run(a),
         Command::Perf(a) => cmd::perf::run(a),
     };
     match result {

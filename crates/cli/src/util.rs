@@ -59,3 +59,17 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     tlo2m_sequence::write_atomically(path, &bytes)?;
     Ok(())
 }
+
+/// Scene lists: `test` (the 12 held-out houses), `train` (the 20 training houses), or a
+/// comma-separated list of names and files.
+pub fn parse_scenes(s: &str) -> Result<Vec<String>> {
+    let names: Vec<String> = match s {
+        "test" => tlo2m_sim::Split::Test.scene_names(),
+        "train" => tlo2m_sim::Split::Train.scene_names(),
+        _ => s.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect(),
+    };
+    if names.is_empty() {
+        bail!("--scenes {s:?}: no scenes named");
+    }
+    Ok(names)
+}

@@ -3,5 +3,6 @@
 //! the agent would observe, and scores the result against the truth.
 #![deny(missing_docs)]
 
+pub mod localization;
 pub mod pairs;
 pub mod stats;

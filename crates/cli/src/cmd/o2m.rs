@@ -1,0 +1,89 @@
+//! `tlo2m o2m`: the object occupancy map of one panorama, drawn like the paper's Fig. 1 (right).
+
+use crate::util::{parse_detector, parse_pose};
+use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
+use tlo2m_core::{Rng, Se2};
+use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, o2m_image};
+use tlo2m_sequence::{SequenceReader, write_png_rgb8};
+use tlo2m_sim::{Observer, RenderConfig, World};
+
+/// Build the O2M of one panorama and draw it: occupancy grey, free white, unknown pale, cells
+/// coloured by their most likely class, the agent at the centre, a legend of the classes present.
+/// The panorama comes from a scene (`--scene` with `--pose` or `--random`) or a recorded sequence
+/// (`--seq DIR --frame K`).
+///
+/// Example: tlo2m o2m --scene house:test/0 --random 15 --out o2m.png
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene name or file to render the panorama in.
+    #[arg(long, conflicts_with = "seq", required_unless_present = "seq")]
+    scene: Option<String>,
+    /// Pose X,Z,YAW_DEG in the scene.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "random")]
+    pose: Option<String>,
+    /// Draw a random navigable pose from this seed.
+    #[arg(long)]
+    random: Option<u64>,
+    /// A recorded sequence folder.
+    #[arg(long)]
+    seq: Option<PathBuf>,
+    /// Frame of the sequence.
+    #[arg(long, default_value_t = 0)]
+    frame: usize,
+    /// Output PNG.
+    #[arg(long)]
+    out: PathBuf,
+    /// Object masks when rendering: `default` (detector model) or `oracle`.
+    #[arg(long, default_value = "default")]
+    detector: String,
+    /// Pixels per map cell.
+    #[arg(long, default_value_t = 4)]
+    px_per_cell: usize,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    if !(1..=32).contains(&a.px_per_cell) {
+        bail!("--px-per-cell {}: expected 1 to 32", a.px_per_cell);
+    }
+    let config = O2mConfig::default();
+    let map = match (&a.scene, &a.seq) {
+        (Some(scene), _) => {
+            let world = World::load(scene)?;
+            let pose = match (&a.pose, a.random) {
+                (Some(p), _) => parse_pose(p)?,
+                (None, Some(seed)) => {
+                    let mut rng = Rng::new(seed);
+                    let (x, z) = world.nav.random_navigable_point(&mut rng);
+                    Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
+                }
+                (None, None) => bail!("with --scene, give --pose X,Z,YAW_DEG or --random SEED"),
+            };
+            world.nav.check_pose(&pose)?;
+            let observer = Observer::new(&world, RenderConfig::default(), parse_detector(&a.detector)?);
+            let (obs, _) = observer.observe(&pose, 0);
+            let view = PanoramaView::from_observation(&obs, &observer.camera_info())?;
+            O2m::from_panorama(config, &view)?
+        }
+        (None, Some(dir)) => {
+            let seq = SequenceReader::open(dir)?;
+            let obs = seq.frame(a.frame)?;
+            let view = PanoramaView::from_observation(&obs, &seq.info().camera)
+                .with_context(|| format!("{}: frame {}", dir.display(), a.frame))?;
+            O2m::from_panorama(config, &view)?
+        }
+        (None, None) => bail!("give --scene or --seq"),
+    };
+    let img = o2m_image(&map, a.px_per_cell);
+    write_png_rgb8(&a.out, img.width, img.height, &img.rgb)?;
+    println!(
+        "{}: {} × {} cells of {} m, {} known, {} occupied",
+        a.out.display(),
+        map.grid().width,
+        map.grid().height,
+        map.grid().cell_m(),
+        map.known_cells(),
+        map.occupied_cells()
+    );
+    Ok(())
+}

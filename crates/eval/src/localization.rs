@@ -1,0 +1,279 @@
+//! The localization evaluation of the O2M and its matching (`tlo2m eval localization`): pairs of
+//! poses 0–1.5 m apart with any headings, an O2M at each from what the agent would see, the query
+//! matched against the reference, and the estimate compared with the truth.
+//!
+//! Every pair is scored under four conditions — object classes and occupancy or occupancy only
+//! (the paper's ablation), with oracle masks or the detector model — on the same poses, so the
+//! conditions differ only in what they are about.
+
+use crate::pairs::{PosePair, draw_pair};
+use crate::stats::{Summary, summarize};
+use rayon::prelude::*;
+use serde::Serialize;
+use tlo2m_core::{Rng, wrap_angle};
+use tlo2m_mapping::{FeatureMode, O2m, O2mConfig, PanoramaView};
+use tlo2m_matching::{MatchConfig, Matcher};
+use tlo2m_sim::{Detector, Observer, RenderConfig, World};
+
+/// Settings of the evaluation.
+#[derive(Clone, Debug, Serialize)]
+pub struct LocalizationConfig {
+    /// Number of pose pairs over all scenes (split evenly, the remainder to the first scenes).
+    pub pairs: usize,
+    /// Largest distance between the two poses, metres.
+    pub max_distance_m: f64,
+    /// Edges of the distance bins, metres (ascending; the last bin includes its upper edge).
+    pub bin_edges_m: Vec<f64>,
+    /// Seed of the poses and of the detector's draws.
+    pub seed: u64,
+    /// A match succeeds when its translation error is below this, metres.
+    pub success_translation_m: f64,
+    /// … and its heading error below this, degrees.
+    pub success_heading_deg: f64,
+    /// The maps.
+    pub o2m: O2mConfig,
+    /// The matcher.
+    pub matcher: MatchConfig,
+}
+
+impl Default for LocalizationConfig {
+    fn default() -> Self {
+        Self {
+            pairs: 240,
+            max_distance_m: 1.5,
+            bin_edges_m: vec![0.0, 0.5, 1.0, 1.5],
+            seed: 0,
+            success_translation_m: 0.25,
+            success_heading_deg: 10.0,
+            o2m: O2mConfig::default(),
+            matcher: MatchConfig::default(),
+        }
+    }
+}
+
+/// The four conditions, in report order: (detector, features).
+pub const CONDITIONS: [(&str, &str); 4] =
+    [("oracle", "full"), ("oracle", "occupancy_only"), ("default", "full"), ("default", "occupancy_only")];
+
+/// One condition's result for one pair.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Outcome {
+    /// Translation error of the estimated relative pose, metres.
+    pub translation_error_m: f64,
+    /// Heading error, degrees.
+    pub heading_error_deg: f64,
+    /// Both under the thresholds.
+    pub success: bool,
+    /// The matcher's confidence.
+    pub confidence: f32,
+}
+
+/// One pair with its four outcomes (in [`CONDITIONS`] order).
+#[derive(Clone, Debug, Serialize)]
+pub struct PairRecord {
+    /// Scene name.
+    pub scene: String,
+    /// The poses.
+    pub pair: PosePair,
+    /// Outcomes per condition.
+    pub outcomes: Vec<Outcome>,
+}
+
+/// Results of one distance bin.
+#[derive(Clone, Debug, Serialize)]
+pub struct BinReport {
+    /// Lower edge, metres.
+    pub from_m: f64,
+    /// Upper edge, metres.
+    pub to_m: f64,
+    /// Pairs in the bin.
+    pub pairs: usize,
+    /// Share of successes.
+    pub success_rate: f64,
+    /// Translation errors, metres.
+    pub translation_error_m: Summary,
+    /// Heading errors, degrees.
+    pub heading_error_deg: Summary,
+}
+
+/// Results of one condition.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConditionReport {
+    /// `oracle` or `default`.
+    pub detector: String,
+    /// `full` or `occupancy_only`.
+    pub features: String,
+    /// Pairs.
+    pub pairs: usize,
+    /// Share of successes over all pairs.
+    pub success_rate: f64,
+    /// Share of successes over pairs at most 1 m apart.
+    pub success_rate_within_1m: f64,
+    /// Translation errors, metres.
+    pub translation_error_m: Summary,
+    /// Heading errors, degrees.
+    pub heading_error_deg: Summary,
+    /// By distance between the poses.
+    pub bins: Vec<BinReport>,
+}
+
+/// The whole evaluation.
+#[derive(Clone, Debug, Serialize)]
+pub struct LocalizationReport {
+    /// Scenes used.
+    pub scenes: Vec<String>,
+    /// Settings.
+    pub config: LocalizationConfig,
+    /// One entry per condition.
+    pub conditions: Vec<ConditionReport>,
+    /// Every pair.
+    pub records: Vec<PairRecord>,
+}
+
+/// Errors of the evaluation: the scene, map or matcher that failed, as text naming it.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct EvalError(pub String);
+
+fn err(e: impl std::fmt::Display) -> EvalError {
+    EvalError(e.to_string())
+}
+
+/// Runs the evaluation on `scenes`; `progress(done, total)` after each pair.
+pub fn evaluate_localization(
+    scenes: &[String],
+    config: &LocalizationConfig,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<LocalizationReport, EvalError> {
+    if scenes.is_empty() {
+        return Err(EvalError("no scenes to evaluate on".into()));
+    }
+    config.o2m.validate().map_err(err)?;
+    let total = config.pairs;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let mut records = Vec::with_capacity(total);
+    for (si, name) in scenes.iter().enumerate() {
+        let n = total / scenes.len() + usize::from(si < total % scenes.len());
+        if n == 0 {
+            continue;
+        }
+        let world = World::load(name).map_err(err)?;
+        let mut rng = Rng::derived(config.seed, si as u64);
+        let pairs: Vec<PosePair> =
+            std::iter::from_fn(|| Some(draw_pair(&world.nav, config.max_distance_m, &mut rng)))
+                .flatten()
+                .take(n)
+                .collect();
+        let oracle = Observer::new(&world, RenderConfig::default(), Detector::Oracle);
+        let model = Observer::new(&world, RenderConfig::default(), Detector::default());
+        let camera = oracle.camera_info();
+        let scene_records: Vec<Result<PairRecord, EvalError>> = pairs
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || Matcher::new(config.o2m.grid, config.matcher.clone()),
+                |matcher, (k, pair)| {
+                    let matcher = matcher.as_mut().map_err(|e| err(e.clone()))?;
+                    let seed = Rng::derived(config.seed ^ 0x10CA1, (si as u64) << 32 | k as u64).next_u64();
+                    let mut outcomes = Vec::with_capacity(CONDITIONS.len());
+                    for observer in [&oracle, &model] {
+                        let map_at = |pose, s| -> Result<O2m, EvalError> {
+                            let (obs, _) = observer.observe(pose, s);
+                            let view = PanoramaView::from_observation(&obs, &camera).map_err(err)?;
+                            O2m::from_panorama(config.o2m.clone(), &view).map_err(err)
+                        };
+                        let reference = map_at(&pair.reference, seed)?;
+                        let query = map_at(&pair.query, seed.wrapping_add(1))?;
+                        for mode in [FeatureMode::Full, FeatureMode::OccupancyOnly] {
+                            let r = reference.matching_channels(mode);
+                            let q = query.matching_channels(mode);
+                            let m = matcher
+                                .match_maps(&r.channel_slices(), &q.channel_slices(), &r.weights)
+                                .map_err(err)?;
+                            let truth = pair.reference_from_query();
+                            let est = m.reference_from_query;
+                            let t = (est.x - truth.x).hypot(est.z - truth.z);
+                            let h = wrap_angle(est.yaw - truth.yaw).abs().to_degrees();
+                            outcomes.push(Outcome {
+                                translation_error_m: t,
+                                heading_error_deg: h,
+                                success: t < config.success_translation_m && h < config.success_heading_deg,
+                                confidence: m.confidence,
+                            });
+                        }
+                    }
+                    let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                    progress(d, total);
+                    Ok(PairRecord { scene: name.clone(), pair: *pair, outcomes })
+                },
+            )
+            .collect();
+        for r in scene_records {
+            records.push(r?);
+        }
+    }
+    let conditions = CONDITIONS
+        .iter()
+        .enumerate()
+        .map(|(ci, (detector, features))| condition_report(&records, ci, detector, features, config))
+        .collect();
+    Ok(LocalizationReport { scenes: scenes.to_vec(), config: config.clone(), conditions, records })
+}
+
+fn condition_report(
+    records: &[PairRecord],
+    ci: usize,
+    detector: &str,
+    features: &str,
+    config: &LocalizationConfig,
+) -> ConditionReport {
+    let rate = |rs: &[&PairRecord]| {
+        if rs.is_empty() {
+            f64::NAN
+        } else {
+            rs.iter().filter(|r| r.outcomes[ci].success).count() as f64 / rs.len() as f64
+        }
+    };
+    let all: Vec<&PairRecord> = records.iter().collect();
+    let near: Vec<&PairRecord> = records.iter().filter(|r| r.pair.distance_m <= 1.0).collect();
+    let errs = |rs: &[&PairRecord]| {
+        let t: Vec<f64> = rs.iter().map(|r| r.outcomes[ci].translation_error_m).collect();
+        let h: Vec<f64> = rs.iter().map(|r| r.outcomes[ci].heading_error_deg).collect();
+        (summarize(&t), summarize(&h))
+    };
+    let edges = &config.bin_edges_m;
+    let bins = edges
+        .windows(2)
+        .enumerate()
+        .map(|(b, w)| {
+            let last = b + 2 == edges.len();
+            let rs: Vec<&PairRecord> = records
+                .iter()
+                .filter(|r| {
+                    r.pair.distance_m >= w[0]
+                        && (r.pair.distance_m < w[1] || (last && r.pair.distance_m <= w[1]))
+                })
+                .collect();
+            let (t, h) = errs(&rs);
+            BinReport {
+                from_m: w[0],
+                to_m: w[1],
+                pairs: rs.len(),
+                success_rate: rate(&rs),
+                translation_error_m: t,
+                heading_error_deg: h,
+            }
+        })
+        .collect();
+    let (t, h) = errs(&all);
+    ConditionReport {
+        detector: detector.into(),
+        features: features.into(),
+        pairs: all.len(),
+        success_rate: rate(&all),
+        success_rate_within_1m: rate(&near),
+        translation_error_m: t,
+        heading_error_deg: h,
+        bins,
+    }
+}

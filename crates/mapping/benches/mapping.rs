@@ -1,0 +1,101 @@
+//! Benchmarks of the O2M hot paths, the fast panorama path beside its per-pixel reference.
+//!
+//! `cargo bench -p tlo2m-mapping` (divan runs each benchmark on one thread).
+#![allow(clippy::expect_used)] // a benchmark without its scene has nothing to measure
+
+use divan::{Bencher, black_box};
+use tlo2m_core::{Rng, Se2};
+use tlo2m_mapping::{
+    FeatureMode, O2m, O2mConfig, PanoramaView, QuantizedO2m, Resampling, o2m_image, points_from_panorama,
+};
+use tlo2m_sequence::{CameraInfo, Observation};
+use tlo2m_sim::{Detector, Observer, RenderConfig, World};
+
+/// The workload scene.
+const SCENE: &str = "house:train/0";
+/// Seed of the pose and the render.
+const SEED: u64 = 3;
+
+fn main() {
+    divan::main();
+}
+
+/// A rendered 64 × 256 panorama at a seeded navigable pose, with its camera.
+fn observation() -> (Observation, CameraInfo) {
+    let world = World::load(SCENE).expect("the benchmark scene loads");
+    let observer = Observer::new(&world, RenderConfig::default(), Detector::Oracle);
+    let mut rng = Rng::new(SEED);
+    let (x, z) = world.nav.random_navigable_point(&mut rng);
+    let (obs, _) = observer.observe(&Se2::new(x, z, rng.uniform(-3.1, 3.1)), SEED);
+    (obs, observer.camera_info())
+}
+
+#[divan::bench(sample_count = 200)]
+fn o2m_from_panorama(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    b.bench(|| O2m::from_panorama(O2mConfig::default(), black_box(&view)).expect("valid config"));
+}
+
+/// The fast path's oracle: every pixel's free interval against every cell.
+#[divan::bench(sample_count = 3)]
+fn o2m_from_panorama_reference(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    b.bench(|| {
+        let mut m = O2m::new(O2mConfig::default()).expect("valid config");
+        m.integrate_panorama_reference(black_box(&view), Se2::IDENTITY).expect("finite pose");
+        m
+    });
+}
+
+/// The general path: back-project every pixel and trace each ray's line on its own.
+#[divan::bench(sample_count = 50)]
+fn o2m_from_points(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    b.bench(|| {
+        let cloud = points_from_panorama(black_box(&view));
+        O2m::from_points(O2mConfig::default(), &cloud).expect("valid config")
+    });
+}
+
+#[divan::bench(sample_count = 200)]
+fn back_project_panorama(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    b.bench(|| points_from_panorama(black_box(&view)));
+}
+
+#[divan::bench(args = [Resampling::Nearest, Resampling::Bilinear], sample_count = 100)]
+fn integrate_map(b: Bencher, resampling: Resampling) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    let other = O2m::from_panorama(O2mConfig::default(), &view).expect("valid config");
+    let pose = Se2::new(0.3, -0.25, 0.5);
+    b.with_inputs(|| other.clone()).bench_local_refs(|m| m.integrate_map_with(&other, pose, resampling));
+}
+
+#[divan::bench(sample_count = 100)]
+fn quantize_round_trip(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    let map = O2m::from_panorama(O2mConfig::default(), &view).expect("valid config");
+    b.bench(|| QuantizedO2m::from_o2m(black_box(&map)).to_o2m());
+}
+
+#[divan::bench(sample_count = 100)]
+fn matching_channels(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    let map = O2m::from_panorama(O2mConfig::default(), &view).expect("valid config");
+    b.bench(|| black_box(&map).matching_channels(FeatureMode::Full));
+}
+
+#[divan::bench(sample_count = 20)]
+fn image(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    let map = O2m::from_panorama(O2mConfig::default(), &view).expect("valid config");
+    b.bench(|| o2m_image(black_box(&map), 4));
+}

@@ -1,0 +1,191 @@
+//! A Fig. 1-style picture of an O2M: occupancy in grey, free space white, unknown pale, each cell
+//! where a class is likely in that class's colour, the map's reference pose as a red arrow, and a
+//! legend naming what is drawn (with the embedded [`font`](crate::font)).
+//!
+//! The map is drawn as the agent sees it from above: row 0 (ahead, −Z) at the top, column 0 (left,
+//! −X) on the left. Write the result with `tlo2m_sequence::write_png_rgb8`.
+
+use crate::font::{GLYPH_HEIGHT, draw_text, text_width};
+use crate::o2m::{Channel, O2m, most_likely_class_at, probability_from_log_odds};
+use tlo2m_core::ObjectClass;
+
+/// Colour of cells never seen.
+pub const UNKNOWN_COLOR: [u8; 3] = [214, 222, 235];
+/// Colour of free cells.
+pub const FREE_COLOR: [u8; 3] = [255, 255, 255];
+/// Colour of a barely occupied cell (p just above ½); certain cells fade to [`OCCUPIED_COLOR`].
+pub const OCCUPIED_LIGHT_COLOR: [u8; 3] = [170, 170, 170];
+/// Colour of a certainly occupied cell.
+pub const OCCUPIED_COLOR: [u8; 3] = [60, 60, 60];
+/// Colour of the reference-pose marker.
+pub const AGENT_COLOR: [u8; 3] = [220, 20, 20];
+/// Colour of legend text and swatch borders.
+const INK: [u8; 3] = [20, 20, 20];
+/// Legend background.
+const PAPER: [u8; 3] = [255, 255, 255];
+/// Radius of the reference-pose marker, metres (the agent's cylinder is 0.18 m).
+const AGENT_MARKER_M: f64 = 0.15;
+
+/// An 8-bit sRGB image, row-major, 3 bytes per pixel.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MapImage {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// `3 · width · height` bytes.
+    pub rgb: Vec<u8>,
+}
+
+impl MapImage {
+    /// An image filled with one colour.
+    pub fn filled(width: usize, height: usize, color: [u8; 3]) -> Self {
+        Self { width, height, rgb: color.repeat(width * height) }
+    }
+
+    /// The colour at (x, y), `None` outside.
+    pub fn pixel(&self, x: usize, y: usize) -> Option<[u8; 3]> {
+        if x >= self.width || y >= self.height {
+            return None;
+        }
+        let i = 3 * (y * self.width + x);
+        Some([self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]])
+    }
+
+    /// Sets (x, y); pixels outside are ignored.
+    pub fn set(&mut self, x: usize, y: usize, color: [u8; 3]) {
+        if x < self.width && y < self.height {
+            let i = 3 * (y * self.width + x);
+            self.rgb[i..i + 3].copy_from_slice(&color);
+        }
+    }
+
+    fn fill_rect(&mut self, x0: usize, y0: usize, w: usize, h: usize, color: [u8; 3]) {
+        for y in y0..y0 + h {
+            for x in x0..x0 + w {
+                self.set(x, y, color);
+            }
+        }
+    }
+}
+
+fn lerp(a: [u8; 3], b: [u8; 3], t: f32) -> [u8; 3] {
+    let t = t.clamp(0.0, 1.0);
+    std::array::from_fn(|k| (a[k] as f32 + (b[k] as f32 - a[k] as f32) * t).round() as u8)
+}
+
+/// The colour of flat cell `i` of `map`.
+fn cell_color(map: &O2m, i: usize) -> [u8; 3] {
+    let n = map.grid().len();
+    if let Some(class) = most_likely_class_at(map.log_odds(), n, i) {
+        return class.color();
+    }
+    let l = map.plane(Channel::Occupancy)[i];
+    if l > 0.0 {
+        lerp(OCCUPIED_LIGHT_COLOR, OCCUPIED_COLOR, 2.0 * probability_from_log_odds(l) - 1.0)
+    } else if l < 0.0 {
+        FREE_COLOR
+    } else {
+        UNKNOWN_COLOR
+    }
+}
+
+/// Draws `map` with `px_per_cell × px_per_cell` pixels per cell (at least 1) and a legend to its
+/// right listing occupied, free, unknown, the reference pose and every class that is the most
+/// likely class of some cell, each with its swatch and name.
+pub fn o2m_image(map: &O2m, px_per_cell: usize) -> MapImage {
+    let s = px_per_cell.max(1);
+    let g = *map.grid();
+    let (mw, mh) = (g.width * s, g.height * s);
+    let n = g.len();
+    let mut present = [false; tlo2m_core::NUM_CLASSES];
+    for i in 0..n {
+        if let Some(c) = most_likely_class_at(map.log_odds(), n, i) {
+            present[c.index()] = true;
+        }
+    }
+    let mut entries: Vec<(&str, [u8; 3])> = vec![
+        ("occupied", OCCUPIED_COLOR),
+        ("free", FREE_COLOR),
+        ("unknown", UNKNOWN_COLOR),
+        ("agent", AGENT_COLOR),
+    ];
+    entries
+        .extend(ObjectClass::ALL.into_iter().filter(|c| present[c.index()]).map(|c| (c.name(), c.color())));
+
+    let ts = if mh >= 320 { 2 } else { 1 };
+    let (pad, swatch, line) = (4 * ts, GLYPH_HEIGHT * ts + 2, (GLYPH_HEIGHT + 4) * ts + 2);
+    let text_w = entries.iter().map(|(t, _)| text_width(t, ts)).max().unwrap_or(0);
+    let legend_w = pad + swatch + pad + text_w + pad;
+    let legend_h = pad + entries.len() * line + pad;
+    let mut img = MapImage::filled(mw + legend_w, mh.max(legend_h), PAPER);
+
+    for r in 0..g.height {
+        for c in 0..g.width {
+            img.fill_rect(c * s, r * s, s, s, cell_color(map, r * g.width + c));
+        }
+    }
+    draw_agent(
+        &mut img,
+        mw / 2,
+        mh / 2,
+        ((AGENT_MARKER_M / g.cell_m()) * s as f64).round().max(3.0) as usize,
+    );
+
+    for (k, (name, color)) in entries.iter().enumerate() {
+        let (x, y) = (mw + pad, pad + k * line);
+        img.fill_rect(x, y, swatch, swatch, INK);
+        img.fill_rect(x + 1, y + 1, swatch - 2, swatch - 2, *color);
+        draw_text(name, x + swatch + pad, y + 1, ts, |px, py| img.set(px, py, INK));
+    }
+    img
+}
+
+/// A filled triangle pointing up (ahead, −Z) centred on (cx, cy), `radius` pixels tall each way.
+fn draw_agent(img: &mut MapImage, cx: usize, cy: usize, radius: usize) {
+    for dy in 0..=2 * radius {
+        let y = (cy + dy).checked_sub(radius);
+        let half = dy / 2;
+        for x in cx.saturating_sub(half)..=cx + half {
+            if let Some(y) = y {
+                img.set(x, y, AGENT_COLOR);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::O2mConfig;
+    use tlo2m_core::LocalGrid;
+
+    #[test]
+    fn colours_legend_and_marker() {
+        let cfg = O2mConfig { grid: LocalGrid::new(20, 10, 0.05), ..O2mConfig::default() };
+        let n = cfg.grid.len();
+        let mut l = vec![0f32; crate::o2m::NUM_CHANNELS * n];
+        l[0] = 2.0; // (0, 0) occupied
+        l[1] = -1.0; // (1, 0) free
+        l[2] = 1.0; // (2, 0) occupied and a chair
+        l[(1 + ObjectClass::Chair.index()) * n + 2] = 1.0;
+        let map = O2m::from_log_odds(cfg, l).unwrap();
+        let img = o2m_image(&map, 3);
+        assert_eq!(img.rgb.len(), 3 * img.width * img.height);
+        assert!(img.width > 60 && img.height >= 30);
+        assert_eq!(
+            img.pixel(1, 1),
+            Some(lerp(OCCUPIED_LIGHT_COLOR, OCCUPIED_COLOR, 2.0 * probability_from_log_odds(2.0) - 1.0))
+        );
+        assert_eq!(img.pixel(4, 1), Some(FREE_COLOR));
+        assert_eq!(img.pixel(7, 1), Some(ObjectClass::Chair.color()));
+        assert_eq!(img.pixel(10, 25), Some(UNKNOWN_COLOR));
+        assert_eq!(img.pixel(30, 15), Some(AGENT_COLOR));
+        // The legend lists the chair: its swatch colour appears right of the map.
+        let legend_has =
+            |c: [u8; 3]| (60..img.width).any(|x| (0..img.height).any(|y| img.pixel(x, y) == Some(c)));
+        assert!(legend_has(ObjectClass::Chair.color()));
+        assert!(!legend_has(ObjectClass::Vase.color()));
+        assert!(legend_has(INK));
+    }
+}
