@@ -5,10 +5,13 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 use tlo2m_core::{Rng, Se2};
+use tlo2m_mapping::{FeatureMode, O2m, O2mConfig, PanoramaView};
+use tlo2m_matching::{MatchConfig, Matcher};
 use tlo2m_sim::{Bvh, NavGrid, NavGridConfig, RenderConfig, Renderer, load_scene};
 
-/// Time the simulator's kernels: BVH build, one 64 × 256 panorama render on one thread, rays per
-/// second, and the navigability grid; medians over repeated runs on `house:test/0`.
+/// Time the kernels: BVH build, one 64 × 256 panorama render on one thread and rays per second,
+/// the navigability grid, the O2M of one panorama, and one full map match (prepared and from
+/// scratch) with matches per second; medians over repeated runs on `house:test/0`.
 ///
 /// Example: tlo2m perf --json perf.json
 #[derive(clap::Args)]
@@ -44,6 +47,8 @@ struct Report {
     machine: Machine,
     kernels: Vec<Kernel>,
     render_rays_per_s_1_thread: f64,
+    matches_per_s_1_thread_prepared: f64,
+    matches_per_s_1_thread_from_scratch: f64,
 }
 
 #[derive(Serialize)]
@@ -112,6 +117,31 @@ pub fn run(a: Args) -> Result<()> {
     let (render_med, render_min) = median_min(times);
     let rays = (config.camera.width * config.camera.height) as f64;
     let threads = rayon::current_num_threads();
+    // O2M from one panorama (depth and classes of the rendered frames, oracle masks).
+    let frames: Vec<_> = poses.iter().take(20).map(|p| renderer.render_serial(p, 0)).collect();
+    let o2m_config = O2mConfig::default();
+    let mut o2m_times = Vec::new();
+    let mut maps = Vec::new();
+    for f in &frames {
+        let view = PanoramaView::new(&f.depth_m, &f.class_id, config.camera, config.camera_height_m)?;
+        let (m, ms) = time(|| O2m::from_panorama(o2m_config.clone(), &view));
+        o2m_times.push(ms);
+        maps.push(m?);
+    }
+    // One full match (36 rotations, every translation, refinement) between maps of nearby poses.
+    let mut matcher = Matcher::new(o2m_config.grid, MatchConfig::default())?;
+    let feats: Vec<_> = maps.iter().map(|m| m.matching_channels(FeatureMode::Full)).collect();
+    let mut scratch_times = Vec::new();
+    let mut prepared_times = Vec::new();
+    for pair in feats.windows(2) {
+        let (r, q) = (pair[0].channel_slices(), pair[1].channel_slices());
+        scratch_times.push(time(|| matcher.match_maps(&r, &q, &pair[0].weights)).1);
+        let prepared = matcher.prepare(&r, &pair[0].weights)?;
+        prepared_times.push(time(|| matcher.match_prepared(&q, &prepared)).1);
+    }
+    let (om, omin) = median_min(o2m_times);
+    let (sm, smin) = median_min(scratch_times);
+    let (pm, pmin) = median_min(prepared_times);
     let (bm, bmin) = median_min(builds);
     let (nm, nmin) = median_min(navs);
     let report = Report {
@@ -145,6 +175,30 @@ pub fn run(a: Args) -> Result<()> {
                 ),
             },
             Kernel {
+                name: "o2m_from_panorama",
+                median_ms: om,
+                min_ms: omin,
+                runs: frames.len(),
+                threads: 1,
+                note: "1 + 14 channels, 128 × 128 cells of 5 cm, from a 64 × 256 panorama".into(),
+            },
+            Kernel {
+                name: "match_prepared",
+                median_ms: pm,
+                min_ms: pmin,
+                runs: feats.len().saturating_sub(1),
+                threads: 1,
+                note: "query against a reference whose rotation-stack spectra are precomputed (homing)".into(),
+            },
+            Kernel {
+                name: "match_from_scratch",
+                median_ms: sm,
+                min_ms: smin,
+                runs: feats.len().saturating_sub(1),
+                threads: 1,
+                note: "36 rotations, all translations, refinement; both maps 15 channels 128 × 128".into(),
+            },
+            Kernel {
                 name: "nav_grid_build",
                 median_ms: nm,
                 min_ms: nmin,
@@ -154,6 +208,8 @@ pub fn run(a: Args) -> Result<()> {
             },
         ],
         render_rays_per_s_1_thread: rays / (render_med / 1e3),
+        matches_per_s_1_thread_prepared: 1e3 / pm,
+        matches_per_s_1_thread_from_scratch: 1e3 / sm,
     };
     let text = serde_json::to_string_pretty(&report)?;
     println!("{text}");
