@@ -27,7 +27,9 @@ fn true_pairs_are_more_confident_than_unrelated_pairs() {
     }
     let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
     let (t, u) = (mean(&truth_conf), mean(&unrelated_conf));
-    println!("confidence: true pairs {truth_conf:?} (mean {t:.3}), unrelated {unrelated_conf:?} (mean {u:.3})");
+    println!(
+        "confidence: true pairs {truth_conf:?} (mean {t:.3}), unrelated {unrelated_conf:?} (mean {u:.3})"
+    );
     assert!(t > u + 0.2, "true pairs {truth_conf:?} vs unrelated {unrelated_conf:?}");
     let worst_true = truth_conf.iter().copied().fold(f32::INFINITY, f32::min);
     let best_unrelated = unrelated_conf.iter().copied().fold(0.0f32, f32::max);

@@ -26,14 +26,30 @@ pub enum Command {
         /// Write the report (summary and every pair) to this JSON file.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Coarse rotations of the matcher.
+        #[arg(long, default_value_t = tlo2m_matching::DEFAULT_ROTATIONS)]
+        rotations: usize,
+        /// Rotation refinement levels of the matcher.
+        #[arg(long, default_value_t = tlo2m_matching::DEFAULT_REFINE_LEVELS)]
+        refine_levels: u32,
+        /// Search translations up to this far, metres (default: every translation of the map).
+        #[arg(long)]
+        max_translation_m: Option<f64>,
     },
 }
 
 pub fn run(c: Command) -> Result<()> {
     match c {
-        Command::Localization { scenes, pairs, seed, json } => {
+        Command::Localization { scenes, pairs, seed, json, rotations, refine_levels, max_translation_m } => {
             let scenes = parse_scenes(&scenes)?;
-            let config = LocalizationConfig { pairs, seed, ..Default::default() };
+            let matcher = tlo2m_matching::MatchConfig {
+                rotations,
+                refine_levels,
+                max_translation_m,
+                ..Default::default()
+            };
+            matcher.validate()?;
+            let config = LocalizationConfig { pairs, seed, matcher, ..Default::default() };
             let pb = progress(pairs as u64, "pairs");
             let report = evaluate_localization(&scenes, &config, &|d, _| pb.set_position(d as u64))?;
             pb.finish_and_clear();

@@ -188,7 +188,8 @@ pub fn run(a: Args) -> Result<()> {
                 min_ms: pmin,
                 runs: feats.len().saturating_sub(1),
                 threads: 1,
-                note: "query against a reference whose rotation-stack spectra are precomputed (homing)".into(),
+                note: "query against a reference whose rotation-stack spectra are precomputed (homing)"
+                    .into(),
             },
             Kernel {
                 name: "match_from_scratch",
