@@ -106,3 +106,33 @@ fn a_pose_inside_a_wall_is_refused() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn o2m_view_and_localization_evaluation_run() {
+    let dir = tmp("o2m");
+    let png = dir.join("o2m.png");
+    let (code, _, err) =
+        tlo2m(&["o2m", "--scene", "house:test/1", "--random", "2", "--out", png.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(png.is_file());
+    let json = dir.join("loc.json");
+    let (code, out, err) = tlo2m(&[
+        "eval",
+        "localization",
+        "--scenes",
+        "house:train/1",
+        "--pairs",
+        "3",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("occupancy_only"), "{out}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(v["conditions"].as_array().unwrap().len(), 4);
+    assert_clean_failure(
+        &["o2m", "--seq", dir.join("nothing").to_str().unwrap(), "--out", png.to_str().unwrap()],
+        &["nothing"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

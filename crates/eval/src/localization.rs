@@ -180,7 +180,7 @@ pub fn evaluate_localization(
                         let map_at = |pose, s| -> Result<O2m, EvalError> {
                             let (obs, _) = observer.observe(pose, s);
                             let view = PanoramaView::from_observation(&obs, &camera).map_err(err)?;
-                            O2m::from_panorama(config.o2m.clone(), &view).map_err(err)
+                            O2m::from_panorama(config.o2m, &view).map_err(err)
                         };
                         let reference = map_at(&pair.reference, seed)?;
                         let query = map_at(&pair.query, seed.wrapping_add(1))?;
@@ -275,5 +275,29 @@ fn condition_report(
         translation_error_m: t,
         heading_error_deg: h,
         bins,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_small_run_is_deterministic_and_mostly_right() {
+        let scenes = vec!["house:train/2".to_string()];
+        let config = LocalizationConfig { pairs: 6, max_distance_m: 0.5, seed: 3, ..Default::default() };
+        let a = evaluate_localization(&scenes, &config, &|_, _| {}).unwrap();
+        let b = evaluate_localization(&scenes, &config, &|_, _| {}).unwrap();
+        assert_eq!(a.records.len(), 6);
+        assert_eq!(a.conditions.len(), CONDITIONS.len());
+        for (x, y) in a.records.iter().zip(&b.records) {
+            for (o, p) in x.outcomes.iter().zip(&y.outcomes) {
+                assert_eq!(o.translation_error_m, p.translation_error_m);
+                assert_eq!(o.heading_error_deg, p.heading_error_deg);
+            }
+        }
+        // Poses at most 0.5 m apart in a furnished house: the full O2M localises most of them.
+        assert!(a.conditions[0].success_rate >= 0.5, "{:?}", a.conditions[0]);
+        assert!(evaluate_localization(&[], &config, &|_, _| {}).is_err());
     }
 }

@@ -124,7 +124,7 @@ pub fn run(a: Args) -> Result<()> {
     let mut maps = Vec::new();
     for f in &frames {
         let view = PanoramaView::new(&f.depth_m, &f.class_id, config.camera, config.camera_height_m)?;
-        let (m, ms) = time(|| O2m::from_panorama(o2m_config.clone(), &view));
+        let (m, ms) = time(|| O2m::from_panorama(o2m_config, &view));
         o2m_times.push(ms);
         maps.push(m?);
     }
