@@ -35,17 +35,30 @@ pub enum Command {
         /// Search translations up to this far, metres (default: every translation of the map).
         #[arg(long)]
         max_translation_m: Option<f64>,
+        /// Zero padding of the matcher's FFTs, cells (exact correlation for shifts up to it).
+        #[arg(long, default_value_t = 0)]
+        pad_cells: usize,
     },
 }
 
 pub fn run(c: Command) -> Result<()> {
     match c {
-        Command::Localization { scenes, pairs, seed, json, rotations, refine_levels, max_translation_m } => {
+        Command::Localization {
+            scenes,
+            pairs,
+            seed,
+            json,
+            rotations,
+            refine_levels,
+            max_translation_m,
+            pad_cells,
+        } => {
             let scenes = parse_scenes(&scenes)?;
             let matcher = tlo2m_matching::MatchConfig {
                 rotations,
                 refine_levels,
                 max_translation_m,
+                pad_cells,
                 ..Default::default()
             };
             matcher.validate()?;
