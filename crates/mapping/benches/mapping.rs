@@ -6,7 +6,8 @@
 use divan::{Bencher, black_box};
 use tlo2m_core::{Rng, Se2};
 use tlo2m_mapping::{
-    FeatureMode, O2m, O2mConfig, PanoramaView, QuantizedO2m, Resampling, o2m_image, points_from_panorama,
+    FeatureMode, O2m, O2mBuilder, O2mConfig, PanoramaView, QuantizedO2m, Resampling, o2m_image,
+    points_from_panorama,
 };
 use tlo2m_sequence::{CameraInfo, Observation};
 use tlo2m_sim::{Detector, Observer, RenderConfig, World};
@@ -35,6 +36,17 @@ fn o2m_from_panorama(b: Bencher) {
     let (obs, cam) = observation();
     let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
     b.bench(|| O2m::from_panorama(O2mConfig::default(), black_box(&view)).expect("valid config"));
+}
+
+/// The fast path with nothing cached: a fresh builder per map (what every call to
+/// `integrate_panorama` at a new pose costs).
+#[divan::bench(sample_count = 50)]
+fn o2m_from_panorama_cold(b: Bencher) {
+    let (obs, cam) = observation();
+    let view = PanoramaView::from_observation(&obs, &cam).expect("sizes match");
+    b.bench(|| {
+        O2mBuilder::new().from_panorama(O2mConfig::default(), black_box(&view)).expect("valid config")
+    });
 }
 
 /// The fast path's oracle: every pixel's free interval against every cell.

@@ -1,13 +1,24 @@
 //! What the matcher correlates: plain `f32` planes on the map's grid with a weight each.
 //!
-//! Unknown cells are 0 in every feature, so unseen space neither helps nor hurts a match: the
-//! correlation of two maps only sums over cells both have seen.
-//! - occupancy: `p − ½` where the occupancy is known (from −0.38 at the free clamp to +0.47 at
-//!   the occupied clamp, by default); signed, so that a wall on a wall and free on free both add
-//!   and a wall on free subtracts;
+//! Unknown cells are 0 in every feature (up to the blur's spread of about a cell at the border of
+//! what was seen), so unseen space neither helps nor hurts a match: the correlation of two maps
+//! sums over what both have seen.
+//! - occupancy: `p − ½` where the occupancy is known and occupied, [`FREE_FEATURE_SCALE`]` · (p − ½)`
+//!   where it is free; signed, so that a wall on a wall and free on free both add and a wall on
+//!   free subtracts;
 //! - each class: `max(0, 2p − 1)` (= `max(0, tanh(l/2))`): positive evidence only, 0 where the
 //!   class is unlikely. Being seen free of a chair is what almost every cell is; rewarding that
 //!   would make the 14 class planes 14 copies of the free space.
+//!
+//! Every plane is then blurred by a Gaussian of [`FEATURE_BLUR_CELLS`] cells.
+//!
+//! The free-space scale, the class weight and the blur were chosen on the training houses with
+//! `tlo2m eval localization --scenes train --pairs 200 --seed 7` (and checked with `--seed 8`):
+//! success within 1 m went from 0.887 (free space at full weight, class weight 2, no blur) to
+//! 0.985 with oracle masks. Free space is most of what a panorama sees and varies smoothly: at
+//! full weight it flattens the correlation peak and aligns room outlines rather than walls. Walls
+//! are one or two cells thin, and half the coarse rotation step (5°) moves a wall 3 m away by
+//! 26 cm: without the blur the true alignment often decorrelates between two sampled rotations.
 
 use crate::o2m::{Channel, NUM_CHANNELS, O2m, probability_from_log_odds};
 use tlo2m_core::{LocalGrid, ObjectClass};
@@ -15,12 +26,15 @@ use tlo2m_core::{LocalGrid, ObjectClass};
 /// Weight of the occupancy feature.
 pub const OCCUPANCY_FEATURE_WEIGHT: f32 = 1.0;
 
-/// Weight of each class feature. Objects cover a few percent of the seen cells, so at weight 1
-/// the walls and free space would decide every match alone; at 2 a handful of agreeing object
-/// cells can break the tie between structurally similar alignments (a corridor, a symmetric
-/// room), while one false detection (a few cells) cannot outvote a room's walls. A starting point
-/// for the matcher to tune on training houses, not a fitted value.
-pub const CLASS_FEATURE_WEIGHT: f32 = 2.0;
+/// Weight of each class feature (chosen on the training houses, see the module docs: 2 and more
+/// let object blobs, which change with the viewpoint, outvote the walls).
+pub const CLASS_FEATURE_WEIGHT: f32 = 1.0;
+
+/// Scale of the occupancy feature where a cell is free, relative to where it is occupied.
+pub const FREE_FEATURE_SCALE: f32 = 0.25;
+
+/// Standard deviation of the Gaussian blur applied to every feature plane, cells.
+pub const FEATURE_BLUR_CELLS: f32 = 0.7;
 
 /// Which channels to match on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -51,10 +65,17 @@ impl MatchingFeatures {
     }
 }
 
-/// The occupancy feature of a log-odds value: `p − ½`, 0 where unknown.
+/// The occupancy feature of a log-odds value: `p − ½` where occupied, `FREE_FEATURE_SCALE · (p − ½)`
+/// where free, 0 where unknown (before the blur).
 #[inline]
 pub fn occupancy_feature(l: f32) -> f32 {
-    if l == 0.0 { 0.0 } else { probability_from_log_odds(l) - 0.5 }
+    if l == 0.0 {
+        0.0
+    } else if l > 0.0 {
+        probability_from_log_odds(l) - 0.5
+    } else {
+        FREE_FEATURE_SCALE * (probability_from_log_odds(l) - 0.5)
+    }
 }
 
 /// The class feature of a log-odds value: `max(0, 2p − 1)`, 0 where unknown or unlikely.
@@ -77,7 +98,43 @@ impl O2m {
                 weights.push(CLASS_FEATURE_WEIGHT);
             }
         }
-        MatchingFeatures { grid: *self.grid(), channels, weights }
+        let grid = *self.grid();
+        let mut scratch = vec![0f32; grid.len()];
+        for plane in &mut channels {
+            blur_plane(plane, grid.width, grid.height, FEATURE_BLUR_CELLS, &mut scratch);
+        }
+        MatchingFeatures { grid, channels, weights }
+    }
+}
+
+/// Separable Gaussian blur of a plane in place (zero outside the grid); all-zero planes, which
+/// most class planes are, are left as they are at no cost.
+fn blur_plane(plane: &mut [f32], w: usize, h: usize, sigma: f32, scratch: &mut [f32]) {
+    if sigma <= 0.0 || plane.iter().all(|&v| v == 0.0) {
+        return;
+    }
+    let r = (3.0 * sigma).ceil() as usize;
+    let mut kernel: Vec<f32> = (0..=2 * r)
+        .map(|i| {
+            let d = i as f32 - r as f32;
+            (-d * d / (2.0 * sigma * sigma)).exp()
+        })
+        .collect();
+    let sum: f32 = kernel.iter().sum();
+    kernel.iter_mut().for_each(|k| *k /= sum);
+    // Rows into the scratch, then columns back into the plane.
+    for y in 0..h {
+        let row = &plane[y * w..(y + 1) * w];
+        for x in 0..w {
+            let (lo, hi) = (x.saturating_sub(r), (x + r).min(w - 1));
+            scratch[y * w + x] = (lo..=hi).map(|xx| kernel[xx + r - x] * row[xx]).sum();
+        }
+    }
+    for y in 0..h {
+        let (lo, hi) = (y.saturating_sub(r), (y + r).min(h - 1));
+        for x in 0..w {
+            plane[y * w + x] = (lo..=hi).map(|yy| kernel[yy + r - y] * scratch[yy * w + x]).sum();
+        }
     }
 }
 
@@ -86,9 +143,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn blur_keeps_mass_and_spreads_a_point() {
+        let (w, h) = (9, 9);
+        let mut p = vec![0f32; w * h];
+        p[4 * w + 4] = 1.0;
+        let mut scratch = vec![0f32; w * h];
+        blur_plane(&mut p, w, h, FEATURE_BLUR_CELLS, &mut scratch);
+        let total: f32 = p.iter().sum();
+        assert!((total - 1.0).abs() < 1e-5, "{total}");
+        assert!(p[4 * w + 4] < 1.0 && p[4 * w + 5] > 0.0 && p[4 * w + 5] == p[5 * w + 4]);
+        let mut zero = vec![0f32; w * h];
+        blur_plane(&mut zero, w, h, FEATURE_BLUR_CELLS, &mut scratch);
+        assert!(zero.iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
     fn features_are_zero_where_unknown_and_signed_as_documented() {
         assert_eq!(occupancy_feature(0.0), 0.0);
-        assert!(occupancy_feature(0.85) > 0.19 && occupancy_feature(-0.4) < -0.09);
+        assert!(occupancy_feature(0.85) > 0.19 && occupancy_feature(-0.4) < -0.09 * FREE_FEATURE_SCALE);
+        assert!(occupancy_feature(-0.4) > -0.11 * FREE_FEATURE_SCALE);
         assert_eq!(class_feature(0.0), 0.0);
         assert_eq!(class_feature(-0.2), 0.0);
         assert!((class_feature(0.85) - (0.85f32 / 2.0).tanh()).abs() < 1e-6);

@@ -9,6 +9,8 @@
 //!   [`LocalGrid`](tlo2m_core::LocalGrid); built by the inverse sensor model of [`O2mConfig`]
 //!   from panoramas ([`O2m::from_panorama`], fast) or any point cloud ([`O2m::from_points`]), and
 //!   grown with [`O2m::integrate_points`], [`O2m::integrate_panorama`] and [`O2m::integrate_map`].
+//! - [`O2mBuilder`]: the fast panorama path with its scratch and per-cell geometry kept between
+//!   calls (what [`O2m::from_panorama`] uses, one per thread).
 //! - [`QuantizedO2m`]: one byte per channel and cell, unknown kept exact.
 //! - [`O2m::matching_channels`]: the planes and weights the matcher correlates.
 //! - [`o2m_image`]: a Fig. 1-style picture with a legend.
@@ -37,6 +39,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod builder;
 mod config;
 mod error;
 mod features;
@@ -48,11 +51,12 @@ mod points;
 mod quantize;
 mod sensor_model;
 
+pub use builder::O2mBuilder;
 pub use config::O2mConfig;
 pub use error::{MappingError, Result};
 pub use features::{
-    CLASS_FEATURE_WEIGHT, FeatureMode, MatchingFeatures, OCCUPANCY_FEATURE_WEIGHT, class_feature,
-    occupancy_feature,
+    CLASS_FEATURE_WEIGHT, FEATURE_BLUR_CELLS, FREE_FEATURE_SCALE, FeatureMode, MatchingFeatures,
+    OCCUPANCY_FEATURE_WEIGHT, class_feature, occupancy_feature,
 };
 pub use fuse::Resampling;
 pub use image::{MapImage, o2m_image};

@@ -1,5 +1,6 @@
 //! The object occupancy map: 1 + 14 channels of clamped log-odds on a [`LocalGrid`].
 
+use crate::builder::with_thread_builder;
 use crate::config::O2mConfig;
 use crate::error::{MappingError, Result};
 use crate::points::{PanoramaView, PointCloud};
@@ -47,11 +48,18 @@ pub fn probability_from_log_odds(l: f32) -> f32 {
 /// replaced by [`KNOWN_EPSILON`] with the sign of `inc`, so a cell once seen stays known.
 #[inline]
 pub(crate) fn accumulate(l: &mut f32, inc: f32, lo: f32, hi: f32) {
-    if inc == 0.0 {
-        return;
-    }
-    let v = (*l + inc).clamp(lo, hi);
-    *l = if v == 0.0 { KNOWN_EPSILON.copysign(inc) } else { v };
+    *l = accumulated(*l, inc, lo, hi);
+}
+
+/// [`accumulate`] as a value, written without branches (selects only) so that dense loops over
+/// planes vectorise: the same result bit for bit, `f32::clamp` spelled out as its two selects.
+#[inline(always)]
+pub(crate) fn accumulated(l: f32, inc: f32, lo: f32, hi: f32) -> f32 {
+    let mut v = l + inc;
+    v = if v < lo { lo } else { v };
+    v = if v > hi { hi } else { v };
+    v = if v == 0.0 { KNOWN_EPSILON.copysign(inc) } else { v };
+    if inc == 0.0 { l } else { v }
 }
 
 /// An object occupancy map (O2M, paper §III-B): for every cell of an agent-centred [`LocalGrid`],
@@ -76,6 +84,13 @@ impl O2m {
     pub fn new(config: O2mConfig) -> Result<Self> {
         config.validate()?;
         Ok(Self { config, log_odds: vec![0.0; NUM_CHANNELS * config.grid.len()] })
+    }
+
+    /// A map from planes that are already valid for `config` (validated, of the right size,
+    /// clamped, no NaN): no checks but a debug assertion.
+    pub(crate) fn from_valid_parts(config: O2mConfig, log_odds: Vec<f32>) -> Self {
+        debug_assert_eq!(log_odds.len(), NUM_CHANNELS * config.grid.len());
+        Self { config, log_odds }
     }
 
     /// A map from raw channel-major log-odds (the layout of [`O2m::log_odds`]); values are clamped
@@ -108,10 +123,11 @@ impl O2m {
 
     /// The map of one panorama, in the body frame of the pose it was taken from (the fast path:
     /// see [`O2m::integrate_panorama`]).
+    ///
+    /// Uses this thread's [`O2mBuilder`](crate::O2mBuilder), so that repeated calls reuse its
+    /// scratch and cell geometry.
     pub fn from_panorama(config: O2mConfig, view: &PanoramaView) -> Result<Self> {
-        let mut m = Self::new(config)?;
-        m.integrate_panorama(view, Se2::IDENTITY)?;
-        Ok(m)
+        with_thread_builder(|b| b.from_panorama(config, view))
     }
 
     /// Inserts an observation's points, taken at `map_from_body` relative to this map's reference
@@ -124,7 +140,7 @@ impl O2m {
         if !cloud.sensor_in_body.is_finite() {
             return Err(MappingError::NotFinite { what: "the point cloud's sensor position" });
         }
-        let marks = sensor_model::marks_from_points(&self.config, cloud, &map_from_body);
+        let mut marks = sensor_model::marks_from_points(&self.config, cloud, &map_from_body);
         marks.apply(self);
         Ok(())
     }
@@ -136,19 +152,19 @@ impl O2m {
     /// [`O2m::integrate_points`] (one line per pixel), this leaves no unknown stripes between
     /// columns far from the camera. Its oracle is [`O2m::integrate_panorama_reference`], which it
     /// equals exactly.
+    ///
+    /// Uses this thread's [`O2mBuilder`](crate::O2mBuilder), whose cell geometry is cached for the
+    /// last pose it saw.
     pub fn integrate_panorama(&mut self, view: &PanoramaView, map_from_body: Se2) -> Result<()> {
-        check_finite(&map_from_body)?;
-        let marks = sensor_model::marks_from_panorama(&self.config, view, &map_from_body);
-        marks.apply(self);
-        Ok(())
+        with_thread_builder(|b| b.integrate_panorama(self, view, map_from_body))
     }
 
     /// The slow, obvious reference of [`O2m::integrate_panorama`], for tests and benchmarks:
-    /// every pixel's free interval is tested against every cell on its own (no merging), about a
-    /// thousand times slower.
+    /// every pixel's free interval is tested against every cell on its own (no merging, no cached
+    /// geometry), a few hundred times slower.
     pub fn integrate_panorama_reference(&mut self, view: &PanoramaView, map_from_body: Se2) -> Result<()> {
         check_finite(&map_from_body)?;
-        let marks = sensor_model::marks_from_panorama_reference(&self.config, view, &map_from_body);
+        let mut marks = sensor_model::marks_from_panorama_reference(&self.config, view, &map_from_body);
         marks.apply(self);
         Ok(())
     }

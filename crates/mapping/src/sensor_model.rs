@@ -10,7 +10,7 @@
 //!   cells are free (for a camera at the top of the band: from the agent to the return, or to
 //!   where the ray drops below the band), ending half a cell diagonal short of an obstacle return;
 //!   for panoramas the free part covers the column's azimuth sector, for other clouds the
-//!   segment's line (see [`marks_from_panorama`], [`marks_from_points`]);
+//!   segment's line (see [`PanoramaScratch::mark_panorama`], [`marks_from_points`]);
 //! - a return inside the band marks its cell occupied; a return below it (the floor) marks its
 //!   cell free; a return above it (high walls, the ceiling) says nothing about obstacles;
 //! - a return with a class marks that class in its cell, at any height (the paper sums the point
@@ -20,9 +20,15 @@
 //! Then per touched cell: occupancy rises if any obstacle return fell in it, else falls if it was
 //! seen free (an obstacle return wins over free space of the same observation); each class rises
 //! if a return of that class fell in it, else falls, for every cell seen at all.
+//!
+//! Open question, semantics kept for now: free space is decided per ray, not per cell column, so
+//! a ray that passes under a table top (inside the band, below the top) sees the cells under the
+//! table free although the top above it, in the same cells and in the band, blocks the agent;
+//! only an obstacle return of the same observation in the cell (the top's edge, a leg) wins.
+//! Under-table cells can therefore read free where the agent cannot go.
 
 use crate::config::O2mConfig;
-use crate::o2m::{NUM_CHANNELS, O2m, accumulate};
+use crate::o2m::{NUM_CHANNELS, O2m, accumulated};
 use crate::points::{PanoramaView, PointCloud, is_return};
 use glam::Vec3;
 use tlo2m_core::{LocalGrid, NUM_CLASSES, ObjectClass, Se2};
@@ -90,68 +96,132 @@ pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     if y < 0.0 { -r } else { r }
 }
 
-const FREE: u8 = 1;
-const OCCUPIED: u8 = 2;
-const SEEN: u8 = 4;
+/// Bits of a cell's mark word: bits `0..NUM_CLASSES` are the classes of its returns, then these.
+const FREE: u32 = 1 << 16;
+const OCCUPIED: u32 = 1 << 17;
+const SEEN: u32 = 1 << 18;
 
-/// What one observation saw in each cell, before it becomes log-odds.
+/// What one observation saw in each cell, before it becomes log-odds: one word per cell, 0 where
+/// the observation saw nothing (a class bit is only ever set together with [`SEEN`]). Reusable:
+/// [`Marks::apply`] leaves every word 0 again.
 pub(crate) struct Marks {
-    flags: Vec<u8>,
-    classes: Vec<u16>,
-    touched: Vec<u32>,
+    cells: Vec<u32>,
 }
 
 impl Marks {
-    fn new(n: usize) -> Self {
-        Self { flags: vec![0; n], classes: vec![0; n], touched: Vec::new() }
+    pub(crate) fn new(n: usize) -> Self {
+        Self { cells: vec![0; n] }
+    }
+
+    /// Makes the marks hold `n` cells, all unmarked (they are after every [`Marks::apply`]).
+    fn reset(&mut self, n: usize) {
+        if self.cells.len() != n {
+            self.cells.clear();
+            self.cells.resize(n, 0);
+        }
+        debug_assert!(self.cells.iter().all(|&w| w == 0));
     }
 
     #[inline]
-    fn mark(&mut self, i: usize, flag: u8) {
-        let f = &mut self.flags[i];
-        if *f == 0 {
-            self.touched.push(i as u32);
-        }
-        *f |= flag;
+    fn mark(&mut self, i: usize, flag: u32) {
+        self.cells[i] |= flag;
     }
 
     #[inline]
     fn mark_class(&mut self, i: usize, class: ObjectClass) {
-        self.classes[i] |= 1 << class.index();
+        self.cells[i] |= 1 << class.index();
     }
 
-    /// Adds the observation to the map: one update per touched cell and channel. Plane by plane
-    /// over the touched cells in index order, so that memory is walked forwards (cell by cell,
-    /// the 15 planes' cache lines would be fetched in random order).
-    pub(crate) fn apply(mut self, map: &mut O2m) {
+    /// Adds the observation to the map: one update per marked cell and channel, then clears the
+    /// marks. Dense: plane by plane over the index range from the first to the last marked cell,
+    /// every cell updated with an increment of 0 where unmarked (which leaves it as it is), so
+    /// that the loops are branch-free and vectorise.
+    pub(crate) fn apply(&mut self, map: &mut O2m) {
         let cfg = *map.config();
         let n = cfg.grid.len();
+        debug_assert_eq!(self.cells.len(), n);
+        let Some(first) = self.cells.iter().position(|&w| w != 0) else { return };
+        let last = self.cells.iter().rposition(|&w| w != 0).unwrap_or(first);
+        let words = &self.cells[first..=last];
         let (lo, hi) = (cfg.min_log_odds, cfg.max_log_odds);
-        self.touched.sort_unstable();
         let planes = map.log_odds_mut();
         debug_assert_eq!(planes.len(), NUM_CHANNELS * n);
         let (occupancy, classes) = planes.split_at_mut(n);
-        for &i in &self.touched {
-            let i = i as usize;
-            let f = self.flags[i];
-            let inc = if f & OCCUPIED != 0 {
-                cfg.occupied_log_odds
-            } else if f & FREE != 0 {
-                cfg.free_log_odds
+        let (occ, free) = (cfg.occupied_log_odds, cfg.free_log_odds);
+        for (l, &w) in occupancy[first..=last].iter_mut().zip(words) {
+            let inc = if w & OCCUPIED != 0 {
+                occ
+            } else if w & FREE != 0 {
+                free
             } else {
                 0.0
             };
-            accumulate(&mut occupancy[i], inc, lo, hi);
+            *l = accumulated(*l, inc, lo, hi);
         }
+        let (hit, miss) = (cfg.class_hit_log_odds, cfg.class_miss_log_odds);
         for (k, plane) in classes.chunks_exact_mut(n).enumerate().take(NUM_CLASSES) {
-            let bit = 1u16 << k;
-            for &i in &self.touched {
-                let i = i as usize;
-                let inc =
-                    if self.classes[i] & bit != 0 { cfg.class_hit_log_odds } else { cfg.class_miss_log_odds };
-                accumulate(&mut plane[i], inc, lo, hi);
+            let bit = 1u32 << k;
+            for (l, &w) in plane[first..=last].iter_mut().zip(words) {
+                let inc = if w & bit != 0 {
+                    hit
+                } else if w != 0 {
+                    miss
+                } else {
+                    0.0
+                };
+                *l = accumulated(*l, inc, lo, hi);
             }
         }
+        self.cells[first..=last].fill(0);
+    }
+}
+
+impl Marks {
+    /// The log-odds planes (channel-major, as [`O2m::log_odds`]) that [`Marks::apply`] would give
+    /// an empty map, written once each instead of zeroed and then updated: a fresh map's cell
+    /// takes one of four values (`accumulated(0, inc)` of the four increments) or stays 0, and
+    /// every class seen nowhere in this observation gets the same plane, copied. Clears the marks.
+    pub(crate) fn fresh_planes(&mut self, cfg: &O2mConfig) -> Vec<f32> {
+        let n = cfg.grid.len();
+        debug_assert_eq!(self.cells.len(), n);
+        let (lo, hi) = (cfg.min_log_odds, cfg.max_log_odds);
+        let value = |inc: f32| accumulated(0.0, inc, lo, hi);
+        let (occ, free) = (value(cfg.occupied_log_odds), value(cfg.free_log_odds));
+        let (hit, miss) = (value(cfg.class_hit_log_odds), value(cfg.class_miss_log_odds));
+        let words = &self.cells[..];
+        let mut planes = Vec::with_capacity(NUM_CHANNELS * n);
+        planes.extend(words.iter().map(|&w| {
+            if w & OCCUPIED != 0 {
+                occ
+            } else if w & FREE != 0 {
+                free
+            } else {
+                0.0
+            }
+        }));
+        let present = words.iter().fold(0u32, |acc, &w| acc | w);
+        let mut absent_plane: Option<usize> = None;
+        for k in 0..NUM_CLASSES {
+            let bit = 1u32 << k;
+            if present & bit == 0 {
+                if let Some(start) = absent_plane {
+                    planes.extend_from_within(start..start + n);
+                    continue;
+                }
+                absent_plane = Some(planes.len());
+            }
+            planes.extend(words.iter().map(|&w| {
+                if w & bit != 0 {
+                    hit
+                } else if w != 0 {
+                    miss
+                } else {
+                    0.0
+                }
+            }));
+        }
+        self.cells.fill(0);
+        planes
     }
 }
 
@@ -219,21 +289,23 @@ fn contribution(cfg: &O2mConfig, sensor: Vec3, point: Vec3) -> Option<Contributi
         };
         (delta, Some(kind))
     };
-    let (dx, dz) = (delta.x as f64, delta.z as f64);
-    let len = (dx * dx + dz * dz).sqrt();
-    let free = band_interval(
-        sensor.y as f64,
-        delta.y as f64,
-        len,
-        cfg.obstacle_min_height_m as f64,
-        cfg.obstacle_max_height_m as f64,
-    )
-    .and_then(|(a, b)| {
-        // Free space stops short of an obstacle return by half a cell diagonal, so that no cell
-        // that could hold the obstacle is seen free (the textbook model's α/2).
-        let b = if hit == Some(HitKind::Obstacle) { b.min(len - obstacle_margin_m(cfg)) } else { b };
-        (b > a).then_some((a, b))
-    });
+    let (y0, dy) = (sensor.y as f64, delta.y as f64);
+    let (lo, hi) = (cfg.obstacle_min_height_m as f64, cfg.obstacle_max_height_m as f64);
+    // A segment that starts on or above the band and rises, or on or below it and falls, never
+    // enters it: `band_interval` would return `None` (it does for these, infinite slopes
+    // included); deciding it first spares half a panorama's pixels a square root and a division.
+    let free = if (dy > 0.0 && y0 >= hi) || (dy < 0.0 && y0 <= lo) {
+        None
+    } else {
+        let (dx, dz) = (delta.x as f64, delta.z as f64);
+        let len = (dx * dx + dz * dz).sqrt();
+        band_interval(y0, dy, len, lo, hi).and_then(|(a, b)| {
+            // Free space stops short of an obstacle return by half a cell diagonal, so that no
+            // cell that could hold the obstacle is seen free (the textbook model's α/2).
+            let b = if hit == Some(HitKind::Obstacle) { b.min(len - obstacle_margin_m(cfg)) } else { b };
+            (b > a).then_some((a, b))
+        })
+    };
     Some(Contribution { free, delta, hit })
 }
 
@@ -258,14 +330,26 @@ impl Marks {
 }
 
 /// The flat index of the cell holding map-frame point `p` (as `LocalGrid::cell_of`, with the
-/// division by the cell size done as a multiplication by its inverse).
+/// division by the cell size done as a multiplication by its inverse). `floor(v) ∈ [0, w)` is
+/// tested as `v ∈ [0, w)` and taken by truncation, which is the same for an integer `w` and
+/// keeps `floor` (a libm call without SSE4.1) out of the per-pixel loop.
 #[inline]
 fn cell_index(grid: &LocalGrid, p: [f64; 2]) -> Option<usize> {
     let inv = 1000.0 / grid.cell_mm as f64;
-    let c = (p[0] * inv + grid.width as f64 / 2.0).floor();
-    let r = (p[1] * inv + grid.height as f64 / 2.0).floor();
+    let c = p[0] * inv + grid.width as f64 / 2.0;
+    let r = p[1] * inv + grid.height as f64 / 2.0;
+    // Through `i64`: the saturating `f64 as usize` costs a dozen instructions more per pixel.
     (c >= 0.0 && r >= 0.0 && c < grid.width as f64 && r < grid.height as f64)
-        .then(|| r as usize * grid.width + c as usize)
+        .then(|| (r as i64 as usize) * grid.width + c as i64 as usize)
+}
+
+/// `y.round() as i64` (halves away from zero) without the libm call, exact for `|y| < 2⁵²`
+/// (`y − trunc(y)` is exact there); NaN gives 0, as the cast does.
+#[inline]
+fn round_to_i64(y: f64) -> i64 {
+    let t = y as i64;
+    let f = y - t as f64;
+    t + i64::from(f >= 0.5) - i64::from(f <= -0.5)
 }
 
 /// Visits every cell of `grid` whose closed extent meets the segment `origin + t·dir`,
@@ -396,17 +480,20 @@ impl PolarFrame {
     #[inline]
     fn column(&self, d: [f64; 2]) -> usize {
         let az = fast_atan2(-d[0], -d[1]);
-        ((az * self.cols_per_rad).round() as i64).rem_euclid(self.width) as usize
+        round_to_i64(az * self.cols_per_rad).rem_euclid(self.width) as usize
     }
 }
 
-/// One column's returns: hits splatted into `marks`, free intervals appended to `intervals`.
+/// One column's returns: hits splatted into `marks`, free intervals passed to `free`. `azimuth`
+/// is the column's `(sin, cos)` and `rows` every row's, as [`CameraTables`] holds them.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn column_returns(
     cfg: &O2mConfig,
     view: &PanoramaView,
     map_from_body: &Rigid2,
     u: usize,
+    azimuth: (f32, f32),
     rows: &[(f32, f32)],
     marks: &mut Marks,
     mut free: impl FnMut((f64, f64)),
@@ -416,7 +503,7 @@ fn column_returns(
     let depth = view.depth_m();
     // The same f32 operations as `Equirect::ray_in_camera`, so that points are bit-identical to
     // `points_from_panorama`'s.
-    let (sa, ca) = cam.azimuth_of(u as f32).sin_cos();
+    let (sa, ca) = azimuth;
     for (v, &(se, ce)) in rows.iter().enumerate() {
         let i = v * cam.width + u;
         let d = depth[i];
@@ -435,78 +522,228 @@ fn column_returns(
     }
 }
 
-fn elevation_table(cam: &tlo2m_core::Equirect) -> Vec<(f32, f32)> {
-    (0..cam.height).map(|v| cam.elevation_of(v as f32).sin_cos()).collect()
+/// The `sin_cos` of every column's azimuth and every row's elevation of one camera.
+struct CameraTables {
+    key: CameraKey,
+    azimuth: Vec<(f32, f32)>,
+    elevation: Vec<(f32, f32)>,
 }
 
-/// The fast path for panoramas. Every pixel of a column shares the column's azimuth, so a column
-/// is one beam of the textbook inverse range-sensor model (Thrun, Burgard & Fox, *Probabilistic
-/// Robotics*, Table 9.2), with the beam width of one column: a cell is seen free by column `u`
-/// when its centre lies in `u`'s azimuth sector and at a horizontal distance inside the union of
-/// the free intervals of `u`'s pixels. Marking the sector, not only the line of the column's
-/// centre, matters: beyond 1.2 m the 256 columns are farther apart than a 5-cm cell, and lines
-/// would leave stripes of unknown between them. Hits are splatted per pixel at the return.
-///
-/// Cost: one pass over the pixels, a sort and merge of ≤ H intervals per column, and one polar
-/// lookup per cell within reach of the farthest free interval.
-pub(crate) fn marks_from_panorama(cfg: &O2mConfig, view: &PanoramaView, map_from_body: &Se2) -> Marks {
-    let grid = cfg.grid;
-    let cam = *view.camera();
-    let mut marks = Marks::new(grid.len());
-    let rows = elevation_table(&cam);
-    // Merged intervals of column u: merged[starts[u]..starts[u + 1]], sorted and disjoint.
-    let mut merged: Vec<(f64, f64)> = Vec::with_capacity(2 * cam.width);
-    let mut starts: Vec<usize> = Vec::with_capacity(cam.width + 1);
-    let rigid = Rigid2::new(map_from_body);
-    let mut column: Vec<(f64, f64)> = Vec::with_capacity(cam.height);
-    let mut reach = 0f64;
-    for u in 0..cam.width {
-        starts.push(merged.len());
-        column.clear();
-        column_returns(cfg, view, &rigid, u, &rows, &mut marks, |iv| column.push(iv));
-        if column.is_empty() {
-            continue;
+/// A camera, compared bit for bit (a NaN angle never matches, so it is never cached wrongly).
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct CameraKey {
+    width: usize,
+    height: usize,
+    top: u32,
+    bottom: u32,
+}
+
+impl CameraKey {
+    fn of(cam: &tlo2m_core::Equirect) -> Self {
+        Self {
+            width: cam.width,
+            height: cam.height,
+            top: cam.elev_top_rad.to_bits(),
+            bottom: cam.elev_bottom_rad.to_bits(),
         }
-        column.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-        let (mut a, mut b) = column[0];
-        for &(x, y) in &column[1..] {
-            if x <= b {
-                b = b.max(y);
-            } else {
-                merged.push((a, b));
-                (a, b) = (x, y);
-            }
+    }
+}
+
+impl CameraTables {
+    fn new(cam: &tlo2m_core::Equirect) -> Self {
+        Self {
+            key: CameraKey::of(cam),
+            azimuth: (0..cam.width).map(|u| cam.azimuth_of(u as f32).sin_cos()).collect(),
+            elevation: (0..cam.height).map(|v| cam.elevation_of(v as f32).sin_cos()).collect(),
         }
-        merged.push((a, b));
-        reach = reach.max(b);
     }
-    starts.push(merged.len());
-    if merged.is_empty() {
-        return marks;
+}
+
+/// Every grid cell as one panorama sees it (see [`PolarFrame`]), bucketed by column: the cells
+/// of column `u` are `cells[starts[u]..starts[u + 1]]` at horizontal distances `dist[..]` (the
+/// same range) from the sensor. It depends only on the grid, the camera's width, the sensor's
+/// horizontal position and the pose, so a map built at the same pose (every `from_panorama`)
+/// reuses it and the per-cell `atan2` and `sqrt` become a table walk.
+struct PolarCache {
+    key: PolarKey,
+    starts: Vec<u32>,
+    cells: Vec<u32>,
+    dist: Vec<f64>,
+}
+
+/// What a [`PolarCache`] depends on, compared bit for bit.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct PolarKey {
+    grid: LocalGrid,
+    width: usize,
+    sensor: [u64; 2],
+    pose: [u64; 3],
+}
+
+impl PolarKey {
+    fn of(grid: &LocalGrid, cam: &tlo2m_core::Equirect, sensor: Vec3, pose: &Se2) -> Self {
+        Self {
+            grid: *grid,
+            width: cam.width,
+            sensor: [(sensor.x as f64).to_bits(), (sensor.z as f64).to_bits()],
+            pose: [pose.x.to_bits(), pose.z.to_bits(), pose.yaw.to_bits()],
+        }
     }
-    let polar = PolarFrame::new(&cam, view.sensor_in_body(), map_from_body);
-    let reach_sq = reach * reach;
-    // Cell centres, as `LocalGrid::center` computes them (x and z independently), hoisted.
-    let xs: Vec<f64> = (0..grid.width).map(|c| grid.center(c, 0).0).collect();
-    let zs: Vec<f64> = (0..grid.height).map(|r| grid.center(0, r).1).collect();
-    for (r, &z) in zs.iter().enumerate() {
-        for (c, &x) in xs.iter().enumerate() {
-            let (s_sq, d) = polar.distance_sq((x, z));
-            if s_sq > reach_sq {
+}
+
+impl PolarCache {
+    fn new(grid: &LocalGrid, cam: &tlo2m_core::Equirect, sensor: Vec3, map_from_body: &Se2) -> Self {
+        let polar = PolarFrame::new(cam, sensor, map_from_body);
+        let n = grid.len();
+        let polar_cells: Vec<(usize, f64)> = (0..n)
+            .map(|i| {
+                let (s_sq, d) = polar.distance_sq(grid.center(i % grid.width, i / grid.width));
+                (polar.column(d), s_sq.sqrt())
+            })
+            .collect();
+        // A counting sort by column; cells keep their index order within a column.
+        let mut starts = vec![0u32; cam.width + 1];
+        for &(u, _) in &polar_cells {
+            starts[u + 1] += 1;
+        }
+        for u in 0..cam.width {
+            starts[u + 1] += starts[u];
+        }
+        let mut next = starts.clone();
+        let mut cells = vec![0u32; n];
+        let mut dist = vec![0f64; n];
+        for (i, &(u, s)) in polar_cells.iter().enumerate() {
+            let k = next[u] as usize;
+            next[u] += 1;
+            cells[k] = i as u32;
+            dist[k] = s;
+        }
+        Self { key: PolarKey::of(grid, cam, sensor, map_from_body), starts, cells, dist }
+    }
+
+    /// Column `u`'s cells and their distances.
+    #[inline]
+    fn column(&self, u: usize) -> (&[u32], &[f64]) {
+        let range = self.starts[u] as usize..self.starts[u + 1] as usize;
+        (&self.cells[range.clone()], &self.dist[range])
+    }
+}
+
+/// Reusable state of the fast panorama path: the marks, the camera's and the grid's geometry
+/// tables, and the per-call interval buffers, so that a warm call allocates nothing and evaluates
+/// no trigonometry per cell.
+pub(crate) struct PanoramaScratch {
+    pub(crate) marks: Marks,
+    tables: Option<CameraTables>,
+    polar: Option<PolarCache>,
+    merged: Vec<(f64, f64)>,
+    starts: Vec<usize>,
+    column: Vec<(f64, f64)>,
+}
+
+impl PanoramaScratch {
+    pub(crate) fn new() -> Self {
+        Self {
+            marks: Marks::new(0),
+            tables: None,
+            polar: None,
+            merged: Vec::new(),
+            starts: Vec::new(),
+            column: Vec::new(),
+        }
+    }
+
+    /// The fast path for panoramas, marking into `self.marks`. Every pixel of a column shares the
+    /// column's azimuth, so a column is one beam of the textbook inverse range-sensor model
+    /// (Thrun, Burgard & Fox, *Probabilistic Robotics*, Table 9.2), with the beam width of one
+    /// column: a cell is seen free by column `u` when its centre lies in `u`'s azimuth sector and
+    /// at a horizontal distance inside the union of the free intervals of `u`'s pixels. Marking
+    /// the sector, not only the line of the column's centre, matters: beyond 1.2 m the 256
+    /// columns are farther apart than a 5-cm cell, and lines would leave stripes of unknown
+    /// between them. Hits are splatted per pixel at the return.
+    ///
+    /// Cost: one pass over the pixels, a merge of ≤ H intervals per column (a sort only when
+    /// they do not all start at the same distance), and one distance test per cell of a column
+    /// with free space, walking the cached [`PolarCache`] (built once per grid, camera and pose).
+    pub(crate) fn mark_panorama(&mut self, cfg: &O2mConfig, view: &PanoramaView, map_from_body: &Se2) {
+        let grid = cfg.grid;
+        let cam = *view.camera();
+        self.marks.reset(grid.len());
+        if self.tables.as_ref().is_none_or(|t| t.key != CameraKey::of(&cam)) {
+            self.tables = Some(CameraTables::new(&cam));
+        }
+        let Some(tables) = self.tables.as_ref() else { return };
+        let rigid = Rigid2::new(map_from_body);
+        // Merged intervals of column u: merged[starts[u]..starts[u + 1]], sorted and disjoint.
+        let (merged, starts, column) = (&mut self.merged, &mut self.starts, &mut self.column);
+        merged.clear();
+        starts.clear();
+        for (u, &azimuth) in tables.azimuth.iter().enumerate() {
+            starts.push(merged.len());
+            column.clear();
+            let (mut a_min, mut a_max, mut b_max) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+            column_returns(cfg, view, &rigid, u, azimuth, &tables.elevation, &mut self.marks, |iv| {
+                column.push(iv);
+                a_min = a_min.min(iv.0);
+                a_max = a_max.max(iv.0);
+                b_max = b_max.max(iv.1);
+            });
+            if column.is_empty() {
                 continue;
             }
-            let s = s_sq.sqrt();
-            let u = polar.column(d);
-            if merged[starts[u]..starts[u + 1]].iter().any(|&(a, b)| a <= s && s <= b) {
-                marks.mark(r * grid.width + c, FREE);
+            if a_min == a_max {
+                // The common case (a camera at the top of the band: every free part starts at
+                // the agent): the union is one interval.
+                merged.push((a_min, b_max));
+                continue;
+            }
+            column.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+            let (mut a, mut b) = column[0];
+            for &(x, y) in &column[1..] {
+                if x <= b {
+                    b = b.max(y);
+                } else {
+                    merged.push((a, b));
+                    (a, b) = (x, y);
+                }
+            }
+            merged.push((a, b));
+        }
+        starts.push(merged.len());
+        if merged.is_empty() {
+            return;
+        }
+        let sensor = view.sensor_in_body();
+        let key = PolarKey::of(&grid, &cam, sensor, map_from_body);
+        if self.polar.as_ref().is_none_or(|p| p.key != key) {
+            self.polar = Some(PolarCache::new(&grid, &cam, sensor, map_from_body));
+        }
+        let Some(polar) = self.polar.as_ref() else { return };
+        let words = &mut self.marks.cells;
+        for u in 0..cam.width {
+            let ivs = &merged[starts[u]..starts[u + 1]];
+            let (cells, dist) = polar.column(u);
+            match *ivs {
+                [] => {}
+                [(a, b)] => {
+                    for (&i, &s) in cells.iter().zip(dist) {
+                        words[i as usize] |= FREE * u32::from(a <= s && s <= b);
+                    }
+                }
+                _ => {
+                    for (&i, &s) in cells.iter().zip(dist) {
+                        if ivs.iter().any(|&(a, b)| a <= s && s <= b) {
+                            words[i as usize] |= FREE;
+                        }
+                    }
+                }
             }
         }
     }
-    marks
 }
 
-/// The slow, obvious reference of [`marks_from_panorama`]: every pixel's free interval tested
-/// against every cell of the grid on its own (no merging, no reach cut-off).
+/// The slow, obvious reference of [`PanoramaScratch::mark_panorama`]: every pixel's free interval
+/// tested against every cell of the grid on its own (no merging, no cache).
 pub(crate) fn marks_from_panorama_reference(
     cfg: &O2mConfig,
     view: &PanoramaView,
@@ -515,7 +752,7 @@ pub(crate) fn marks_from_panorama_reference(
     let grid = cfg.grid;
     let cam = *view.camera();
     let mut marks = Marks::new(grid.len());
-    let rows = elevation_table(&cam);
+    let tables = CameraTables::new(&cam);
     let polar = PolarFrame::new(&cam, view.sensor_in_body(), map_from_body);
     let cells: Vec<(usize, f64)> = (0..grid.len())
         .map(|i| {
@@ -527,7 +764,9 @@ pub(crate) fn marks_from_panorama_reference(
     let rigid = Rigid2::new(map_from_body);
     for u in 0..cam.width {
         pixel_intervals.clear();
-        column_returns(cfg, view, &rigid, u, &rows, &mut marks, |iv| pixel_intervals.push(iv));
+        column_returns(cfg, view, &rigid, u, tables.azimuth[u], &tables.elevation, &mut marks, |iv| {
+            pixel_intervals.push(iv)
+        });
         for &(a, b) in &pixel_intervals {
             for (i, &(cu, s)) in cells.iter().enumerate() {
                 if cu == u && a <= s && s <= b {
@@ -620,6 +859,40 @@ mod tests {
     }
 
     #[test]
+    fn seeded_round_to_i64_is_round() {
+        let mut rng = Rng::new(7);
+        let edges = [0.5, -0.5, 1.5, -1.5, 2.5, 0.49999999999999994, -0.49999999999999994, 0.0, -0.0, 127.5];
+        let randoms = (0..100_000).map(|_| rng.uniform(-200.0, 200.0));
+        for y in edges.into_iter().chain(randoms) {
+            assert_eq!(round_to_i64(y), y.round() as i64, "{y}");
+        }
+        assert_eq!(round_to_i64(f64::NAN), 0);
+    }
+
+    /// The early exit of `contribution` (a segment leaving the band's side it starts on) is one
+    /// that `band_interval` agrees with, steep, flat and degenerate slopes included.
+    #[test]
+    fn seeded_segments_leaving_the_band_have_no_interval() {
+        let mut rng = Rng::new(8);
+        let (lo, hi) = (0.1, 0.88);
+        for k in 0..200_000 {
+            let y0 = match k % 4 {
+                0 => hi,
+                1 => lo,
+                _ => rng.uniform(-0.5, 1.5),
+            };
+            let dy = match k % 5 {
+                0 => rng.uniform(-1e-300, 1e-300),
+                _ => rng.uniform(-3.0, 3.0),
+            };
+            let len = if k % 7 == 0 { 0.0 } else { rng.uniform(0.0, 5.0) };
+            if (dy > 0.0 && y0 >= hi) || (dy < 0.0 && y0 <= lo) {
+                assert_eq!(band_interval(y0, dy, len, lo, hi), None, "{y0} {dy} {len}");
+            }
+        }
+    }
+
+    #[test]
     fn band_interval_cases() {
         // Camera at the band's top looking down at the floor 2 m away: in band for 2·(0.78/0.88).
         let (a, b) = band_interval(0.88, -0.88, 2.0, 0.1, 0.88).unwrap();
@@ -639,15 +912,29 @@ mod timing {
     use super::*;
     use std::time::{Duration, Instant};
 
-    fn fastest(n: usize, mut f: impl FnMut()) -> Duration {
+    /// The fastest of `n` runs of `f`: its own duration when it returns one (to time a part).
+    fn fastest<R: Timed>(n: usize, mut f: impl FnMut() -> R) -> Duration {
         (0..n)
             .map(|_| {
                 let t = Instant::now();
-                f();
-                t.elapsed()
+                f().or(t.elapsed())
             })
             .min()
             .unwrap()
+    }
+
+    trait Timed {
+        fn or(self, whole: Duration) -> Duration;
+    }
+    impl Timed for () {
+        fn or(self, whole: Duration) -> Duration {
+            whole
+        }
+    }
+    impl Timed for Duration {
+        fn or(self, _: Duration) -> Duration {
+            self
+        }
     }
 
     /// `cargo test --release -p tlo2m-mapping --lib stage_timing -- --ignored --nocapture`
@@ -666,12 +953,29 @@ mod timing {
         let view = PanoramaView::new(&depth, &[], cam, 0.88).unwrap();
         let cfg = O2mConfig::default();
         let n = 500;
+        let mut scratch = PanoramaScratch::new();
+        let mut map = O2m::new(cfg).unwrap();
         let marks = fastest(n, || {
-            std::hint::black_box(marks_from_panorama(&cfg, &view, &Se2::IDENTITY));
+            scratch.mark_panorama(&cfg, &view, &Se2::IDENTITY);
+            scratch.marks.cells.fill(0);
+        });
+        let apply = fastest(n, || {
+            scratch.mark_panorama(&cfg, &view, &Se2::IDENTITY);
+            let t = Instant::now();
+            scratch.marks.apply(&mut map);
+            std::hint::black_box(&map);
+            t.elapsed()
+        });
+        let cold = fastest(20, || {
+            let mut fresh = PanoramaScratch::new();
+            fresh.mark_panorama(&cfg, &view, &Se2::IDENTITY);
+            std::hint::black_box(&fresh.marks.cells);
         });
         let total = fastest(n, || {
             std::hint::black_box(O2m::from_panorama(cfg, &view).unwrap());
         });
-        eprintln!("fastest of {n}: marks {marks:?}, whole O2M {total:?}");
+        eprintln!(
+            "fastest of {n}: marks {marks:?}, apply {apply:?}, marks with a cold cache {cold:?}, whole O2M {total:?}"
+        );
     }
 }

@@ -111,12 +111,32 @@ fn house_features_and_picture() {
     let map = map_at(&h.poses(54, 1)[0], 3);
     let f = map.matching_channels(FeatureMode::Full);
     let g = *map.grid();
+    // The blur spreads features by at most its radius (3 cells at σ = 0.7): farther from what
+    // was seen, features are exactly 0; occupied cells stay positive; cells far from any
+    // occupied cell stay non-positive.
+    let radius = (3.0 * tlo2m_mapping::FEATURE_BLUR_CELLS).ceil() as i64;
+    let near = |c: usize, r: usize, pred: &dyn Fn(usize, usize) -> bool| {
+        (-radius..=radius).any(|dr| {
+            (-radius..=radius).any(|dc| {
+                let (cc, rr) = (c as i64 + dc, r as i64 + dr);
+                cc >= 0
+                    && rr >= 0
+                    && (cc as usize) < g.width
+                    && (rr as usize) < g.height
+                    && pred(cc as usize, rr as usize)
+            })
+        })
+    };
     for i in 0..g.len() {
         let (c, r) = (i % g.width, i / g.width);
-        if !map.is_known(c, r) {
-            assert!(f.channels.iter().all(|ch| ch[i] == 0.0), "feature on an unknown cell");
+        if !near(c, r, &|a, b| map.is_known(a, b)) {
+            assert!(f.channels.iter().all(|ch| ch[i] == 0.0), "feature far from anything seen");
         }
-        assert_eq!(f.channels[0][i] > 0.0, map.is_occupied(c, r));
+        if map.is_occupied(c, r) {
+            assert!(f.channels[0][i] > 0.0, "occupied cell without positive evidence");
+        } else if !near(c, r, &|a, b| map.is_occupied(a, b)) {
+            assert!(f.channels[0][i] <= 0.0);
+        }
         assert!(f.channels[1..].iter().all(|ch| (0.0..=1.0).contains(&ch[i])));
     }
     let img = o2m_image(&map, 3);

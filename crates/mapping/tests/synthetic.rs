@@ -5,7 +5,7 @@ use glam::Vec3;
 use std::f32::consts::PI;
 use tlo2m_core::{Equirect, LocalGrid, ObjectClass, Pinhole, Rng, Se2};
 use tlo2m_mapping::{
-    LabelledPoint, MappingError, O2m, O2mConfig, PanoramaView, PinholeMount, PointCloud,
+    LabelledPoint, MappingError, O2m, O2mBuilder, O2mConfig, PanoramaView, PinholeMount, PointCloud,
     points_from_panorama, points_from_pinhole,
 };
 
@@ -171,6 +171,58 @@ fn seeded_fast_panorama_path_equals_the_reference() {
         assert!(fast.known_cells() > 100);
         assert_eq!(fast.log_odds(), slow.log_odds(), "trial {trial}");
     }
+}
+
+/// One builder reused across cameras, grids, sensor heights and poses (so that every cache is
+/// hit, missed and rebuilt in turn) gives, for fresh maps and for maps it adds to, exactly the
+/// per-pixel reference's log-odds.
+#[test]
+fn seeded_reused_builder_equals_the_reference_as_its_caches_change() {
+    let cams = [Equirect::new(128, 24, 40f32.to_radians()), Equirect::new(96, 16, 30f32.to_radians())];
+    let cfgs = [
+        O2mConfig { grid: LocalGrid::new(64, 48, 0.08), ..O2mConfig::default() },
+        O2mConfig { grid: LocalGrid::new(40, 40, 0.1), class_miss_log_odds: -0.3, ..O2mConfig::default() },
+    ];
+    let mut rng = Rng::new(42);
+    let mut builder = O2mBuilder::new();
+    for trial in 0..12 {
+        let cam = cams[(trial / 2) % 2];
+        let cfg = cfgs[(trial / 4) % 2];
+        let n = cam.width * cam.height;
+        let depth: Vec<f32> = (0..n)
+            .map(|_| match rng.below(8) {
+                0 => 0.0,
+                1 => rng.uniform(4.0, 9.0) as f32,
+                _ => rng.uniform(0.1, 4.0) as f32,
+            })
+            .collect();
+        let sem: Vec<u8> = (0..n).map(|_| if rng.chance(0.2) { rng.below(6) as u8 } else { 0 }).collect();
+        // Every other trial at the band's top (all free parts start at the agent), else anywhere.
+        let height = if trial % 2 == 0 { cfg.obstacle_max_height_m } else { rng.uniform(0.05, 1.3) as f32 };
+        let view = PanoramaView::new(&depth, &sem, cam, height).unwrap();
+        let fresh = builder.from_panorama(cfg, &view).unwrap();
+        let mut slow = O2m::new(cfg).unwrap();
+        slow.integrate_panorama_reference(&view, Se2::IDENTITY).unwrap();
+        assert_eq!(fresh.log_odds(), slow.log_odds(), "trial {trial}: fresh map");
+        assert_eq!(fresh, O2m::from_panorama(cfg, &view).unwrap(), "trial {trial}: thread builder");
+        // Then twice at a pose (a cache miss, then a hit), and once more at the identity.
+        let pose = Se2::new(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), rng.uniform(-3.1, 3.1));
+        let mut fast = fresh;
+        for p in [pose, pose, Se2::IDENTITY] {
+            builder.integrate_panorama(&mut fast, &view, p).unwrap();
+            slow.integrate_panorama_reference(&view, p).unwrap();
+            assert_eq!(fast.log_odds(), slow.log_odds(), "trial {trial}: at {p:?}");
+        }
+    }
+    let bad = Se2::new(f64::NAN, 0.0, 0.0);
+    let cam = cams[0];
+    let depth = vec![1.0f32; cam.width * cam.height];
+    let view = PanoramaView::new(&depth, &[], cam, 0.88).unwrap();
+    let mut m = O2m::new(cfgs[0]).unwrap();
+    assert!(builder.integrate_panorama(&mut m, &view, bad).is_err());
+    assert_eq!(m.known_cells(), 0);
+    let invalid = O2mConfig { max_range_m: -1.0, ..cfgs[0] };
+    assert!(matches!(builder.from_panorama(invalid, &view), Err(MappingError::InvalidConfig(_))));
 }
 
 /// The general per-point path (one line per ray) agrees with the panorama path on hits exactly
