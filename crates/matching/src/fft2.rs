@@ -1,61 +1,69 @@
-//! Real two-dimensional FFTs built from realfft row transforms and rustfft column transforms.
+//! Real two-dimensional FFTs built from batched rustfft transforms.
 //!
-//! The spectrum is kept *transposed*: `kx`-major, `kz` contiguous (`spectrum[kx * nz + kz]`), so
-//! that the column transforms run as one batched rustfft call on contiguous memory and the
-//! inverse can start from the same layout without transposing back. Element-wise products of
-//! spectra do not care about the layout.
+//! Rows are transformed two at a time: rows `2m` and `2m + 1` are the real and imaginary parts
+//! of one complex row, all such rows go through one batched complex FFT, and the two real
+//! spectra are separated by Hermitian symmetry while being written out. Rows known to be zero
+//! are skipped. The spectrum is kept *transposed*: `kx`-major, `kz` contiguous
+//! (`spectrum[kx * nz + kz]`), so that the column transforms run as one batched rustfft call on
+//! contiguous memory and the inverse can start from the same layout without transposing back.
+//! Element-wise products of spectra do not care about the layout.
 
 use std::sync::Arc;
 
-use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 
 use crate::error::MatchError;
+use crate::rotate::Span;
 
-/// Edge of the square tiles of the blocked transpose: 16 complex values are two cache lines,
-/// and a 16 × 16 tile of source and destination stays in L1.
-const TRANSPOSE_TILE: usize = 16;
+const ZERO: Complex<f32> = Complex { re: 0.0, im: 0.0 };
+
+/// Row pairs handled together when moving between row and transposed layouts: four pairs are
+/// eight complex values, one cache line of the transposed spectrum per frequency.
+const PAIR_BLOCK: usize = 4;
 
 /// Plans and scratch for `nz × nx` real arrays (row-major, `nx` columns).
 pub(crate) struct Fft2 {
     nx: usize,
     nz: usize,
     kx: usize,
-    r2c: Arc<dyn RealToComplex<f32>>,
-    c2r: Arc<dyn ComplexToReal<f32>>,
+    row_fwd: Arc<dyn Fft<f32>>,
+    row_inv: Arc<dyn Fft<f32>>,
     col_fwd: Arc<dyn Fft<f32>>,
     col_inv: Arc<dyn Fft<f32>>,
-    row_in: Vec<f32>,
+    /// Packed row pairs, `nx` complex values each.
     rows: Vec<Complex<f32>>,
-    row_scratch: Vec<Complex<f32>>,
-    col_scratch: Vec<Complex<f32>>,
+    /// Which row pairs of the last forward transform were packed (non-zero).
+    live: Vec<bool>,
+    scratch: Vec<Complex<f32>>,
 }
 
 impl Fft2 {
     /// Plans transforms of `nz` rows by `nx` columns.
     pub(crate) fn new(nx: usize, nz: usize) -> Self {
-        let mut real_planner = RealFftPlanner::<f32>::new();
-        let r2c = real_planner.plan_fft_forward(nx);
-        let c2r = real_planner.plan_fft_inverse(nx);
         let mut planner = FftPlanner::<f32>::new();
+        let row_fwd = planner.plan_fft_forward(nx);
+        let row_inv = planner.plan_fft_inverse(nx);
         let col_fwd = planner.plan_fft_forward(nz);
         let col_inv = planner.plan_fft_inverse(nz);
         let kx = nx / 2 + 1;
-        let row_scratch_len = r2c.get_scratch_len().max(c2r.get_scratch_len());
-        let col_scratch_len = col_fwd.get_inplace_scratch_len().max(col_inv.get_inplace_scratch_len());
+        let scratch_len = [&row_fwd, &row_inv, &col_fwd, &col_inv]
+            .iter()
+            .map(|f| f.get_inplace_scratch_len())
+            .max()
+            .unwrap_or(0);
+        let pairs = nz.div_ceil(2);
         Self {
             nx,
             nz,
             kx,
-            r2c,
-            c2r,
+            row_fwd,
+            row_inv,
             col_fwd,
             col_inv,
-            row_in: vec![0.0; nx],
-            rows: vec![Complex::new(0.0, 0.0); kx * nz],
-            row_scratch: vec![Complex::new(0.0, 0.0); row_scratch_len],
-            col_scratch: vec![Complex::new(0.0, 0.0); col_scratch_len],
+            rows: vec![ZERO; pairs * nx],
+            live: vec![false; pairs],
+            scratch: vec![ZERO; scratch_len],
         }
     }
 
@@ -65,29 +73,98 @@ impl Fft2 {
     }
 
     /// Forward transform of a `height × width` plane, zero-padded to `nz × nx`, into `out`
-    /// (transposed layout, `spectrum_len` values).
+    /// (transposed layout, `spectrum_len` values). With `spans`, row `r` is read only within
+    /// `spans[r]` and taken as zero elsewhere.
     pub(crate) fn forward(
         &mut self,
         plane: &[f32],
         width: usize,
         height: usize,
+        spans: Option<&[Span]>,
         out: &mut [Complex<f32>],
     ) -> Result<(), MatchError> {
-        let kx = self.kx;
-        for (r, row_out) in self.rows.chunks_exact_mut(kx).enumerate() {
-            if r < height {
-                let src = &plane[r * width..(r + 1) * width];
-                self.row_in[..width].copy_from_slice(src);
-                self.row_in[width..].fill(0.0);
-                self.r2c
-                    .process_with_scratch(&mut self.row_in, row_out, &mut self.row_scratch)
-                    .map_err(fft_error)?;
+        let (nx, nz, kx) = (self.nx, self.nz, self.kx);
+        if width > nx || height > nz || plane.len() < width * height || out.len() < kx * nz {
+            return Err(MatchError::Internal { reason: "fft size mismatch".into() });
+        }
+        let span = |r: usize| -> (usize, usize) {
+            if r >= height {
+                return (0, 0);
+            }
+            match spans.and_then(|s| s.get(r)) {
+                Some(&(lo, hi)) => ((lo as usize).min(width), (hi as usize).min(width)),
+                None if spans.is_some() => (0, 0),
+                None => (0, width),
+            }
+        };
+        for (m, live) in self.live.iter_mut().enumerate() {
+            let (sa, sb) = (span(2 * m), span(2 * m + 1));
+            *live = sa.0 < sa.1 || sb.0 < sb.1;
+            let buf = &mut self.rows[m * nx..(m + 1) * nx];
+            if !*live {
+                buf.fill(ZERO);
+                continue;
+            }
+            let ra = &plane[2 * m * width..];
+            let rb = if sb.0 < sb.1 { &plane[(2 * m + 1) * width..] } else { ra };
+            if sa == sb {
+                // Both rows over the same span (dense rows): one interleaving pass.
+                let (lo, hi) = sa;
+                buf[..lo].fill(ZERO);
+                buf[hi..].fill(ZERO);
+                for ((z, &x), &y) in buf[lo..hi].iter_mut().zip(&ra[lo..hi]).zip(&rb[lo..hi]) {
+                    *z = Complex::new(x, y);
+                }
             } else {
-                row_out.fill(Complex::new(0.0, 0.0));
+                buf.fill(ZERO);
+                for (z, &v) in buf[sa.0..sa.1].iter_mut().zip(&ra[sa.0..sa.1]) {
+                    z.re = v;
+                }
+                for (z, &v) in buf[sb.0..sb.1].iter_mut().zip(&rb[sb.0..sb.1]) {
+                    z.im = v;
+                }
             }
         }
-        transpose(&self.rows, self.nz, kx, out);
-        self.col_fwd.process_with_scratch(out, &mut self.col_scratch);
+        // One batched transform per run of live pairs.
+        let mut m = 0;
+        while m < self.live.len() {
+            if !self.live[m] {
+                m += 1;
+                continue;
+            }
+            let start = m;
+            while m < self.live.len() && self.live[m] {
+                m += 1;
+            }
+            self.row_fwd.process_with_scratch(&mut self.rows[start * nx..m * nx], &mut self.scratch);
+        }
+        // Separate the pairs into the transposed layout, a block of pairs (one cache line of
+        // the output per frequency) at a time:
+        // X_a(k) = (Z(k) + conj Z(−k)) / 2, X_b(k) = (Z(k) − conj Z(−k)) / 2i.
+        let pairs = self.live.len();
+        for m0 in (0..pairs).step_by(PAIR_BLOCK) {
+            let m1 = (m0 + PAIR_BLOCK).min(pairs);
+            let r0 = 2 * m0;
+            let r1 = (2 * m1).min(nz);
+            let block = &self.rows[m0 * nx..m1 * nx];
+            for k in 0..kx {
+                let kn = (nx - k) % nx;
+                let dst = &mut out[k * nz + r0..k * nz + r1];
+                let mut pairs = dst.chunks_exact_mut(2);
+                let mut rows = block.chunks_exact(nx);
+                for (d, z) in (&mut pairs).zip(&mut rows) {
+                    let (p, q) = (z[k], z[kn]);
+                    d[0] = Complex::new(0.5 * (p.re + q.re), 0.5 * (p.im - q.im));
+                    d[1] = Complex::new(0.5 * (p.im + q.im), 0.5 * (q.re - p.re));
+                }
+                // An odd last row: only its real part.
+                if let (Some(d), Some(z)) = (pairs.into_remainder().first_mut(), rows.next()) {
+                    let (p, q) = (z[k], z[kn]);
+                    *d = Complex::new(0.5 * (p.re + q.re), 0.5 * (p.im - q.im));
+                }
+            }
+        }
+        self.col_fwd.process_with_scratch(&mut out[..kx * nz], &mut self.scratch);
         Ok(())
     }
 
@@ -98,41 +175,84 @@ impl Fft2 {
         spectrum: &mut [Complex<f32>],
         out: &mut [f32],
     ) -> Result<(), MatchError> {
-        let kx = self.kx;
-        self.col_inv.process_with_scratch(spectrum, &mut self.col_scratch);
-        transpose(spectrum, kx, self.nz, &mut self.rows);
-        let even = self.nx.is_multiple_of(2);
-        for (row_spec, row_out) in self.rows.chunks_exact_mut(kx).zip(out.chunks_exact_mut(self.nx)) {
-            // The DC (and, for even lengths, Nyquist) bins of a real row are real; round-off of
-            // the column transforms leaves a tiny imaginary part there that realfft would reject.
-            row_spec[0].im = 0.0;
-            if even {
-                row_spec[kx - 1].im = 0.0;
-            }
-            self.c2r.process_with_scratch(row_spec, row_out, &mut self.row_scratch).map_err(fft_error)?;
-        }
-        Ok(())
+        self.inverse_into(spectrum, out, false)
     }
-}
 
-fn fft_error(e: realfft::FftError) -> MatchError {
-    MatchError::Internal { reason: format!("realfft: {e}") }
-}
-
-/// Blocked transpose of a `rows × cols` row-major array into `cols × rows`.
-pub(crate) fn transpose<T: Copy>(src: &[T], rows: usize, cols: usize, dst: &mut [T]) {
-    debug_assert!(src.len() >= rows * cols && dst.len() >= rows * cols);
-    for r0 in (0..rows).step_by(TRANSPOSE_TILE) {
-        let r1 = (r0 + TRANSPOSE_TILE).min(rows);
-        for c0 in (0..cols).step_by(TRANSPOSE_TILE) {
-            let c1 = (c0 + TRANSPOSE_TILE).min(cols);
-            for r in r0..r1 {
-                let src_row = &src[r * cols + c0..r * cols + c1];
-                for (c, &v) in (c0..c1).zip(src_row) {
-                    dst[c * rows + r] = v;
+    /// [`Fft2::inverse`], with `transposed` writing `out` as `nx × nz` (`out[col * nz + row]`).
+    pub(crate) fn inverse_into(
+        &mut self,
+        spectrum: &mut [Complex<f32>],
+        out: &mut [f32],
+        transposed: bool,
+    ) -> Result<(), MatchError> {
+        let (nx, nz, kx) = (self.nx, self.nz, self.kx);
+        if spectrum.len() < kx * nz || out.len() < nx * nz {
+            return Err(MatchError::Internal { reason: "fft size mismatch".into() });
+        }
+        let spectrum = &mut spectrum[..kx * nz];
+        self.col_inv.process_with_scratch(spectrum, &mut self.scratch);
+        let pairs = nz.div_ceil(2);
+        let even = nx.is_multiple_of(2);
+        // Row pair (a, b): Z = A + iB over all nx bins, A and B extended by Hermitian symmetry;
+        // its inverse is a + ib.
+        for m0 in (0..pairs).step_by(PAIR_BLOCK) {
+            let m1 = (m0 + PAIR_BLOCK).min(pairs);
+            let (r0, r1) = (2 * m0, (2 * m1).min(nz));
+            let block = &mut self.rows[m0 * nx..m1 * nx];
+            for k in 0..kx {
+                let src = &spectrum[k * nz + r0..k * nz + r1];
+                let real = k == 0 || (even && k == kx - 1);
+                let j = nx - k;
+                let mirror = k > 0 && j >= kx;
+                for (s, buf) in src.chunks(2).zip(block.chunks_exact_mut(nx)) {
+                    let mut pa = s[0];
+                    let mut pb = s.get(1).copied().unwrap_or(ZERO);
+                    // The DC (and, for even lengths, Nyquist) bins of a real row are real; drop
+                    // the round-off of the column transforms there.
+                    if real {
+                        pa.im = 0.0;
+                        pb.im = 0.0;
+                    }
+                    buf[k] = Complex::new(pa.re - pb.im, pa.im + pb.re);
+                    if mirror {
+                        buf[j] = Complex::new(pa.re + pb.im, pb.re - pa.im);
+                    }
                 }
             }
         }
+        self.row_inv.process_with_scratch(&mut self.rows[..pairs * nx], &mut self.scratch);
+        if transposed {
+            // A block of row pairs at a time: eight consecutive floats per output row.
+            for m0 in (0..pairs).step_by(PAIR_BLOCK) {
+                let m1 = (m0 + PAIR_BLOCK).min(pairs);
+                let (r0, r1) = (2 * m0, (2 * m1).min(nz));
+                let block = &self.rows[m0 * nx..m1 * nx];
+                for c in 0..nx {
+                    let dst = &mut out[c * nz + r0..c * nz + r1];
+                    let mut pairs = dst.chunks_exact_mut(2);
+                    let mut rows = block.chunks_exact(nx);
+                    for (d, z) in (&mut pairs).zip(&mut rows) {
+                        (d[0], d[1]) = (z[c].re, z[c].im);
+                    }
+                    if let (Some(d), Some(z)) = (pairs.into_remainder().first_mut(), rows.next()) {
+                        *d = z[c].re;
+                    }
+                }
+            }
+            return Ok(());
+        }
+        for (m, z) in self.rows.chunks_exact(nx).take(pairs).enumerate() {
+            let (a, b) = (2 * m, 2 * m + 1);
+            for (o, v) in out[a * nx..(a + 1) * nx].iter_mut().zip(z) {
+                *o = v.re;
+            }
+            if b < nz {
+                for (o, v) in out[b * nx..(b + 1) * nx].iter_mut().zip(z) {
+                    *o = v.im;
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -148,7 +268,7 @@ mod tests {
             let plane: Vec<f32> = (0..w * h).map(|_| rng.uniform(-1.0, 1.0) as f32).collect();
             let mut f = Fft2::new(nx, nz);
             let mut spec = vec![Complex::new(0.0, 0.0); f.spectrum_len()];
-            f.forward(&plane, w, h, &mut spec).unwrap();
+            f.forward(&plane, w, h, None, &mut spec).unwrap();
             // Against the textbook DFT.
             for kx in 0..nx / 2 + 1 {
                 for kz in 0..nz {
@@ -193,7 +313,7 @@ mod timing {
         let reps = 2000;
         let t = Instant::now();
         for _ in 0..reps {
-            f.forward(&plane, n, n, &mut spec).unwrap();
+            f.forward(&plane, n, n, None, &mut spec).unwrap();
         }
         println!("forward {:.1} µs", t.elapsed().as_secs_f64() * 1e6 / reps as f64);
         let t = Instant::now();
@@ -206,11 +326,5 @@ mod timing {
             crate::rotate::rotate_plane(&plane, n, n, 0.3, &mut out);
         }
         println!("rotate {:.1} µs", t.elapsed().as_secs_f64() * 1e6 / reps as f64);
-        let mut tr = vec![Complex::new(0.0, 0.0); f.spectrum_len()];
-        let t = Instant::now();
-        for _ in 0..reps {
-            transpose(&spec, n, n / 2 + 1, &mut tr);
-        }
-        println!("transpose {:.1} µs", t.elapsed().as_secs_f64() * 1e6 / reps as f64);
     }
 }

@@ -4,24 +4,31 @@
 //! Work per match, for `A` channels that are non-empty in both maps and `R` rotations:
 //! - the reference side (prepared once): `R/4` resampled rotations × `A` forward FFTs on a square
 //!   grid with `R` a multiple of 4, because a turn by 90° maps cells onto cells; the other three
-//!   quarters are derived exactly from the query side (a 90° turn of the query, and a 180° turn
-//!   which, for real maps, is a phase-twisted complex conjugate of the spectrum);
-//! - the query side: `A` forward FFTs (2`A` with quarter symmetry), then per rotation one pass of
-//!   multiply-accumulate `Σ_c Ŷ_c · conj(Q̂_c)` in the frequency domain and ONE inverse FFT;
-//! - the refinement: `2 · refine_levels` extra rotations, each `A` resamplings and FFTs of the
-//!   reference and one inverse FFT.
+//!   quarters are derived exactly from the query side (a 90° turn of the query, whose spectrum is
+//!   a permutation of the query's, and a 180° turn which, for real maps, is a phase-twisted
+//!   complex conjugate of the spectrum). The resampler shares each row's geometry across the
+//!   channels and visits only cells near each channel's non-zero box; the FFTs skip zero rows;
+//! - the query side: `A` forward FFTs, then per base rotation one cache-blocked pass of
+//!   multiply-accumulate `Σ_c Ŷ_c · conj(Q̂_c)` for both query variants and both half turns, and
+//!   one inverse FFT per rotation;
+//! - the refinement: `2 · refine_levels` extra rotations, each `A` resamplings of the reference
+//!   and a hill climb over shifts near the expected peak, each shift one dot product over the
+//!   query's non-zero rows in the spatial domain (the same circular correlation as the FFT; the
+//!   FFT path takes over when the climb cannot start or settle).
 
 use rustfft::num_complex::Complex;
 use tlo2m_core::{LocalGrid, Se2, wrap_angle};
 
 use crate::config::MatchConfig;
 use crate::error::MatchError;
-use crate::fft2::{Fft2, transpose};
-use crate::rotate::{rotate_plane, rotate_quarter_turns};
+use crate::fft2::Fft2;
+use crate::rotate::{Bbox, RowGeometry, Span, pad_plane, padded_len, padded_width, rotate_padded};
 use crate::volume::{ScoreVolume, pose_from_shift};
 
 /// Width of the manual max-reduction lanes (auto-vectorised).
 const MAX_LANES: usize = 8;
+/// Most moves of the refinement's hill climb before it hands over to the FFT path.
+const MAX_CLIMB_STEPS: usize = 12;
 /// Extra cells of slack of the refinement's search window around the expected peak shift.
 const REFINE_WINDOW_SLACK_CELLS: f64 = 2.0;
 
@@ -56,8 +63,11 @@ pub struct PreparedMap {
     fft: (usize, usize),
     channels: usize,
     active: Vec<usize>,
-    /// Active planes scaled by `w_c / (nx · nz)` (the FFT normalisation folded in).
+    /// Active planes scaled by `w_c / (nx · nz)` (the FFT normalisation folded in), padded
+    /// ([`padded_len`] cells each) for the resampler.
     planes: Vec<f32>,
+    /// The non-zero box of each active plane.
+    bboxes: Vec<Option<Bbox>>,
     /// Spectra of the base rotations: `[j][a][i]`, split real and imaginary planes.
     re: Vec<f32>,
     im: Vec<f32>,
@@ -129,13 +139,20 @@ pub struct Matcher {
     /// conj(φ) of the 180° turn, transposed spectrum layout.
     phase_re: Vec<f32>,
     phase_im: Vec<f32>,
+    /// `exp(−2πi kz (W−1)/nx)` for each `kz`: the phase of the 90° turn of the query.
+    turn_phase: Vec<Complex<f32>>,
     /// Searched `sx` range for each row `sz + nz/2`.
     ranges: Vec<Option<(i32, i32)>>,
     spec: Vec<Complex<f32>>,
-    spec_b: Vec<Complex<f32>>,
-    offsets: Vec<(usize, usize)>,
-    plane: Vec<f32>,
-    plane_turned: Vec<f32>,
+    /// The accumulated spectra of one base rotation: `[variant][a, b]`, `len` values each.
+    outs: Vec<Complex<f32>>,
+    offsets: Vec<(usize, [usize; 2])>,
+    /// Resampled planes (one per active channel or pair) and their row spans.
+    rotated: Vec<f32>,
+    rotated_spans: Vec<Span>,
+    geometry: RowGeometry,
+    /// Row spans of the query planes of each pair (and of the turned plane).
+    query_spans: Vec<Span>,
     nonzero: Vec<bool>,
     pairs: Vec<(usize, usize)>,
     q_re: Vec<f32>,
@@ -143,9 +160,10 @@ pub struct Matcher {
     a_re: Vec<f32>,
     a_im: Vec<f32>,
     corr: Vec<f32>,
-    corr_t: Vec<f32>,
     volume: ScoreVolume,
     rot_best: Vec<Peak>,
+    /// Shifts evaluated by the refinement's hill climb.
+    visited: Vec<Peak>,
     fine_map: Vec<f32>,
     best_map: Vec<f32>,
     scratch_prepared: PreparedMap,
@@ -181,6 +199,12 @@ impl Matcher {
                 phase_im[kx * nz + kz] = a.sin() as f32;
             }
         }
+        let turn_phase = (0..nz)
+            .map(|kz| {
+                let a = -std::f64::consts::TAU * (kz * (w - 1)) as f64 / nx as f64;
+                Complex::new(a.cos() as f32, a.sin() as f32)
+            })
+            .collect();
         let ranges =
             shift_ranges(nx, nz, config.pad_cells, config.max_translation_m.map(|m| m / grid.cell_m()));
         Ok(Self {
@@ -193,12 +217,15 @@ impl Matcher {
             fft,
             phase_re,
             phase_im,
+            turn_phase,
             ranges,
             spec: vec![Complex::new(0.0, 0.0); len],
-            spec_b: vec![Complex::new(0.0, 0.0); len],
+            outs: vec![Complex::new(0.0, 0.0); 4 * len],
             offsets: Vec::new(),
-            plane: vec![0.0; w * h],
-            plane_turned: vec![0.0; w * h],
+            rotated: Vec::new(),
+            rotated_spans: Vec::new(),
+            geometry: RowGeometry::default(),
+            query_spans: Vec::new(),
             nonzero: Vec::new(),
             pairs: Vec::new(),
             q_re: Vec::new(),
@@ -206,9 +233,9 @@ impl Matcher {
             a_re: vec![0.0; len],
             a_im: vec![0.0; len],
             corr: vec![0.0; nx * nz],
-            corr_t: vec![0.0; nx * nz],
             volume: ScoreVolume::new(r, nx, nz, grid.cell_m()),
             rot_best: vec![Peak::NONE; r],
+            visited: Vec::new(),
             fine_map: vec![f32::NEG_INFINITY; nx * nz],
             best_map: vec![f32::NEG_INFINITY; nx * nz],
             scratch_prepared: PreparedMap::default(),
@@ -263,24 +290,45 @@ impl Matcher {
         out.active.extend((0..weights.len()).filter(|&c| self.nonzero[c] && weights[c] != 0.0));
         let n_active = out.active.len();
         let norm = 1.0 / (self.nx * self.nz) as f32;
-        out.planes.clear();
-        for &c in &out.active {
-            let scale = weights[c] * norm;
-            out.planes.extend(reference[c].iter().map(|&v| v * scale));
+        let plen = padded_len(w, h);
+        out.planes.resize(n_active * plen, 0.0);
+        out.bboxes.clear();
+        for (a, &c) in out.active.iter().enumerate() {
+            let bbox =
+                pad_plane(reference[c], w, h, weights[c] * norm, &mut out.planes[a * plen..(a + 1) * plen]);
+            out.bboxes.push(bbox);
         }
         let total = self.base * n_active * self.len;
         out.re.resize(total, 0.0);
         out.im.resize(total, 0.0);
+        self.rotated.resize(n_active * cells, 0.0);
+        self.rotated_spans.resize(n_active * h, (0, 0));
         for j in 0..self.base {
-            let yaw = self.config.rotation_rad(j);
+            let (planes, bboxes) = (&out.planes, &out.bboxes);
+            let source = |a: usize| (&planes[a * plen..(a + 1) * plen], bboxes[a]);
+            if j == 0 {
+                unrotated(w, h, n_active, source, &mut self.rotated, &mut self.rotated_spans);
+            } else {
+                let yaw = self.config.rotation_rad(j);
+                rotate_padded(
+                    w,
+                    h,
+                    yaw,
+                    n_active,
+                    source,
+                    &mut self.geometry,
+                    &mut self.rotated,
+                    &mut self.rotated_spans,
+                );
+            }
             for a in 0..n_active {
-                let src = &out.planes[a * cells..(a + 1) * cells];
-                if j == 0 {
-                    self.plane.copy_from_slice(src);
-                } else {
-                    rotate_plane(src, w, h, yaw, &mut self.plane);
-                }
-                self.fft.forward(&self.plane, w, h, &mut self.spec)?;
+                self.fft.forward(
+                    &self.rotated[a * cells..(a + 1) * cells],
+                    w,
+                    h,
+                    Some(&self.rotated_spans[a * h..(a + 1) * h]),
+                    &mut self.spec,
+                )?;
                 let o = (j * n_active + a) * self.len;
                 split(&self.spec, &mut out.re[o..o + self.len], &mut out.im[o..o + self.len]);
             }
@@ -310,7 +358,7 @@ impl Matcher {
         }
         check_map(query, "query", prepared.channels, self.grid, &mut self.nonzero)?;
         self.coarse(query, prepared)?;
-        self.finish(prepared)
+        self.finish(query, prepared)
     }
 
     /// Matches `query` against `reference` from scratch (prepare + match, reusing this
@@ -343,64 +391,70 @@ impl Matcher {
         let variants = if self.turns == 4 { 2 } else { 1 };
         self.q_re.resize(variants * n_pairs * len, 0.0);
         self.q_im.resize(variants * n_pairs * len, 0.0);
-        for v in 0..variants {
-            for (slot, &(_, c)) in self.pairs.iter().enumerate() {
-                let plane: &[f32] = if v == 0 {
-                    query[c]
-                } else {
-                    // Q^(90°)(p) = Q(R(−90°) p): the query turned so that the stored rotation j
-                    // scores rotation j + R/4.
-                    rotate_quarter_turns(query[c], w, 3, &mut self.plane_turned);
-                    &self.plane_turned
-                };
-                self.fft.forward(plane, w, h, &mut self.spec)?;
-                let o = (v * n_pairs + slot) * len;
-                split(&self.spec, &mut self.q_re[o..o + len], &mut self.q_im[o..o + len]);
+        self.query_spans.resize(n_pairs * h, (0, 0));
+        for (slot, &(_, c)) in self.pairs.iter().enumerate() {
+            let spans = &mut self.query_spans[slot * h..(slot + 1) * h];
+            row_spans(query[c], w, spans);
+            self.fft.forward(query[c], w, h, Some(spans), &mut self.spec)?;
+            let o = slot * len;
+            split(&self.spec, &mut self.q_re[o..o + len], &mut self.q_im[o..o + len]);
+            if variants == 2 {
+                // Q^(90°)(p) = Q(R(−90°) p): the query turned so that the stored rotation j
+                // scores rotation j + R/4, its spectrum permuted out of this one.
+                let o = (n_pairs + slot) * len;
+                turned_spectrum(
+                    &self.spec,
+                    self.nx,
+                    &self.turn_phase,
+                    &mut self.q_re[o..o + len],
+                    &mut self.q_im[o..o + len],
+                );
             }
         }
         let n_active = prepared.active.len();
+        let with_b = self.turns >= 2;
         for j in 0..self.base {
+            self.offsets.clear();
+            for (slot, &(a, _)) in self.pairs.iter().enumerate() {
+                self.offsets.push(((j * n_active + a) * len, [slot * len, (n_pairs + slot) * len]));
+            }
+            mac_chunked(
+                Spectra { re: &prepared.re, im: &prepared.im },
+                Spectra { re: &self.q_re, im: &self.q_im },
+                &self.offsets,
+                variants,
+                len,
+                with_b.then_some(Spectra { re: &self.phase_re, im: &self.phase_im }),
+                &mut self.outs,
+            );
             for v in 0..variants {
-                self.offsets.clear();
-                for (slot, &(a, _)) in self.pairs.iter().enumerate() {
-                    self.offsets.push(((j * n_active + a) * len, (v * n_pairs + slot) * len));
-                }
-                let with_b = self.turns >= 2;
-                mac_fused(
-                    Spectra { re: &prepared.re, im: &prepared.im },
-                    Spectra { re: &self.q_re, im: &self.q_im },
-                    &self.offsets,
-                    len,
-                    with_b.then_some(Spectra { re: &self.phase_re, im: &self.phase_im }),
-                    &mut self.spec,
-                    &mut self.spec_b,
-                );
                 let (k_a, turn_a, k_b, turn_b) = match (self.turns, v) {
                     (4, 0) => (j, Turn::R0, j + 2 * self.base, Turn::R180),
                     (4, _) => (j + self.base, Turn::R90, j + 3 * self.base, Turn::R270),
                     _ => (j, Turn::R0, j + self.base, Turn::R180),
                 };
-                self.correlation_into_volume(k_a, turn_a, false)?;
+                self.correlation_into_volume(k_a, turn_a, 2 * v)?;
                 if with_b {
-                    self.correlation_into_volume(k_b, turn_b, true)?;
+                    self.correlation_into_volume(k_b, turn_b, 2 * v + 1)?;
                 }
             }
         }
         Ok(())
     }
 
-    /// Inverse FFT of `self.spec` and read into rotation `k` of the volume.
-    fn correlation_into_volume(&mut self, k: usize, turn: Turn, from_b: bool) -> Result<(), MatchError> {
-        let spec = if from_b { &mut self.spec_b } else { &mut self.spec };
-        self.fft.inverse(spec, &mut self.corr)?;
+    /// Inverse FFT of accumulated spectrum `out` of `self.outs` and read into rotation `k` of
+    /// the volume.
+    fn correlation_into_volume(&mut self, k: usize, turn: Turn, out: usize) -> Result<(), MatchError> {
+        let spec = &mut self.outs[out * self.len..(out + 1) * self.len];
+        let quarter = matches!(turn, Turn::R90 | Turn::R270);
+        self.fft.inverse_into(spec, &mut self.corr, quarter)?;
         let n = self.nx * self.nz;
         let dst = &mut self.volume.data[k * n..(k + 1) * n];
         let peak = match turn {
             Turn::R0 => scan(&self.corr, self.nx, self.nz, false, false, &self.ranges, dst),
             Turn::R180 => scan(&self.corr, self.nx, self.nz, true, true, &self.ranges, dst),
             Turn::R90 | Turn::R270 => {
-                transpose(&self.corr, self.nz, self.nx, &mut self.corr_t);
-                scan(&self.corr_t, self.nx, self.nz, turn == Turn::R270, turn == Turn::R90, &self.ranges, dst)
+                scan(&self.corr, self.nx, self.nz, turn == Turn::R270, turn == Turn::R90, &self.ranges, dst)
             }
         };
         self.rot_best[k] = peak;
@@ -412,11 +466,35 @@ impl Matcher {
         let (w, h) = (self.grid.width, self.grid.height);
         let cells = w * h;
         let len = self.len;
+        let plen = padded_len(w, h);
+        let n_pairs = self.pairs.len();
+        self.rotated.resize(n_pairs * cells, 0.0);
+        self.rotated_spans.resize(n_pairs * h, (0, 0));
+        let pairs = &self.pairs;
+        let source = |slot: usize| {
+            let a = pairs[slot].0;
+            (&prepared.planes[a * plen..(a + 1) * plen], prepared.bboxes[a])
+        };
+        rotate_padded(
+            w,
+            h,
+            yaw,
+            n_pairs,
+            source,
+            &mut self.geometry,
+            &mut self.rotated,
+            &mut self.rotated_spans,
+        );
         self.a_re.fill(0.0);
         self.a_im.fill(0.0);
-        for (slot, &(a, _)) in self.pairs.iter().enumerate() {
-            rotate_plane(&prepared.planes[a * cells..(a + 1) * cells], w, h, yaw, &mut self.plane);
-            self.fft.forward(&self.plane, w, h, &mut self.spec)?;
+        for slot in 0..n_pairs {
+            self.fft.forward(
+                &self.rotated[slot * cells..(slot + 1) * cells],
+                w,
+                h,
+                Some(&self.rotated_spans[slot * h..(slot + 1) * h]),
+                &mut self.spec,
+            )?;
             let qo = slot * len;
             mac_conj_interleaved(
                 &mut self.a_re,
@@ -432,8 +510,149 @@ impl Matcher {
         Ok(())
     }
 
+    /// The correlation at yaw `yaw` near `expected` by direct sums in the spatial domain (the
+    /// reference resampled once, then one dot product over the query's non-zero row spans per
+    /// shift), climbing from the shift nearest `expected` to a local maximum within `radius`
+    /// cells of it. Fills `self.fine_map` (centred) with the evaluated shifts, `NEG_INFINITY`
+    /// elsewhere, and returns the peak; `None` when the climb cannot start or does not settle
+    /// (then the FFT path decides).
+    fn fine_local(
+        &mut self,
+        query: &[&[f32]],
+        prepared: &PreparedMap,
+        yaw: f64,
+        expected: [f64; 2],
+        radius: f64,
+    ) -> Option<Peak> {
+        let (w, h) = (self.grid.width, self.grid.height);
+        let cells = w * h;
+        let plen = padded_len(w, h);
+        let n_pairs = self.pairs.len();
+        let in_window = |sx: i32, sz: i32| {
+            let (dx, dz) = (sx as f64 - expected[0], sz as f64 - expected[1]);
+            dx * dx + dz * dz <= radius * radius
+        };
+        let start = (expected[0].round() as i32, expected[1].round() as i32);
+        if !in_window(start.0, start.1) || !self.searched(start.0, start.1) {
+            return None;
+        }
+        self.rotated.resize(n_pairs * cells, 0.0);
+        self.rotated_spans.resize(n_pairs * h, (0, 0));
+        let pairs = &self.pairs;
+        let source = |slot: usize| {
+            let a = pairs[slot].0;
+            (&prepared.planes[a * plen..(a + 1) * plen], prepared.bboxes[a])
+        };
+        rotate_padded(
+            w,
+            h,
+            yaw,
+            n_pairs,
+            source,
+            &mut self.geometry,
+            &mut self.rotated,
+            &mut self.rotated_spans,
+        );
+        self.visited.clear();
+        let mut current = Peak { value: self.shift_score(query, start.0, start.1), sx: start.0, sz: start.1 };
+        self.visited.push(current);
+        let mut settled = false;
+        for _ in 0..MAX_CLIMB_STEPS {
+            let mut next = current;
+            for dz in -1..=1 {
+                for dx in -1..=1 {
+                    let (sx, sz) = (current.sx + dx, current.sz + dz);
+                    if (dx == 0 && dz == 0) || !in_window(sx, sz) {
+                        continue;
+                    }
+                    let value = match self.visited.iter().find(|p| p.sx == sx && p.sz == sz) {
+                        Some(p) => p.value,
+                        None => {
+                            let value = if self.searched(sx, sz) {
+                                self.shift_score(query, sx, sz)
+                            } else {
+                                f32::NEG_INFINITY
+                            };
+                            self.visited.push(Peak { value, sx, sz });
+                            value
+                        }
+                    };
+                    if value > next.value {
+                        next = Peak { value, sx, sz };
+                    }
+                }
+            }
+            if next == current {
+                settled = true;
+                break;
+            }
+            current = next;
+        }
+        if !settled {
+            return None;
+        }
+        self.fine_map.fill(f32::NEG_INFINITY);
+        let (hx, hz) = ((self.nx / 2) as i32, (self.nz / 2) as i32);
+        for p in &self.visited {
+            let (ix, iz) = (p.sx + hx, p.sz + hz);
+            if ix >= 0 && iz >= 0 && (ix as usize) < self.nx && (iz as usize) < self.nz {
+                self.fine_map[iz as usize * self.nx + ix as usize] = p.value;
+            }
+        }
+        Some(current)
+    }
+
+    /// Whether shift `(sx, sz)` is in the searched set (the volume's layout and `ranges`).
+    fn searched(&self, sx: i32, sz: i32) -> bool {
+        let iz = sz + (self.nz / 2) as i32;
+        if iz < 0 || iz as usize >= self.nz {
+            return false;
+        }
+        matches!(self.ranges[iz as usize], Some((lo, hi)) if sx >= lo && sx <= hi)
+    }
+
+    /// `Σ_pairs Σ_p Q(p) · X((p + s) mod n)` over the resampled planes in `self.rotated`, scaled
+    /// like the FFT correlation (the planes carry `w_c / (nx · nz)`).
+    fn shift_score(&self, query: &[&[f32]], sx: i32, sz: i32) -> f32 {
+        let (w, h) = (self.grid.width, self.grid.height);
+        let (nx, nz) = (self.nx as i32, self.nz as i32);
+        let cells = w * h;
+        let mut total = 0.0f64;
+        for (slot, &(_, c)) in self.pairs.iter().enumerate() {
+            let q = query[c];
+            let x = &self.rotated[slot * cells..(slot + 1) * cells];
+            let q_spans = &self.query_spans[slot * h..(slot + 1) * h];
+            let x_spans = &self.rotated_spans[slot * h..(slot + 1) * h];
+            for (r, &(qlo, qhi)) in q_spans.iter().enumerate() {
+                if qlo >= qhi {
+                    continue;
+                }
+                let rr = (r as i32 + sz).rem_euclid(nz) as usize;
+                if rr >= h {
+                    continue;
+                }
+                let (xlo, xhi) = x_spans[rr];
+                if xlo >= xhi {
+                    continue;
+                }
+                let (q_row, x_row) = (&q[r * w..(r + 1) * w], &x[rr * w..(rr + 1) * w]);
+                // Columns col with (col + sx) mod nx in [xlo, xhi): one segment per wrap.
+                for t in -1..=1 {
+                    let lo = (xlo as i32 - sx + t * nx).max(qlo as i32);
+                    let hi = (xhi as i32 - sx + t * nx).min(qhi as i32);
+                    if lo < hi {
+                        let (lo, hi) = (lo as usize, hi as usize);
+                        let off = (lo as i32 + sx - t * nx) as usize;
+                        total += dot(&q_row[lo..hi], &x_row[off..off + (hi - lo)]) as f64;
+                    }
+                }
+            }
+        }
+        (total * (self.nx * self.nz) as f64) as f32
+    }
+
     /// Confidence, refinement and the pose from a filled volume.
-    fn finish(&mut self, prepared: &PreparedMap) -> Result<MatchResult, MatchError> {
+    fn finish(&mut self, query: &[&[f32]], prepared: &PreparedMap) -> Result<MatchResult, MatchError> {
         let r = self.config.rotations;
         let (k_best, peak) = self
             .rot_best
@@ -475,9 +694,15 @@ impl Matcher {
                 triple = [f32::NEG_INFINITY, centre.peak.value, f32::NEG_INFINITY];
                 for (side, sign) in [(0usize, -1.0), (2, 1.0)] {
                     let yaw = centre.yaw + sign * h;
-                    self.fine(prepared, yaw)?;
                     let expected = self.expected_shift(&centre, yaw);
-                    let p = window_peak(&self.fine_map, self.nx, self.nz, expected, self.window_radius(h));
+                    let radius = self.window_radius(h);
+                    let p = match self.fine_local(query, prepared, yaw, expected, radius) {
+                        Some(p) => p,
+                        None => {
+                            self.fine(prepared, yaw)?;
+                            window_peak(&self.fine_map, self.nx, self.nz, expected, radius)
+                        }
+                    };
                     triple[side] = p.value;
                     if p.value > best.peak.value {
                         best = Sample { yaw, peak: p, map: SampleMap::Fine };
@@ -524,6 +749,7 @@ impl Matcher {
         half_diag * dyaw.abs() * 2.0 + REFINE_WINDOW_SLACK_CELLS
     }
 
+    #[inline(never)]
     fn confidence(&self, k_best: usize, peak: Peak) -> f32 {
         if peak.value <= 0.0 {
             return 0.0;
@@ -549,6 +775,7 @@ impl Matcher {
 }
 
 /// Checks channel count, plane sizes and finiteness; records which channels are non-zero.
+#[inline(never)]
 pub(crate) fn check_map(
     map: &[&[f32]],
     name: &'static str,
@@ -571,14 +798,26 @@ pub(crate) fn check_map(
                 height: grid.height,
             });
         }
-        // One pass for both questions: a non-finite value makes the sum non-finite.
-        let (mut any, mut sum) = (false, 0.0f32);
-        for &v in plane.iter() {
-            any |= v != 0.0;
-            sum += v * 0.0;
+        // One vectorised pass for both questions, on the bits: a value is non-zero when its
+        // bits other than the sign are, and non-finite when its exponent is all ones.
+        const EXP: u32 = 0x7F80_0000;
+        let (mut nz, mut bad) = ([0u32; MAX_LANES], [0u32; MAX_LANES]);
+        let chunks = plane.chunks_exact(MAX_LANES);
+        let tail = chunks.remainder();
+        for c in chunks {
+            for l in 0..MAX_LANES {
+                let b = c[l].to_bits();
+                nz[l] |= b & 0x7FFF_FFFF;
+                bad[l] |= u32::from(b & EXP == EXP);
+            }
         }
-        // `sum` is 0 unless some value is NaN or infinite.
-        if sum != 0.0
+        for &v in tail {
+            let b = v.to_bits();
+            nz[0] |= b & 0x7FFF_FFFF;
+            bad[0] |= u32::from(b & EXP == EXP);
+        }
+        let any = nz.iter().any(|&x| x != 0);
+        if bad.iter().any(|&x| x != 0)
             && let Some(i) = plane.iter().position(|v| !v.is_finite())
         {
             return Err(MatchError::NonFinite {
@@ -592,6 +831,70 @@ pub(crate) fn check_map(
         nonzero.push(any);
     }
     Ok(())
+}
+
+/// The spectrum (split planes, transposed layout) of the query turned by a quarter,
+/// `Q'(col, row) = Q(row, W−1−col)` on a square FFT of size `n` (the grid in its top-left
+/// corner), out of the query's spectrum `spec`: `Q̂'(kx, kz) = φ(kz) · Q̂(−kz, kx)`, read through
+/// Hermitian symmetry `Q̂(a, b) = conj Q̂(−a, −b)` where `−kz` is not a stored column frequency.
+#[inline(never)]
+fn turned_spectrum(spec: &[Complex<f32>], n: usize, phase: &[Complex<f32>], re: &mut [f32], im: &mut [f32]) {
+    let kx_len = n / 2 + 1;
+    for kx in 0..kx_len {
+        let (re_row, im_row) = (&mut re[kx * n..(kx + 1) * n], &mut im[kx * n..(kx + 1) * n]);
+        let neg_kx = (n - kx) % n;
+        for kz in 0..n {
+            let a = (n - kz) % n;
+            let v = if a < kx_len { spec[a * n + kx] } else { spec[kz * n + neg_kx].conj() };
+            let z = phase[kz] * v;
+            re_row[kz] = z.re;
+            im_row[kz] = z.im;
+        }
+    }
+}
+
+/// The unrotated planes in the layout of [`rotate_padded`]'s output: plane `a` copied out of its
+/// padded source, spans from its non-zero box.
+#[inline(never)]
+fn unrotated<'a>(
+    w: usize,
+    h: usize,
+    n: usize,
+    source: impl Fn(usize) -> (&'a [f32], Option<Bbox>),
+    dst: &mut [f32],
+    spans: &mut [Span],
+) {
+    let (pw, pad) = (padded_width(w), crate::rotate::PAD);
+    for a in 0..n {
+        let (src, bbox) = source(a);
+        let spans = &mut spans[a * h..(a + 1) * h];
+        spans.fill((0, 0));
+        let Some([x0, x1, z0, z1]) = bbox else { continue };
+        for (row, span) in spans.iter_mut().enumerate().take(z1 + 1).skip(z0) {
+            let s = (row + pad) * pw + pad;
+            let d = a * w * h + row * w;
+            dst[d + x0..=d + x1].copy_from_slice(&src[s + x0..=s + x1]);
+            *span = (x0 as u32, x1 as u32 + 1);
+        }
+    }
+}
+
+/// The non-zero column span of each row of a `width`-wide plane, to a block of
+/// [`MAX_LANES`] columns (the columns outside it are zero).
+#[inline(never)]
+fn row_spans(plane: &[f32], width: usize, spans: &mut [Span]) {
+    let nonzero = |c: &[f32]| c.iter().fold(0u32, |acc, v| acc | (v.to_bits() << 1)) != 0;
+    for (row, span) in plane.chunks_exact(width).zip(spans.iter_mut()) {
+        let blocks = width.div_ceil(MAX_LANES);
+        let block = |b: usize| &row[b * MAX_LANES..((b + 1) * MAX_LANES).min(width)];
+        *span = match (0..blocks).find(|&b| nonzero(block(b))) {
+            None => (0, 0),
+            Some(lo) => {
+                let hi = (lo..blocks).rev().find(|&b| nonzero(block(b))).unwrap_or(lo);
+                ((lo * MAX_LANES) as u32, ((hi + 1) * MAX_LANES).min(width) as u32)
+            }
+        };
+    }
 }
 
 /// For each row `sz + nz/2`, the searched `sx` range.
@@ -630,6 +933,7 @@ pub(crate) fn shift_ranges(
 
 /// Reads a circular correlation map into a centred, masked plane: `dst(s) = src(±sz, ±sx)`
 /// (row negated with `neg_row`, column negated with `neg_col`, both mod n). Returns the peak.
+#[inline(never)]
 fn scan(
     src: &[f32],
     nx: usize,
@@ -687,6 +991,21 @@ fn scan(
         }
     }
     best
+}
+
+/// Dot product of two slices (the shorter length), in lanes so that it vectorises.
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut lanes = [0.0f32; MAX_LANES];
+    let (ca, cb) = (a.chunks_exact(MAX_LANES), b.chunks_exact(MAX_LANES));
+    let tail: f32 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..MAX_LANES {
+            lanes[l] += x[l] * y[l];
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
 }
 
 /// Maximum of a slice, written so that it vectorises (NaN-free input).
@@ -766,13 +1085,25 @@ fn parabola_offset(a: f32, b: f32, c: f32) -> f64 {
     0.5 * (a - c) / denom
 }
 
+#[inline(never)]
 fn split(spec: &[Complex<f32>], re: &mut [f32], im: &mut [f32]) {
-    for ((z, r), i) in spec.iter().zip(re.iter_mut()).zip(im.iter_mut()) {
-        *r = z.re;
-        *i = z.im;
+    let n = spec.len().min(re.len()).min(im.len());
+    let (spec, re, im) = (&spec[..n], &mut re[..n], &mut im[..n]);
+    let (cs, cr, ci) =
+        (spec.chunks_exact(MAX_LANES), re.chunks_exact_mut(MAX_LANES), im.chunks_exact_mut(MAX_LANES));
+    for ((z, r), i) in cs.zip(cr).zip(ci) {
+        for l in 0..MAX_LANES {
+            r[l] = z[l].re;
+            i[l] = z[l].im;
+        }
+    }
+    for k in n - n % MAX_LANES..n {
+        re[k] = spec[k].re;
+        im[k] = spec[k].im;
     }
 }
 
+#[inline(never)]
 fn interleave(re: &[f32], im: &[f32], spec: &mut [Complex<f32>]) {
     for ((z, &r), &i) in spec.iter_mut().zip(re).zip(im) {
         *z = Complex::new(r, i);
@@ -786,83 +1117,110 @@ struct Spectra<'a> {
     im: &'a [f32],
 }
 
-/// Elements per block of [`mac_fused`]: four accumulators of 8 lanes stay in SSE registers.
-const MAC_BLOCK: usize = 8;
+/// Elements per chunk of [`mac_chunked`]: the accumulators of a chunk (up to 8 planes) stay in
+/// L1 while every pair's inputs stream past once.
+const MAC_CHUNK: usize = 256;
 
-/// The frequency-domain accumulation of one base rotation and query variant, blocked so that
-/// the accumulators stay in registers while the channels stream past:
-/// `a = Σ_pairs x · conj(q)` and, with a phase table, `b = conj(φ) · Σ_pairs x · q` (the 180°
-/// turn of the query), `offsets` holding each pair's `(x, q)` start.
-fn mac_fused(
+/// The frequency-domain accumulation of one base rotation for `variants` (1 or 2) query
+/// variants: `a_v = Σ_pairs x · conj(q_v)` and, with a phase table, `b_v = conj(φ) · Σ_pairs
+/// x · q_v` (the 180° turn of the query), `offsets` holding each pair's `x` start and its `q`
+/// start per variant. Writes `out[(2v) · len..]` (a) and `out[(2v + 1) · len..]` (b).
+#[inline(never)]
+fn mac_chunked(
     x: Spectra<'_>,
     q: Spectra<'_>,
-    offsets: &[(usize, usize)],
+    offsets: &[(usize, [usize; 2])],
+    variants: usize,
     len: usize,
     phase: Option<Spectra<'_>>,
-    out_a: &mut [Complex<f32>],
-    out_b: &mut [Complex<f32>],
+    out: &mut [Complex<f32>],
 ) {
-    let blocks = len / MAC_BLOCK;
-    for block in 0..blocks {
-        let i0 = block * MAC_BLOCK;
-        let (mut ar, mut ai, mut br, mut bi) =
-            ([0.0f32; MAC_BLOCK], [0.0f32; MAC_BLOCK], [0.0f32; MAC_BLOCK], [0.0f32; MAC_BLOCK]);
-        for &(xo, qo) in offsets {
-            let r = |s: &[f32], o: usize| -> [f32; MAC_BLOCK] {
-                let mut v = [0.0f32; MAC_BLOCK];
-                if let Some(src) = s.get(o + i0..o + i0 + MAC_BLOCK) {
-                    v.copy_from_slice(src);
-                }
-                v
-            };
-            let (xr, xi, qr, qi) = (r(x.re, xo), r(x.im, xo), r(q.re, qo), r(q.im, qo));
-            for l in 0..MAC_BLOCK {
-                let (rr, ii, ir, ri) = (xr[l] * qr[l], xi[l] * qi[l], xi[l] * qr[l], xr[l] * qi[l]);
-                ar[l] += rr + ii;
-                ai[l] += ir - ri;
-                br[l] += rr - ii;
-                bi[l] += ir + ri;
+    let variants = variants.clamp(1, 2);
+    let zero = [0.0f32; MAC_CHUNK];
+    // [variant][ar, ai, br, bi]
+    let mut acc = [[zero; 4]; 2];
+    let mut i0 = 0;
+    while i0 < len {
+        let n = MAC_CHUNK.min(len - i0);
+        for acc_v in acc.iter_mut().take(variants) {
+            for a in acc_v.iter_mut() {
+                a[..n].fill(0.0);
             }
         }
-        write_block(&mut out_a[i0..i0 + MAC_BLOCK], &ar, &ai, None, i0);
-        if let Some(p) = phase {
-            write_block(&mut out_b[i0..i0 + MAC_BLOCK], &br, &bi, Some(p), i0);
+        // Pairs two at a time: half the accumulator traffic.
+        for group in offsets.chunks(2) {
+            let (xo, qos) = group[0];
+            let (xr, xi) = (&x.re[xo + i0..xo + i0 + n], &x.im[xo + i0..xo + i0 + n]);
+            let second = group
+                .get(1)
+                .map(|&(yo, qos2)| ((&x.re[yo + i0..yo + i0 + n], &x.im[yo + i0..yo + i0 + n]), qos2));
+            for (v, acc_v) in acc.iter_mut().enumerate().take(variants) {
+                let qo = qos[v];
+                let (qr, qi) = (&q.re[qo + i0..qo + i0 + n], &q.im[qo + i0..qo + i0 + n]);
+                let [ar, ai, br, bi] = acc_v;
+                let (ar, ai, br, bi) = (&mut ar[..n], &mut ai[..n], &mut br[..n], &mut bi[..n]);
+                match (second, phase.is_some()) {
+                    (Some(((yr, yi), qos2)), true) => {
+                        let qo2 = qos2[v];
+                        let (sr, si) = (&q.re[qo2 + i0..qo2 + i0 + n], &q.im[qo2 + i0..qo2 + i0 + n]);
+                        for i in 0..n {
+                            let (rr, ii, ir, ri) =
+                                (xr[i] * qr[i], xi[i] * qi[i], xi[i] * qr[i], xr[i] * qi[i]);
+                            let (rr2, ii2, ir2, ri2) =
+                                (yr[i] * sr[i], yi[i] * si[i], yi[i] * sr[i], yr[i] * si[i]);
+                            ar[i] += (rr + ii) + (rr2 + ii2);
+                            ai[i] += (ir - ri) + (ir2 - ri2);
+                            br[i] += (rr - ii) + (rr2 - ii2);
+                            bi[i] += (ir + ri) + (ir2 + ri2);
+                        }
+                    }
+                    (None, true) => {
+                        for i in 0..n {
+                            let (rr, ii, ir, ri) =
+                                (xr[i] * qr[i], xi[i] * qi[i], xi[i] * qr[i], xr[i] * qi[i]);
+                            ar[i] += rr + ii;
+                            ai[i] += ir - ri;
+                            br[i] += rr - ii;
+                            bi[i] += ir + ri;
+                        }
+                    }
+                    (Some(((yr, yi), qos2)), false) => {
+                        let qo2 = qos2[v];
+                        let (sr, si) = (&q.re[qo2 + i0..qo2 + i0 + n], &q.im[qo2 + i0..qo2 + i0 + n]);
+                        for i in 0..n {
+                            ar[i] += (xr[i] * qr[i] + xi[i] * qi[i]) + (yr[i] * sr[i] + yi[i] * si[i]);
+                            ai[i] += (xi[i] * qr[i] - xr[i] * qi[i]) + (yi[i] * sr[i] - yr[i] * si[i]);
+                        }
+                    }
+                    (None, false) => {
+                        for i in 0..n {
+                            ar[i] += xr[i] * qr[i] + xi[i] * qi[i];
+                            ai[i] += xi[i] * qr[i] - xr[i] * qi[i];
+                        }
+                    }
+                }
+            }
         }
-    }
-    // The tail (lengths that are not a multiple of the block), element by element.
-    for i in blocks * MAC_BLOCK..len {
-        let (mut a, mut b) = (Complex::new(0.0f32, 0.0), Complex::new(0.0f32, 0.0));
-        for &(xo, qo) in offsets {
-            let xv = Complex::new(x.re[xo + i], x.im[xo + i]);
-            let qv = Complex::new(q.re[qo + i], q.im[qo + i]);
-            a += xv * qv.conj();
-            b += xv * qv;
-        }
-        out_a[i] = a;
-        if let Some(p) = phase {
-            out_b[i] = b * Complex::new(p.re[i], p.im[i]);
-        }
-    }
-}
-
-/// Stores a block of accumulators, optionally multiplied by the phase table at `i0`.
-fn write_block(out: &mut [Complex<f32>], re: &[f32], im: &[f32], phase: Option<Spectra<'_>>, i0: usize) {
-    match phase {
-        None => {
-            for ((o, &r), &i) in out.iter_mut().zip(re).zip(im) {
+        for (v, acc_v) in acc.iter().enumerate().take(variants) {
+            let [ar, ai, br, bi] = acc_v;
+            let oa = &mut out[2 * v * len + i0..2 * v * len + i0 + n];
+            for ((o, &r), &i) in oa.iter_mut().zip(&ar[..n]).zip(&ai[..n]) {
                 *o = Complex::new(r, i);
             }
-        }
-        Some(p) => {
-            let (pr, pi) = (&p.re[i0..i0 + out.len()], &p.im[i0..i0 + out.len()]);
-            for ((((o, &r), &i), &c), &s) in out.iter_mut().zip(re).zip(im).zip(pr).zip(pi) {
-                *o = Complex::new(r * c - i * s, r * s + i * c);
+            if let Some(p) = phase {
+                let ob = &mut out[(2 * v + 1) * len + i0..(2 * v + 1) * len + i0 + n];
+                let (pr, pi) = (&p.re[i0..i0 + n], &p.im[i0..i0 + n]);
+                for ((((o, &r), &i), &c), &s) in ob.iter_mut().zip(&br[..n]).zip(&bi[..n]).zip(pr).zip(pi) {
+                    *o = Complex::new(r * c - i * s, r * s + i * c);
+                }
             }
         }
+        i0 += n;
     }
 }
 
 /// `a += x · conj(q)` with `x` interleaved.
+#[inline(never)]
 fn mac_conj_interleaved(a_re: &mut [f32], a_im: &mut [f32], x: &[Complex<f32>], qr: &[f32], qi: &[f32]) {
     let n = a_re.len();
     let (a_im, x, qr, qi) = (&mut a_im[..n], &x[..n], &qr[..n], &qi[..n]);
@@ -890,10 +1248,182 @@ mod tests {
     }
 
     #[test]
+    fn spatial_refinement_equals_the_fft_correlation() {
+        use tlo2m_core::Rng;
+        let mut rng = Rng::new(17);
+        for (size, pad) in [(24usize, 0usize), (20, 3)] {
+            let grid = LocalGrid::new(size, size, 0.05);
+            let plane = |rng: &mut Rng, keep: f64| -> Vec<f32> {
+                (0..grid.len())
+                    .map(|_| if rng.chance(keep) { rng.uniform(-1.0, 1.0) as f32 } else { 0.0 })
+                    .collect()
+            };
+            let reference = [plane(&mut rng, 0.8), plane(&mut rng, 0.1)];
+            let query = [plane(&mut rng, 0.8), plane(&mut rng, 0.1)];
+            let (r, q): (Vec<&[f32]>, Vec<&[f32]>) = (
+                reference.iter().map(|p| p.as_slice()).collect(),
+                query.iter().map(|p| p.as_slice()).collect(),
+            );
+            let config = MatchConfig { rotations: 8, pad_cells: pad, ..MatchConfig::default() };
+            let mut m = Matcher::new(grid, config).unwrap();
+            let prepared = m.prepare(&r, &[1.0, 0.5]).unwrap();
+            m.match_prepared(&q, &prepared).unwrap();
+            let yaw = 0.37;
+            let local = m.fine_local(&q, &prepared, yaw, [1.2, -0.6], 30.0);
+            assert!(local.is_some());
+            let local_map = m.fine_map.clone();
+            m.fine(&prepared, yaw).unwrap();
+            let scale = m.fine_map.iter().filter(|v| v.is_finite()).fold(0.0f32, |a, v| a.max(v.abs()));
+            let mut compared = 0;
+            for (i, (&a, &b)) in local_map.iter().zip(&m.fine_map).enumerate() {
+                if a.is_finite() {
+                    compared += 1;
+                    assert!((a - b).abs() <= 1e-4 * scale, "{size} {pad} shift {i}: {a} vs {b}");
+                }
+            }
+            assert!(compared >= 9);
+        }
+    }
+
+    #[test]
     fn parabola_vertex() {
         // y = −(x − 0.3)²
         let f = |x: f64| -((x - 0.3) * (x - 0.3)) as f32;
         assert!((parabola_offset(f(-1.0), f(0.0), f(1.0)) - 0.3).abs() < 1e-5);
         assert_eq!(parabola_offset(1.0, 0.0, 1.0), 0.0);
+    }
+}
+
+#[cfg(test)]
+mod timing {
+    use super::*;
+    use std::time::Instant;
+    use tlo2m_core::Rng;
+
+    fn map(rng: &mut Rng, size: usize, classes: usize) -> Vec<Vec<f32>> {
+        let mut planes = vec![vec![0.0f32; size * size]; 15];
+        let c = size as f64 / 2.0;
+        let view = 0.44 * size as f64;
+        for r in 0..size {
+            for col in 0..size {
+                let (x, z) = (col as f64 + 0.5 - c, r as f64 + 0.5 - c);
+                if x.hypot(z) < view {
+                    planes[0][r * size + col] = if rng.chance(0.15) { 2.0 } else { -0.7 };
+                }
+            }
+        }
+        for plane in planes.iter_mut().skip(1).take(classes) {
+            for _ in 0..3 {
+                let (bx, bz) = (rng.below(size - 8), rng.below(size - 8));
+                for r in bz..bz + 8 {
+                    for col in bx..bx + 8 {
+                        plane[r * size + col] = rng.uniform(0.5, 3.0) as f32;
+                    }
+                }
+            }
+        }
+        planes
+    }
+
+    fn time(name: &str, reps: usize, mut f: impl FnMut()) {
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let t = Instant::now();
+            for _ in 0..reps {
+                f();
+            }
+            best = best.min(t.elapsed().as_secs_f64() / reps as f64);
+        }
+        println!("{name:30} {:9.1} µs", best * 1e6);
+    }
+
+    #[test]
+    #[ignore]
+    fn component_timing() {
+        let n = 128;
+        let grid = LocalGrid::new(n, n, 0.05);
+        let mut rng = Rng::new(2024);
+        let a = map(&mut rng, n, 4);
+        let b = map(&mut rng, n, 4);
+        let (ra, rb): (Vec<&[f32]>, Vec<&[f32]>) =
+            (a.iter().map(|p| p.as_slice()).collect(), b.iter().map(|p| p.as_slice()).collect());
+        let weights = vec![1.0f32; 15];
+        let mut m = Matcher::new(grid, MatchConfig::default()).unwrap();
+        let prepared = m.prepare(&ra, &weights).unwrap();
+        time("prepare", 20, || {
+            let _ = m.prepare(&ra, &weights).unwrap();
+        });
+        time("match_prepared", 20, || {
+            let _ = m.match_prepared(&rb, &prepared).unwrap();
+        });
+        time("match_maps", 20, || {
+            let _ = m.match_maps(&ra, &rb, &weights).unwrap();
+        });
+        let mut m0 = Matcher::new(grid, MatchConfig { refine_levels: 0, ..MatchConfig::default() }).unwrap();
+        time("match_prepared levels 0", 20, || {
+            let _ = m0.match_prepared(&rb, &prepared).unwrap();
+        });
+        let na = prepared.active.len();
+        let plen = padded_len(n, n);
+        let mut rotated = vec![0.0; na * n * n];
+        let mut spans = vec![(0, 0); na * n];
+        let mut geo = RowGeometry::default();
+        let src = |a: usize| (&prepared.planes[a * plen..(a + 1) * plen], prepared.bboxes[a]);
+        time("rotate all channels", 200, || {
+            rotate_padded(n, n, 0.3, na, src, &mut geo, &mut rotated, &mut spans)
+        });
+        let src0 = |_: usize| (&prepared.planes[..plen], prepared.bboxes[0]);
+        time("rotate occupancy", 200, || {
+            rotate_padded(n, n, 0.3, 1, src0, &mut geo, &mut rotated, &mut spans)
+        });
+        let mut samples = 0;
+        for &(lo, hi) in &spans[..n] {
+            samples += (hi - lo) as usize;
+        }
+        println!("occupancy samples {samples}");
+        let mut spec = vec![Complex::new(0.0, 0.0); m.len];
+        time("fft forward occupancy", 200, || {
+            m.fft.forward(&rotated[..n * n], n, n, Some(&spans[..n]), &mut spec).unwrap()
+        });
+        time("fft forward full", 200, || m.fft.forward(&rotated[..n * n], n, n, None, &mut spec).unwrap());
+        let mut corr = vec![0.0; n * n];
+        time("fft inverse", 200, || {
+            spec.iter_mut().for_each(|z| *z = Complex::new(0.01, 0.0));
+            m.fft.inverse(&mut spec, &mut corr).unwrap()
+        });
+        time("check_map", 200, || check_map(&rb, "q", 15, grid, &mut m.nonzero).unwrap());
+        m.match_prepared(&rb, &prepared).unwrap();
+        time("coarse", 50, || m.coarse(&rb, &prepared).unwrap());
+        time("finish", 50, || {
+            let _ = m.finish(&rb, &prepared).unwrap();
+        });
+        time("fine", 50, || m.fine(&prepared, 0.3).unwrap());
+        time("confidence", 50, || {
+            let _ = m.confidence(3, m.rot_best[3]);
+        });
+        let n_active = prepared.active.len();
+        let len = m.len;
+        m.offsets.clear();
+        let np = m.pairs.len();
+        for (slot, &(a, _)) in m.pairs.iter().enumerate() {
+            m.offsets.push(((n_active + a) * len, [slot * len, (np + slot) * len]));
+        }
+        time("mac_chunked (2 variants)", 200, || {
+            mac_chunked(
+                Spectra { re: &prepared.re, im: &prepared.im },
+                Spectra { re: &m.q_re, im: &m.q_im },
+                &m.offsets,
+                2,
+                len,
+                Some(Spectra { re: &m.phase_re, im: &m.phase_im }),
+                &mut m.outs,
+            )
+        });
+        time("corr_into_volume R0", 200, || m.correlation_into_volume(1, Turn::R0, 0).unwrap());
+        time("corr_into_volume R90", 200, || m.correlation_into_volume(1, Turn::R90, 0).unwrap());
+        let ranges = m.ranges.clone();
+        time("scan", 200, || {
+            let _ = scan(&m.corr, n, n, false, false, &ranges, &mut m.fine_map);
+        });
     }
 }
