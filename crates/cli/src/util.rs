@@ -73,3 +73,19 @@ pub fn parse_scenes(s: &str) -> Result<Vec<String>> {
     }
     Ok(names)
 }
+
+/// The pose of `--pose X,Z,YAW_DEG` or, with `--random SEED`, a seeded random navigable pose of
+/// `world`; checked to be navigable.
+pub fn scene_pose(world: &tlo2m_sim::World, pose: Option<&str>, random: Option<u64>) -> Result<Se2> {
+    let pose = match (pose, random) {
+        (Some(p), _) => parse_pose(p)?,
+        (None, Some(seed)) => {
+            let mut rng = tlo2m_core::Rng::new(seed);
+            let (x, z) = world.nav.random_navigable_point(&mut rng);
+            Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
+        }
+        (None, None) => bail!("give --pose X,Z,YAW_DEG or --random SEED"),
+    };
+    world.nav.check_pose(&pose)?;
+    Ok(pose)
+}

@@ -140,11 +140,22 @@ pub fn plan(
     goal: (f64, f64),
     config: &PlannerConfig,
 ) -> Option<Path> {
+    plan_with(grid, cells, start, goal, config, true)
+}
+
+fn plan_with(
+    grid: &LocalGrid,
+    cells: &[CellState],
+    start: (f64, f64),
+    goal: (f64, f64),
+    config: &PlannerConfig,
+    heuristic: bool,
+) -> Option<Path> {
     if cells.len() != grid.len() {
         return None;
     }
     let cost = inflate(grid, cells, config);
-    search(grid, &cost, start, goal, config, true)
+    search(grid, &cost, start, goal, config, heuristic)
 }
 
 /// Dijkstra on the same costs: the reference that A* is tested against.
@@ -155,11 +166,7 @@ pub fn dijkstra_reference(
     goal: (f64, f64),
     config: &PlannerConfig,
 ) -> Option<Path> {
-    if cells.len() != grid.len() {
-        return None;
-    }
-    let cost = inflate(grid, cells, config);
-    search(grid, &cost, start, goal, config, false)
+    plan_with(grid, cells, start, goal, config, false)
 }
 
 fn search(

@@ -1,9 +1,8 @@
 //! `tlo2m o2m`: the object occupancy map of one panorama, drawn like the paper's Fig. 1 (right).
 
-use crate::util::{parse_detector, parse_pose};
+use crate::util::{parse_detector, scene_pose};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
-use tlo2m_core::{Rng, Se2};
 use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, o2m_image};
 use tlo2m_sequence::{SequenceReader, write_png_rgb8};
 use tlo2m_sim::{Observer, RenderConfig, World};
@@ -50,16 +49,7 @@ pub fn run(a: Args) -> Result<()> {
     let map = match (&a.scene, &a.seq) {
         (Some(scene), _) => {
             let world = World::load(scene)?;
-            let pose = match (&a.pose, a.random) {
-                (Some(p), _) => parse_pose(p)?,
-                (None, Some(seed)) => {
-                    let mut rng = Rng::new(seed);
-                    let (x, z) = world.nav.random_navigable_point(&mut rng);
-                    Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
-                }
-                (None, None) => bail!("with --scene, give --pose X,Z,YAW_DEG or --random SEED"),
-            };
-            world.nav.check_pose(&pose)?;
+            let pose = scene_pose(&world, a.pose.as_deref(), a.random)?;
             let observer = Observer::new(&world, RenderConfig::default(), parse_detector(&a.detector)?);
             let (obs, _) = observer.observe(&pose, 0);
             let view = PanoramaView::from_observation(&obs, &observer.camera_info())?;

@@ -1,9 +1,9 @@
 //! `tlo2m render`: one panorama of a scene.
 
-use crate::util::{create_dir, parse_detector, parse_pose, write_json};
+use crate::util::{create_dir, parse_detector, scene_pose, write_json};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
-use tlo2m_core::{Equirect, ObjectClass, Rng, Se2};
+use tlo2m_core::{Equirect, ObjectClass};
 use tlo2m_sequence::{depth_mm_from_m, write_png_gray8, write_png_rgb8, write_png_u16};
 use tlo2m_sim::{Observer, RenderConfig, World};
 
@@ -57,16 +57,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     let detector = parse_detector(&a.detector)?;
     let world = World::load(&a.scene)?;
-    let pose = match (&a.pose, a.random) {
-        (Some(p), _) => parse_pose(p)?,
-        (None, Some(seed)) => {
-            let mut rng = Rng::new(seed);
-            let (x, z) = world.nav.random_navigable_point(&mut rng);
-            Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
-        }
-        (None, None) => bail!("give --pose X,Z,YAW_DEG or --random SEED"),
-    };
-    world.nav.check_pose(&pose)?;
+    let pose = scene_pose(&world, a.pose.as_deref(), a.random)?;
     let render = RenderConfig {
         camera: Equirect::new(a.width, a.height, (a.vfov_deg / 2.0).to_radians()),
         depth_noise_rel: a.depth_noise,
