@@ -16,7 +16,9 @@
 
 pub mod envelope;
 mod error;
+mod graph;
 mod planner;
 
 pub use error::{NavError, Result};
+pub use graph::{Assignment, DeadReckoning, Edge, NodeRule, Selection, SelectionConfig, select_nodes};
 pub use planner::{CellState, Path, PlannerConfig, dijkstra_reference, inflate, plan};
