@@ -123,12 +123,10 @@ pub fn select_nodes(actions: &[Action], bumped: &[bool], config: &SelectionConfi
     let mut dr = DeadReckoning::default();
     let mut poses = Vec::with_capacity(n);
     let mut walked = Vec::with_capacity(n);
-    for k in 0..n {
+    for (k, &action) in actions.iter().enumerate() {
         poses.push(dr.pose);
         walked.push(dr.walked_m);
-        if k + 1 < n {
-            dr.step(actions[k], bumped.get(k + 1).copied().unwrap_or(false));
-        }
+        dr.step(action, bumped.get(k + 1).copied().unwrap_or(false));
     }
     let mut sel = Selection {
         assignments: Vec::with_capacity(n),
@@ -154,9 +152,9 @@ pub fn select_nodes(actions: &[Action], bumped: &[bool], config: &SelectionConfi
         sel.assignments.push(Assignment::Opens(id));
     };
     open(&mut sel, 0);
-    for k in 1..n {
+    for (k, pose) in poses.iter().enumerate().skip(1) {
         let last = sel.node_frames.len() - 1;
-        let d = poses[k].distance_to(&sel.node_poses[last]);
+        let d = pose.distance_to(&sel.node_poses[last]);
         if d < config.th_dist_m {
             sel.assignments.push(Assignment::FusedInto(last));
         } else {
