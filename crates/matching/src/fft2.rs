@@ -97,12 +97,16 @@ impl Fft2 {
                 None => (0, width),
             }
         };
+        // Pairs below this are in full blocks, whose separation reads no zero pair.
+        let full_pairs = nz / (2 * PAIR_BLOCK) * PAIR_BLOCK;
         for (m, live) in self.live.iter_mut().enumerate() {
             let (sa, sb) = (span(2 * m), span(2 * m + 1));
             *live = sa.0 < sa.1 || sb.0 < sb.1;
             let buf = &mut self.rows[m * nx..(m + 1) * nx];
             if !*live {
-                buf.fill(ZERO);
+                if m >= full_pairs {
+                    buf.fill(ZERO);
+                }
                 continue;
             }
             let ra = &plane[2 * m * width..];
@@ -147,6 +151,34 @@ impl Fft2 {
             let r0 = 2 * m0;
             let r1 = (2 * m1).min(nz);
             let block = &self.rows[m0 * nx..m1 * nx];
+            if r1 - r0 == 2 * PAIR_BLOCK {
+                // A full block: the same arithmetic with fixed trip counts, and zeros for a
+                // block of zero rows.
+                if self.live[m0..m1].iter().all(|&l| !l) {
+                    for k in 0..kx {
+                        out[k * nz + r0..k * nz + r1].fill(ZERO);
+                    }
+                    continue;
+                }
+                let rows: [&[Complex<f32>]; PAIR_BLOCK] =
+                    std::array::from_fn(|p| &block[p * nx..(p + 1) * nx]);
+                let live: [bool; PAIR_BLOCK] = std::array::from_fn(|p| self.live[m0 + p]);
+                for k in 0..kx {
+                    let kn = if k == 0 { 0 } else { nx - k };
+                    let dst = &mut out[k * nz + r0..k * nz + r0 + 2 * PAIR_BLOCK];
+                    for (p, z) in rows.iter().enumerate() {
+                        // A zero pair (not zeroed in `rows`) separates into zeros.
+                        if !live[p] {
+                            (dst[2 * p], dst[2 * p + 1]) = (ZERO, ZERO);
+                            continue;
+                        }
+                        let (p_, q) = (z[k], z[kn]);
+                        dst[2 * p] = Complex::new(0.5 * (p_.re + q.re), 0.5 * (p_.im - q.im));
+                        dst[2 * p + 1] = Complex::new(0.5 * (p_.im + q.im), 0.5 * (q.re - p_.re));
+                    }
+                }
+                continue;
+            }
             for k in 0..kx {
                 let kn = (nx - k) % nx;
                 let dst = &mut out[k * nz + r0..k * nz + r1];
@@ -199,6 +231,31 @@ impl Fft2 {
             let m1 = (m0 + PAIR_BLOCK).min(pairs);
             let (r0, r1) = (2 * m0, (2 * m1).min(nz));
             let block = &mut self.rows[m0 * nx..m1 * nx];
+            if r1 - r0 == 2 * PAIR_BLOCK {
+                // A full block: the same arithmetic with fixed trip counts.
+                let (b0, rest) = block.split_at_mut(nx);
+                let (b1, rest) = rest.split_at_mut(nx);
+                let (b2, b3) = rest.split_at_mut(nx);
+                let mut bufs = [b0, b1, b2, b3];
+                for k in 0..kx {
+                    let src = &spectrum[k * nz + r0..k * nz + r0 + 2 * PAIR_BLOCK];
+                    let real = k == 0 || (even && k == kx - 1);
+                    let j = nx - k;
+                    let mirror = k > 0 && j >= kx;
+                    for (p, buf) in bufs.iter_mut().enumerate() {
+                        let (mut pa, mut pb) = (src[2 * p], src[2 * p + 1]);
+                        if real {
+                            pa.im = 0.0;
+                            pb.im = 0.0;
+                        }
+                        buf[k] = Complex::new(pa.re - pb.im, pa.im + pb.re);
+                        if mirror {
+                            buf[j] = Complex::new(pa.re + pb.im, pb.re - pa.im);
+                        }
+                    }
+                }
+                continue;
+            }
             for k in 0..kx {
                 let src = &spectrum[k * nz + r0..k * nz + r1];
                 let real = k == 0 || (even && k == kx - 1);
@@ -227,6 +284,17 @@ impl Fft2 {
                 let m1 = (m0 + PAIR_BLOCK).min(pairs);
                 let (r0, r1) = (2 * m0, (2 * m1).min(nz));
                 let block = &self.rows[m0 * nx..m1 * nx];
+                if r1 - r0 == 2 * PAIR_BLOCK {
+                    let rows: [&[Complex<f32>]; PAIR_BLOCK] =
+                        std::array::from_fn(|p| &block[p * nx..(p + 1) * nx]);
+                    for c in 0..nx {
+                        let dst = &mut out[c * nz + r0..c * nz + r0 + 2 * PAIR_BLOCK];
+                        for (p, z) in rows.iter().enumerate() {
+                            (dst[2 * p], dst[2 * p + 1]) = (z[c].re, z[c].im);
+                        }
+                    }
+                    continue;
+                }
                 for c in 0..nx {
                     let dst = &mut out[c * nz + r0..c * nz + r1];
                     let mut pairs = dst.chunks_exact_mut(2);

@@ -7,7 +7,9 @@
 //!   quarters are derived exactly from the query side (a 90° turn of the query, whose spectrum is
 //!   a permutation of the query's, and a 180° turn which, for real maps, is a phase-twisted
 //!   complex conjugate of the spectrum). The resampler shares each row's geometry across the
-//!   channels and visits only cells near each channel's non-zero box; the FFTs skip zero rows;
+//!   channels and visits only cells near each channel's non-zero boxes (per band of rows); the
+//!   FFTs skip zero rows. [`Matcher::match_maps`] does not store this stack: it computes each base
+//!   rotation's spectra (of the channels non-empty in both maps) and uses them at once;
 //! - the query side: `A` forward FFTs, then per base rotation one cache-blocked pass of
 //!   multiply-accumulate `Σ_c Ŷ_c · conj(Q̂_c)` for both query variants and both half turns, and
 //!   one inverse FFT per rotation;
@@ -66,14 +68,22 @@ pub struct PreparedMap {
     /// Active planes scaled by `w_c / (nx · nz)` (the FFT normalisation folded in), padded
     /// ([`padded_len`] cells each) for the resampler.
     planes: Vec<f32>,
-    /// The non-zero box of each active plane.
-    bboxes: Vec<Option<Bbox>>,
+    /// Boxes covering the non-zero cells of the active planes, plane after plane.
+    boxes: Vec<Bbox>,
+    /// The range of `boxes` of each active plane.
+    box_ranges: Vec<(usize, usize)>,
     /// Spectra of the base rotations: `[j][a][i]`, split real and imaginary planes.
     re: Vec<f32>,
     im: Vec<f32>,
 }
 
 impl PreparedMap {
+    /// Active plane `a` (padded, `plen` cells) and its boxes, for the resampler.
+    fn plane(&self, a: usize, plen: usize) -> (&[f32], &[Bbox]) {
+        let (b0, b1) = self.box_ranges[a];
+        (&self.planes[a * plen..(a + 1) * plen], &self.boxes[b0..b1])
+    }
+
     /// Number of channels of the map it was made from.
     pub fn channels(&self) -> usize {
         self.channels
@@ -157,6 +167,8 @@ pub struct Matcher {
     pairs: Vec<(usize, usize)>,
     q_re: Vec<f32>,
     q_im: Vec<f32>,
+    /// The reference spectra of one base rotation (the fused path of [`Matcher::match_maps`]).
+    x_spec: Vec<Complex<f32>>,
     a_re: Vec<f32>,
     a_im: Vec<f32>,
     corr: Vec<f32>,
@@ -230,6 +242,7 @@ impl Matcher {
             pairs: Vec::new(),
             q_re: Vec::new(),
             q_im: Vec::new(),
+            x_spec: Vec::new(),
             a_re: vec![0.0; len],
             a_im: vec![0.0; len],
             corr: vec![0.0; nx * nz],
@@ -274,53 +287,17 @@ impl Matcher {
         weights: &[f32],
         out: &mut PreparedMap,
     ) -> Result<(), MatchError> {
-        for (channel, &value) in weights.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(MatchError::NonFiniteWeight { channel, value });
-            }
-        }
-        check_map(reference, "reference", weights.len(), self.grid, &mut self.nonzero)?;
+        self.prepare_planes(reference, weights, out)?;
         let (w, h) = (self.grid.width, self.grid.height);
         let cells = w * h;
-        out.grid = Some(self.grid);
-        out.rotations = self.config.rotations;
-        out.fft = (self.nx, self.nz);
-        out.channels = weights.len();
-        out.active.clear();
-        out.active.extend((0..weights.len()).filter(|&c| self.nonzero[c] && weights[c] != 0.0));
-        let n_active = out.active.len();
-        let norm = 1.0 / (self.nx * self.nz) as f32;
         let plen = padded_len(w, h);
-        out.planes.resize(n_active * plen, 0.0);
-        out.bboxes.clear();
-        for (a, &c) in out.active.iter().enumerate() {
-            let bbox =
-                pad_plane(reference[c], w, h, weights[c] * norm, &mut out.planes[a * plen..(a + 1) * plen]);
-            out.bboxes.push(bbox);
-        }
+        let n_active = out.active.len();
         let total = self.base * n_active * self.len;
         out.re.resize(total, 0.0);
         out.im.resize(total, 0.0);
-        self.rotated.resize(n_active * cells, 0.0);
-        self.rotated_spans.resize(n_active * h, (0, 0));
         for j in 0..self.base {
-            let (planes, bboxes) = (&out.planes, &out.bboxes);
-            let source = |a: usize| (&planes[a * plen..(a + 1) * plen], bboxes[a]);
-            if j == 0 {
-                unrotated(w, h, n_active, source, &mut self.rotated, &mut self.rotated_spans);
-            } else {
-                let yaw = self.config.rotation_rad(j);
-                rotate_padded(
-                    w,
-                    h,
-                    yaw,
-                    n_active,
-                    source,
-                    &mut self.geometry,
-                    &mut self.rotated,
-                    &mut self.rotated_spans,
-                );
-            }
+            let prepared = &*out;
+            self.rotated_spectra(j, n_active, |a| prepared.plane(a, plen))?;
             for a in 0..n_active {
                 self.fft.forward(
                     &self.rotated[a * cells..(a + 1) * cells],
@@ -332,6 +309,70 @@ impl Matcher {
                 let o = (j * n_active + a) * self.len;
                 split(&self.spec, &mut out.re[o..o + self.len], &mut out.im[o..o + self.len]);
             }
+        }
+        Ok(())
+    }
+
+    /// The scaled, padded planes of `reference` and their boxes into `out`, without spectra.
+    fn prepare_planes(
+        &mut self,
+        reference: &[&[f32]],
+        weights: &[f32],
+        out: &mut PreparedMap,
+    ) -> Result<(), MatchError> {
+        for (channel, &value) in weights.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(MatchError::NonFiniteWeight { channel, value });
+            }
+        }
+        check_map(reference, "reference", weights.len(), self.grid, &mut self.nonzero)?;
+        let (w, h) = (self.grid.width, self.grid.height);
+        out.grid = Some(self.grid);
+        out.rotations = self.config.rotations;
+        out.fft = (self.nx, self.nz);
+        out.channels = weights.len();
+        out.active.clear();
+        out.active.extend((0..weights.len()).filter(|&c| self.nonzero[c] && weights[c] != 0.0));
+        let n_active = out.active.len();
+        let norm = 1.0 / (self.nx * self.nz) as f32;
+        let plen = padded_len(w, h);
+        out.planes.resize(n_active * plen, 0.0);
+        out.boxes.clear();
+        out.box_ranges.clear();
+        for (a, &c) in out.active.iter().enumerate() {
+            let dst = &mut out.planes[a * plen..(a + 1) * plen];
+            let b0 = out.boxes.len();
+            pad_plane(reference[c], w, h, weights[c] * norm, dst, &mut out.boxes);
+            out.box_ranges.push((b0, out.boxes.len()));
+        }
+        Ok(())
+    }
+
+    /// Resamples `n` planes of `source` at base rotation `j` into `self.rotated` and
+    /// `self.rotated_spans`.
+    fn rotated_spectra<'a>(
+        &mut self,
+        j: usize,
+        n: usize,
+        source: impl Fn(usize) -> (&'a [f32], &'a [Bbox]),
+    ) -> Result<(), MatchError> {
+        let (w, h) = (self.grid.width, self.grid.height);
+        self.rotated.resize(n * w * h, 0.0);
+        self.rotated_spans.resize(n * h, (0, 0));
+        if j == 0 {
+            unrotated(w, h, n, source, &mut self.rotated, &mut self.rotated_spans);
+        } else {
+            let yaw = self.config.rotation_rad(j);
+            rotate_padded(
+                w,
+                h,
+                yaw,
+                n,
+                source,
+                &mut self.geometry,
+                &mut self.rotated,
+                &mut self.rotated_spans,
+            );
         }
         Ok(())
     }
@@ -361,8 +402,9 @@ impl Matcher {
         self.finish(query, prepared)
     }
 
-    /// Matches `query` against `reference` from scratch (prepare + match, reusing this
-    /// matcher's internal prepared buffers).
+    /// Matches `query` against `reference` from scratch: the same result as [`Matcher::prepare`]
+    /// then [`Matcher::match_prepared`], bit for bit, without storing the rotation stack's spectra
+    /// (this matcher's internal buffers are reused).
     pub fn match_maps(
         &mut self,
         reference: &[&[f32]],
@@ -370,15 +412,56 @@ impl Matcher {
         weights: &[f32],
     ) -> Result<MatchResult, MatchError> {
         let mut prepared = std::mem::take(&mut self.scratch_prepared);
+        prepared.re.clear();
+        prepared.im.clear();
         let result = self
-            .prepare_into(reference, weights, &mut prepared)
-            .and_then(|()| self.match_prepared(query, &prepared));
+            .prepare_planes(reference, weights, &mut prepared)
+            .and_then(|()| self.match_fused(query, &prepared));
         self.scratch_prepared = prepared;
         result
     }
 
-    /// Query spectra, then the whole coarse volume.
-    fn coarse(&mut self, query: &[&[f32]], prepared: &PreparedMap) -> Result<(), MatchError> {
+    /// [`Matcher::match_prepared`] on a [`PreparedMap`] without spectra: each base rotation's
+    /// reference spectra (of the channels non-empty in both maps only) are computed and used
+    /// straight away. The same operations in the same order, so bit-identical results.
+    fn match_fused(&mut self, query: &[&[f32]], prepared: &PreparedMap) -> Result<MatchResult, MatchError> {
+        check_map(query, "query", prepared.channels, self.grid, &mut self.nonzero)?;
+        self.query_spectra(query, prepared)?;
+        let (w, h) = (self.grid.width, self.grid.height);
+        let (cells, len, plen) = (w * h, self.len, padded_len(w, h));
+        let n_pairs = self.pairs.len();
+        let mut x = std::mem::take(&mut self.x_spec);
+        x.resize(n_pairs * len, Complex::new(0.0, 0.0));
+        let mut pairs = std::mem::take(&mut self.pairs);
+        let mut run = || -> Result<(), MatchError> {
+            for j in 0..self.base {
+                let source = |slot: usize| prepared.plane(pairs[slot].0, plen);
+                self.rotated_spectra(j, n_pairs, source)?;
+                for slot in 0..n_pairs {
+                    self.fft.forward(
+                        &self.rotated[slot * cells..(slot + 1) * cells],
+                        w,
+                        h,
+                        Some(&self.rotated_spans[slot * h..(slot + 1) * h]),
+                        &mut x[slot * len..(slot + 1) * len],
+                    )?;
+                }
+                self.offsets.clear();
+                self.offsets
+                    .extend((0..n_pairs).map(|slot| (slot * len, [slot * len, (n_pairs + slot) * len])));
+                self.base_rotation(j, XSpectra::Interleaved(&x))?;
+            }
+            Ok(())
+        };
+        let result = run();
+        std::mem::swap(&mut self.pairs, &mut pairs);
+        self.x_spec = x;
+        result?;
+        self.finish(query, prepared)
+    }
+
+    /// The channels non-empty in both maps (`self.pairs`) and their query spectra.
+    fn query_spectra(&mut self, query: &[&[f32]], prepared: &PreparedMap) -> Result<(), MatchError> {
         let (w, h) = (self.grid.width, self.grid.height);
         let len = self.len;
         self.pairs.clear();
@@ -411,32 +494,48 @@ impl Matcher {
                 );
             }
         }
+        Ok(())
+    }
+
+    /// Query spectra, then the whole coarse volume.
+    fn coarse(&mut self, query: &[&[f32]], prepared: &PreparedMap) -> Result<(), MatchError> {
+        self.query_spectra(query, prepared)?;
         let n_active = prepared.active.len();
-        let with_b = self.turns >= 2;
+        let len = self.len;
+        let n_pairs = self.pairs.len();
         for j in 0..self.base {
             self.offsets.clear();
             for (slot, &(a, _)) in self.pairs.iter().enumerate() {
                 self.offsets.push(((j * n_active + a) * len, [slot * len, (n_pairs + slot) * len]));
             }
-            mac_chunked(
-                Spectra { re: &prepared.re, im: &prepared.im },
-                Spectra { re: &self.q_re, im: &self.q_im },
-                &self.offsets,
-                variants,
-                len,
-                with_b.then_some(Spectra { re: &self.phase_re, im: &self.phase_im }),
-                &mut self.outs,
-            );
-            for v in 0..variants {
-                let (k_a, turn_a, k_b, turn_b) = match (self.turns, v) {
-                    (4, 0) => (j, Turn::R0, j + 2 * self.base, Turn::R180),
-                    (4, _) => (j + self.base, Turn::R90, j + 3 * self.base, Turn::R270),
-                    _ => (j, Turn::R0, j + self.base, Turn::R180),
-                };
-                self.correlation_into_volume(k_a, turn_a, 2 * v)?;
-                if with_b {
-                    self.correlation_into_volume(k_b, turn_b, 2 * v + 1)?;
-                }
+            self.base_rotation(j, XSpectra::Split(Spectra { re: &prepared.re, im: &prepared.im }))?;
+        }
+        Ok(())
+    }
+
+    /// Accumulation of base rotation `j` over `self.offsets` (into `x` and the query spectra),
+    /// inverse FFTs and the read into the volume.
+    fn base_rotation(&mut self, j: usize, x: XSpectra<'_>) -> Result<(), MatchError> {
+        let variants = if self.turns == 4 { 2 } else { 1 };
+        let with_b = self.turns >= 2;
+        mac_chunked(
+            x,
+            Spectra { re: &self.q_re, im: &self.q_im },
+            &self.offsets,
+            variants,
+            self.len,
+            with_b.then_some(Spectra { re: &self.phase_re, im: &self.phase_im }),
+            &mut self.outs,
+        );
+        for v in 0..variants {
+            let (k_a, turn_a, k_b, turn_b) = match (self.turns, v) {
+                (4, 0) => (j, Turn::R0, j + 2 * self.base, Turn::R180),
+                (4, _) => (j + self.base, Turn::R90, j + 3 * self.base, Turn::R270),
+                _ => (j, Turn::R0, j + self.base, Turn::R180),
+            };
+            self.correlation_into_volume(k_a, turn_a, 2 * v)?;
+            if with_b {
+                self.correlation_into_volume(k_b, turn_b, 2 * v + 1)?;
             }
         }
         Ok(())
@@ -471,10 +570,7 @@ impl Matcher {
         self.rotated.resize(n_pairs * cells, 0.0);
         self.rotated_spans.resize(n_pairs * h, (0, 0));
         let pairs = &self.pairs;
-        let source = |slot: usize| {
-            let a = pairs[slot].0;
-            (&prepared.planes[a * plen..(a + 1) * plen], prepared.bboxes[a])
-        };
+        let source = |slot: usize| prepared.plane(pairs[slot].0, plen);
         rotate_padded(
             w,
             h,
@@ -539,10 +635,7 @@ impl Matcher {
         self.rotated.resize(n_pairs * cells, 0.0);
         self.rotated_spans.resize(n_pairs * h, (0, 0));
         let pairs = &self.pairs;
-        let source = |slot: usize| {
-            let a = pairs[slot].0;
-            (&prepared.planes[a * plen..(a + 1) * plen], prepared.bboxes[a])
-        };
+        let source = |slot: usize| prepared.plane(pairs[slot].0, plen);
         rotate_padded(
             w,
             h,
@@ -844,7 +937,7 @@ fn turned_spectrum(spec: &[Complex<f32>], n: usize, phase: &[Complex<f32>], re: 
         let (re_row, im_row) = (&mut re[kx * n..(kx + 1) * n], &mut im[kx * n..(kx + 1) * n]);
         let neg_kx = (n - kx) % n;
         for kz in 0..n {
-            let a = (n - kz) % n;
+            let a = if kz == 0 { 0 } else { n - kz };
             let v = if a < kx_len { spec[a * n + kx] } else { spec[kz * n + neg_kx].conj() };
             let z = phase[kz] * v;
             re_row[kz] = z.re;
@@ -854,27 +947,38 @@ fn turned_spectrum(spec: &[Complex<f32>], n: usize, phase: &[Complex<f32>], re: 
 }
 
 /// The unrotated planes in the layout of [`rotate_padded`]'s output: plane `a` copied out of its
-/// padded source, spans from its non-zero box.
+/// padded source, spans from its non-zero boxes.
 #[inline(never)]
 fn unrotated<'a>(
     w: usize,
     h: usize,
     n: usize,
-    source: impl Fn(usize) -> (&'a [f32], Option<Bbox>),
+    source: impl Fn(usize) -> (&'a [f32], &'a [Bbox]),
     dst: &mut [f32],
     spans: &mut [Span],
 ) {
     let (pw, pad) = (padded_width(w), crate::rotate::PAD);
     for a in 0..n {
-        let (src, bbox) = source(a);
+        let (src, boxes) = source(a);
         let spans = &mut spans[a * h..(a + 1) * h];
         spans.fill((0, 0));
-        let Some([x0, x1, z0, z1]) = bbox else { continue };
-        for (row, span) in spans.iter_mut().enumerate().take(z1 + 1).skip(z0) {
-            let s = (row + pad) * pw + pad;
-            let d = a * w * h + row * w;
-            dst[d + x0..=d + x1].copy_from_slice(&src[s + x0..=s + x1]);
-            *span = (x0 as u32, x1 as u32 + 1);
+        // Each row's hull of the boxes on it.
+        for &[x0, x1, z0, z1] in boxes {
+            for span in spans.iter_mut().take(z1 + 1).skip(z0) {
+                *span = if span.0 < span.1 {
+                    (span.0.min(x0 as u32), span.1.max(x1 as u32 + 1))
+                } else {
+                    (x0 as u32, x1 as u32 + 1)
+                };
+            }
+        }
+        for (row, &(lo, hi)) in spans.iter().enumerate() {
+            let (lo, hi) = (lo as usize, hi as usize);
+            if lo < hi {
+                let s = (row + pad) * pw + pad;
+                let d = a * w * h + row * w;
+                dst[d + lo..d + hi].copy_from_slice(&src[s + lo..s + hi]);
+            }
         }
     }
 }
@@ -945,9 +1049,16 @@ fn scan(
 ) -> Peak {
     let (hx, hz) = ((nx / 2) as i32, (nz / 2) as i32);
     let mut best = Peak::NONE;
+    // The largest row maximum so far, its row and the row's first searched shift.
+    let mut best_row = (f32::NEG_INFINITY, 0usize, 0i32);
     for (zi, (dst_row, range)) in dst.chunks_exact_mut(nx).zip(ranges).enumerate() {
-        dst_row.fill(f32::NEG_INFINITY);
-        let Some((lo, hi)) = *range else { continue };
+        let Some((lo, hi)) = *range else {
+            dst_row.fill(f32::NEG_INFINITY);
+            continue;
+        };
+        // Only the shifts outside the range; those in it are written below.
+        dst_row[..(lo + hx) as usize].fill(f32::NEG_INFINITY);
+        dst_row[(hi + hx + 1) as usize..].fill(f32::NEG_INFINITY);
         let sz = zi as i32 - hz;
         let row = if neg_row { -sz } else { sz }.rem_euclid(nz as i32) as usize;
         let src_row = &src[row * nx..(row + 1) * nx];
@@ -982,12 +1093,18 @@ fn scan(
             }
         }
         let seg = &dst_row[(lo + hx) as usize..=(hi + hx) as usize];
-        if row_max(seg) > best.value {
-            for (i, &v) in seg.iter().enumerate() {
-                if v > best.value {
-                    best = Peak { value: v, sx: lo + i as i32, sz };
-                }
-            }
+        let m = row_max(seg);
+        if m > best_row.0 {
+            best_row = (m, zi, lo);
+        }
+    }
+    // The first maximum in row-major order: the first cell of the first row to reach it.
+    let (value, zi, lo) = best_row;
+    if value > f32::NEG_INFINITY {
+        let row = &dst[zi * nx..(zi + 1) * nx];
+        let seg = &row[(lo + hx) as usize..];
+        if let Some(i) = seg.iter().position(|&v| v == value) {
+            best = Peak { value: seg[i], sx: lo + i as i32, sz: zi as i32 - hz };
         }
     }
     best
@@ -1117,6 +1234,34 @@ struct Spectra<'a> {
     im: &'a [f32],
 }
 
+/// The reference side of [`mac_chunked`]: split planes, or interleaved spectra (deinterleaved a
+/// chunk at a time, the same values).
+#[derive(Clone, Copy)]
+enum XSpectra<'a> {
+    Split(Spectra<'a>),
+    Interleaved(&'a [Complex<f32>]),
+}
+
+/// `x[o..o + n]` of `x` as split planes, through `buf` for interleaved spectra.
+#[inline(always)]
+fn x_chunk<'b>(
+    x: XSpectra<'b>,
+    o: usize,
+    n: usize,
+    buf: &'b mut [[f32; MAC_CHUNK]; 2],
+) -> (&'b [f32], &'b [f32]) {
+    match x {
+        XSpectra::Split(sp) => (&sp.re[o..o + n], &sp.im[o..o + n]),
+        XSpectra::Interleaved(z) => {
+            let [br, bi] = buf;
+            for ((r, i), v) in br[..n].iter_mut().zip(bi[..n].iter_mut()).zip(&z[o..o + n]) {
+                (*r, *i) = (v.re, v.im);
+            }
+            (&br[..n], &bi[..n])
+        }
+    }
+}
+
 /// Elements per chunk of [`mac_chunked`]: the accumulators of a chunk (up to 8 planes) stay in
 /// L1 while every pair's inputs stream past once.
 const MAC_CHUNK: usize = 256;
@@ -1127,7 +1272,7 @@ const MAC_CHUNK: usize = 256;
 /// start per variant. Writes `out[(2v) · len..]` (a) and `out[(2v + 1) · len..]` (b).
 #[inline(never)]
 fn mac_chunked(
-    x: Spectra<'_>,
+    x: XSpectra<'_>,
     q: Spectra<'_>,
     offsets: &[(usize, [usize; 2])],
     variants: usize,
@@ -1139,6 +1284,7 @@ fn mac_chunked(
     let zero = [0.0f32; MAC_CHUNK];
     // [variant][ar, ai, br, bi]
     let mut acc = [[zero; 4]; 2];
+    let (mut x_buf, mut y_buf) = ([zero; 2], [zero; 2]);
     let mut i0 = 0;
     while i0 < len {
         let n = MAC_CHUNK.min(len - i0);
@@ -1150,10 +1296,8 @@ fn mac_chunked(
         // Pairs two at a time: half the accumulator traffic.
         for group in offsets.chunks(2) {
             let (xo, qos) = group[0];
-            let (xr, xi) = (&x.re[xo + i0..xo + i0 + n], &x.im[xo + i0..xo + i0 + n]);
-            let second = group
-                .get(1)
-                .map(|&(yo, qos2)| ((&x.re[yo + i0..yo + i0 + n], &x.im[yo + i0..yo + i0 + n]), qos2));
+            let (xr, xi) = x_chunk(x, xo + i0, n, &mut x_buf);
+            let second = group.get(1).map(|&(yo, qos2)| (x_chunk(x, yo + i0, n, &mut y_buf), qos2));
             for (v, acc_v) in acc.iter_mut().enumerate().take(variants) {
                 let qo = qos[v];
                 let (qr, qi) = (&q.re[qo + i0..qo + i0 + n], &q.im[qo + i0..qo + i0 + n]);
@@ -1368,11 +1512,11 @@ mod timing {
         let mut rotated = vec![0.0; na * n * n];
         let mut spans = vec![(0, 0); na * n];
         let mut geo = RowGeometry::default();
-        let src = |a: usize| (&prepared.planes[a * plen..(a + 1) * plen], prepared.bboxes[a]);
+        let src = |a: usize| prepared.plane(a, plen);
         time("rotate all channels", 200, || {
             rotate_padded(n, n, 0.3, na, src, &mut geo, &mut rotated, &mut spans)
         });
-        let src0 = |_: usize| (&prepared.planes[..plen], prepared.bboxes[0]);
+        let src0 = |_: usize| prepared.plane(0, plen);
         time("rotate occupancy", 200, || {
             rotate_padded(n, n, 0.3, 1, src0, &mut geo, &mut rotated, &mut spans)
         });
@@ -1410,7 +1554,7 @@ mod timing {
         }
         time("mac_chunked (2 variants)", 200, || {
             mac_chunked(
-                Spectra { re: &prepared.re, im: &prepared.im },
+                XSpectra::Split(Spectra { re: &prepared.re, im: &prepared.im }),
                 Spectra { re: &m.q_re, im: &m.q_im },
                 &m.offsets,
                 2,

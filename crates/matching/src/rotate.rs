@@ -24,37 +24,77 @@ pub(crate) fn padded_len(width: usize, height: usize) -> usize {
     (width + 2 * PAD) * (height + 2 * PAD)
 }
 
+/// Rows of the bands of [`pad_plane`]'s boxes.
+const BAND_ROWS: usize = 8;
+/// Zero columns that split a band's non-zero columns into two boxes.
+const BOX_GAP: usize = 8;
+
 /// Copies `src` (`width × height`) times `scale` into the middle of `dst` (a padded plane,
-/// [`padded_len`] cells, zeroed around) and returns the box of its non-zero cells.
+/// [`padded_len`] cells, zeroed around) and appends to `boxes` boxes covering its non-zero
+/// cells: per band of [`BAND_ROWS`] rows, the rows' non-zero column ranges merged where less than
+/// [`BOX_GAP`] columns apart (in increasing row, then column, order). Returns how many it
+/// appended (0 for a zero plane).
 pub(crate) fn pad_plane(
     src: &[f32],
     width: usize,
     height: usize,
     scale: f32,
     dst: &mut [f32],
-) -> Option<Bbox> {
+    boxes: &mut Vec<Bbox>,
+) -> usize {
     let pw = padded_width(width);
-    dst.fill(0.0);
-    let mut bbox: Option<Bbox> = None;
-    for (row, src_row) in src.chunks_exact(width).take(height).enumerate() {
+    // Zero the padding only: every row's middle is written below.
+    let (top, bottom) = (PAD * pw, ((height + PAD) * pw).min(dst.len()));
+    dst[..top].fill(0.0);
+    dst[bottom..].fill(0.0);
+    for row in dst[top..bottom].chunks_exact_mut(pw) {
+        row[..PAD].fill(0.0);
+        row[PAD + width..].fill(0.0);
+    }
+    let before = boxes.len();
+    // Non-zero column range and row of each non-empty row of the current band.
+    let mut band: [(usize, usize, usize); BAND_ROWS] = [(0, 0, 0); BAND_ROWS];
+    let mut n_band = 0;
+    let rows = src.chunks_exact(width).take(height);
+    let last_row = height.min(src.len() / width.max(1)).saturating_sub(1);
+    for (row, src_row) in rows.enumerate() {
         let o = (row + PAD) * pw + PAD;
         let dst_row = &mut dst[o..o + width];
-        let (mut first, mut last) = (usize::MAX, 0);
-        for (col, (d, &v)) in dst_row.iter_mut().zip(src_row).enumerate() {
+        for (d, &v) in dst_row.iter_mut().zip(src_row) {
             *d = v * scale;
-            if v != 0.0 {
-                first = first.min(col);
-                last = col;
-            }
         }
-        if first != usize::MAX {
-            bbox = Some(match bbox {
-                None => [first, last, row, row],
-                Some([x0, x1, z0, _]) => [x0.min(first), x1.max(last), z0, row],
-            });
+        // One vectorised pass for whether the row has a non-zero (the bits other than the
+        // sign), then its first and last.
+        if src_row.iter().fold(0u32, |acc, v| acc | (v.to_bits() << 1)) != 0 {
+            let first = src_row.iter().position(|&v| v != 0.0).unwrap_or(0);
+            let last = src_row.iter().rposition(|&v| v != 0.0).unwrap_or(first);
+            band[n_band] = (first, last, row);
+            n_band += 1;
+        }
+        if (row + 1) % BAND_ROWS == 0 || row == last_row {
+            band_boxes(&mut band[..n_band], boxes);
+            n_band = 0;
         }
     }
-    bbox
+    boxes.len() - before
+}
+
+/// Merges the row ranges `(first, last, row)` of one band into boxes appended to `boxes`.
+fn band_boxes(band: &mut [(usize, usize, usize)], boxes: &mut Vec<Bbox>) {
+    band.sort_unstable_by_key(|r| r.0);
+    let mut current: Option<Bbox> = None;
+    for &(first, last, row) in band.iter() {
+        current = match current {
+            Some([x0, x1, z0, z1]) if first <= x1 + BOX_GAP => {
+                Some([x0, x1.max(last), z0.min(row), z1.max(row)])
+            }
+            other => {
+                boxes.extend(other);
+                Some([first, last, row, row])
+            }
+        };
+    }
+    boxes.extend(current);
 }
 
 /// Per-row scratch of [`rotate_padded`]: source index and bilinear weights of each column,
@@ -64,11 +104,14 @@ pub(crate) struct RowGeometry {
     idx: Vec<u32>,
     ax: Vec<f32>,
     az: Vec<f32>,
+    /// Output rows `[lo, hi)` that may touch each box of each plane, planes one after another.
+    box_rows: Vec<(usize, usize)>,
 }
 
 /// [`rotate_plane`] of `n` padded planes at once (plane `a` is `source(a)`: the padded plane
-/// and its non-zero box). Output plane `a` is `dst[a·w·h..]`, valid only within its row spans
-/// `spans[a·h + row]`, i.e. it is zero outside them (cells there are not written). The sampling
+/// and the boxes covering its non-zero cells, see [`pad_plane`]). Output plane `a` is
+/// `dst[a·w·h..]`, valid only within its row spans `spans[a·h + row]`, i.e. it is zero outside
+/// them (cells there are not written); a row's span is the hull of its boxes' spans. The sampling
 /// geometry of each row is computed once for all planes and, like the values, depends only on
 /// the plane and the yaw (not on which other planes are rotated along).
 #[allow(clippy::too_many_arguments)]
@@ -78,7 +121,7 @@ pub(crate) fn rotate_padded<'a>(
     height: usize,
     yaw_rad: f64,
     n: usize,
-    source: impl Fn(usize) -> (&'a [f32], Option<Bbox>),
+    source: impl Fn(usize) -> (&'a [f32], &'a [Bbox]),
     geometry: &mut RowGeometry,
     dst: &mut [f32],
     spans: &mut [Span],
@@ -99,6 +142,25 @@ pub(crate) fn rotate_padded<'a>(
     let cz = h as f64 / 2.0 - 0.5;
     let pad = PAD as f64;
     let (dx, dz) = (c as f32, -s as f32);
+    // Column steps' reciprocals for [`column_span`] (infinite for a step of zero).
+    let inverse = |d: f64| if d.abs() < 1e-9 { f64::INFINITY } else { 1.0 / d };
+    let (inv_x, inv_z) = (inverse(c), inverse(-s));
+    // Output row of body point (X, Z) (unpadded source cells): v + cz with v = s (X − cx) +
+    // c (Z − cz); a sample touches box [x0, x1, z0, z1] only if its source point lies in
+    // [x0 − 1, x1 + 1] × [z0 − 1, z1 + 1] (see below), widened by two rows for round-off.
+    geometry.box_rows.clear();
+    for a in 0..n {
+        for &[x0, x1, z0, z1] in source(a).1 {
+            let (xl, xh) = (x0 as f64 - 1.0 - cx, x1 as f64 + 1.0 - cx);
+            let (zl, zh) = (z0 as f64 - 1.0 - cz, z1 as f64 + 1.0 - cz);
+            let v = [s * xl + c * zl, s * xl + c * zh, s * xh + c * zl, s * xh + c * zh];
+            let (vmin, vmax) =
+                v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, u), &x| (l.min(x), u.max(x)));
+            let lo = ((vmin + cz).clamp(-4.0, h as f64 + 4.0) as i64 - 2).clamp(0, h as i64) as usize;
+            let hi = ((vmax + cz).clamp(-4.0, h as f64 + 4.0) as i64 + 3).clamp(0, h as i64) as usize;
+            geometry.box_rows.push((lo, hi));
+        }
+    }
     for row in 0..h {
         let v = row as f64 - cz;
         // Padded source coordinates of column 0 of this row; each column step adds (c, −s).
@@ -106,17 +168,27 @@ pub(crate) fn rotate_padded<'a>(
         let sz0 = cx * s + v * c + cz + pad;
         // Each plane's span, and their union.
         let (mut ulo, mut uhi) = (w, 0);
+        let mut b = 0;
         for a in 0..n {
-            let span = match source(a).1 {
-                None => (0, 0),
-                Some([x0, x1, z0, z1]) => {
-                    // The sample touches the box iff floor(f) ∈ [lo − 1, hi], i.e. f ∈ [lo − 1, hi + 1).
-                    let (lx, hx) = column_span(sx0, c, x0 as f64 - 1.0 + pad, x1 as f64 + 1.0 + pad, w);
-                    let (lz, hz) = column_span(sz0, -s, z0 as f64 - 1.0 + pad, z1 as f64 + 1.0 + pad, w);
-                    let (lo, hi) = (lx.max(lz), hx.min(hz));
-                    if lo < hi { (lo, hi) } else { (0, 0) }
+            let boxes = source(a).1;
+            let rows = &geometry.box_rows[b..b + boxes.len()];
+            b += boxes.len();
+            // The hull of the plane's boxes' spans on this row.
+            let (mut plo, mut phi) = (w, 0);
+            for (&[x0, x1, z0, z1], &(rlo, rhi)) in boxes.iter().zip(rows) {
+                if row < rlo || row >= rhi {
+                    continue;
                 }
-            };
+                // The sample touches the box iff floor(f) ∈ [lo − 1, hi], i.e. f ∈ [lo − 1, hi + 1).
+                let (lx, hx) = column_span(sx0, inv_x, x0 as f64 - 1.0 + pad, x1 as f64 + 1.0 + pad, w);
+                let (lz, hz) = column_span(sz0, inv_z, z0 as f64 - 1.0 + pad, z1 as f64 + 1.0 + pad, w);
+                let (lo, hi) = (lx.max(lz), hx.min(hz));
+                if lo < hi {
+                    plo = plo.min(lo);
+                    phi = phi.max(hi);
+                }
+            }
+            let span = if plo < phi { (plo, phi) } else { (0, 0) };
             spans[a * h + row] = (span.0 as u32, span.1 as u32);
             if span.0 < span.1 {
                 ulo = ulo.min(span.0);
@@ -207,20 +279,20 @@ fn floor_magic(g: f32) -> (u32, f32) {
     (n, t - 8_388_608.0)
 }
 
+/// The columns `col ∈ [lo, hi)` of `0..cols` for which `a + col · d` may lie in `[low, high)`,
+/// `inv_d` being `1 / d` (infinite for a step of zero): the exact set widened by one or two
+/// columns on each side.
 #[inline(always)]
-/// The columns `col ∈ [lo, hi)` of `0..cols` for which `a + col · d` may lie in `[low, high)`:
-/// the exact set widened by one or two columns on each side.
-fn column_span(a: f64, d: f64, low: f64, high: f64, cols: usize) -> (usize, usize) {
-    if d.abs() < 1e-9 {
+fn column_span(a: f64, inv_d: f64, low: f64, high: f64, cols: usize) -> (usize, usize) {
+    if inv_d.is_infinite() {
         return if a >= low - 1.0 && a < high + 1.0 { (0, cols) } else { (0, 0) };
     }
-    let (t0, t1) = ((low - a) / d, (high - a) / d);
+    let (t0, t1) = ((low - a) * inv_d, (high - a) * inv_d);
     let (t0, t1) = (t0.min(t1), t0.max(t1));
-    // Truncation is within a column of floor and ceil (`floor` is a libm call on baseline
-    // x86-64), so widen by one more column.
-    let c = cols as f64;
-    let lo = (t0.clamp(-4.0, c + 4.0) as i64 - 2).clamp(0, cols as i64) as usize;
-    let hi = (t1.clamp(-4.0, c + 4.0) as i64 + 3).clamp(0, cols as i64) as usize;
+    // Truncation (`floor` is a libm call on baseline x86-64) and the rounding of the reciprocal
+    // are within a column of the exact bounds, so widen by one more column; the casts saturate.
+    let lo = ((t0 - 2.0) as usize).min(cols);
+    let hi = ((t1 + 3.0) as usize).min(cols);
     if hi <= lo { (0, 0) } else { (lo, hi) }
 }
 
@@ -238,11 +310,12 @@ pub fn rotate_plane(src: &[f32], width: usize, height: usize, yaw_rad: f64, dst:
         return;
     }
     let mut padded = vec![0.0f32; padded_len(width, height)];
-    let bbox = pad_plane(&src[..n], width, height, 1.0, &mut padded);
+    let mut boxes = Vec::new();
+    pad_plane(&src[..n], width, height, 1.0, &mut padded, &mut boxes);
     let mut spans = vec![(0u32, 0u32); height];
     let mut geometry = RowGeometry::default();
     let dst = &mut dst[..n];
-    rotate_padded(width, height, yaw_rad, 1, |_| (&padded, bbox), &mut geometry, dst, &mut spans);
+    rotate_padded(width, height, yaw_rad, 1, |_| (&padded, &boxes), &mut geometry, dst, &mut spans);
     for (row, &(lo, hi)) in dst.chunks_exact_mut(width).zip(&spans) {
         let (lo, hi) = (lo as usize, hi as usize);
         if lo >= hi {
@@ -316,6 +389,43 @@ mod tests {
                 rotate_plane(&src, w, h, yaw, &mut dst);
                 for (i, (a, b)) in dst.iter().zip(naive(&src, w, h, yaw)).enumerate() {
                     assert!((a - b).abs() < 1e-4, "{w}×{h} yaw {yaw} cell {i}: {a} vs {b}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sparse_planes_equal_the_textbook_resampler() {
+        // Scattered cells and blobs: several boxes per band, empty bands between them.
+        let mut rng = Rng::new(23);
+        for &(w, h) in &[(40usize, 40usize), (33, 21)] {
+            for _ in 0..10 {
+                let mut src = vec![0.0f32; w * h];
+                for _ in 0..4 {
+                    let (bx, bz, s) = (rng.below(w), rng.below(h), 1 + rng.below(4));
+                    for r in bz..(bz + s).min(h) {
+                        for c in bx..(bx + s).min(w) {
+                            src[r * w + c] = rng.uniform(-1.0, 2.0) as f32;
+                        }
+                    }
+                }
+                let mut boxes = Vec::new();
+                let mut padded = vec![0.0; padded_len(w, h)];
+                pad_plane(&src, w, h, 1.0, &mut padded, &mut boxes);
+                for (i, &v) in src.iter().enumerate() {
+                    let (c, r) = (i % w, i / w);
+                    let inside = boxes
+                        .iter()
+                        .any(|&[x0, x1, z0, z1]| (x0..=x1).contains(&c) && (z0..=z1).contains(&r));
+                    assert!(v == 0.0 || inside, "cell {c},{r} outside the boxes");
+                }
+                let mut dst = vec![0.0; w * h];
+                for _ in 0..8 {
+                    let yaw = rng.uniform(-7.0, 7.0);
+                    rotate_plane(&src, w, h, yaw, &mut dst);
+                    for (i, (a, b)) in dst.iter().zip(naive(&src, w, h, yaw)).enumerate() {
+                        assert!((a - b).abs() < 1e-4, "{w}×{h} yaw {yaw} cell {i}: {a} vs {b}");
+                    }
                 }
             }
         }

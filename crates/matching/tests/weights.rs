@@ -76,3 +76,39 @@ fn empty_channels_are_skipped_without_changing_the_result() {
     let none = m.match_prepared(&[&zero, &query[0], &zero, &zero, &query[1]], &prepared).unwrap();
     assert_eq!((none.score, none.confidence), (0.0, 0.0));
 }
+
+#[test]
+fn from_scratch_equals_prepared_exactly_with_sparse_channels() {
+    // A dense signed channel and sparse blob channels (several boxes per band), one empty.
+    let n = 48;
+    let grid = LocalGrid::new(n, n, 0.05);
+    let mut rng = Rng::new(31);
+    let map = |rng: &mut Rng| -> Vec<Vec<f32>> {
+        let mut planes = vec![vec![0.0f32; n * n]; 4];
+        for (i, v) in planes[0].iter_mut().enumerate() {
+            let (x, z) = ((i % n) as f64 - 23.5, (i / n) as f64 - 23.5);
+            if x.hypot(z) < 20.0 {
+                *v = if rng.chance(0.2) { 2.0 } else { -0.7 };
+            }
+        }
+        for plane in planes.iter_mut().skip(1).take(2) {
+            for _ in 0..3 {
+                let (bx, bz) = (rng.below(n - 5), rng.below(n - 5));
+                for r in bz..bz + 5 {
+                    for c in bx..bx + 5 {
+                        plane[r * n + c] = rng.uniform(0.5, 3.0) as f32;
+                    }
+                }
+            }
+        }
+        planes
+    };
+    let (a, b) = (map(&mut rng), map(&mut rng));
+    let weights = [1.0, 0.5, 0.7, 1.0];
+    let mut m = Matcher::new(grid, MatchConfig::default()).unwrap();
+    let scratch = m.match_maps(&refs(&a), &refs(&b), &weights).unwrap();
+    let volume = m.score_volume().clone();
+    let prepared = m.prepare(&refs(&a), &weights).unwrap();
+    assert_eq!(m.match_prepared(&refs(&b), &prepared).unwrap(), scratch);
+    assert_eq!(m.score_volume(), &volume);
+}
