@@ -730,6 +730,21 @@ impl<'a> Furnisher<'a> {
 
     /// A vase on a surface of room `r` (any room when `r` is `None`), preferring `kinds` in order.
     fn vase_on(&mut self, r: Option<usize>, kinds: &[SurfaceKind]) -> bool {
+        self.small_object_on(r, kinds, ObjectClass::Vase, 8, false, |rng| m::vase(rng, false))
+    }
+
+    /// Places an object of `class` made by `make` (a fresh one per surface tried) on a surface of
+    /// room `r` (any room for `None`), trying the surface kinds in order, `tries` placements per
+    /// surface; `back_to_wall` centres the object's depth on the surface's back edge (local z = 0).
+    fn small_object_on(
+        &mut self,
+        r: Option<usize>,
+        kinds: &[SurfaceKind],
+        class: ObjectClass,
+        tries: usize,
+        back_to_wall: bool,
+        make: impl Fn(&mut Rng) -> Obj,
+    ) -> bool {
         for &k in kinds {
             let cands: Vec<Surface> = self
                 .surfaces
@@ -738,8 +753,12 @@ impl<'a> Furnisher<'a> {
                 .copied()
                 .collect();
             for s in cands {
-                let o = m::vase(&mut self.rng, false);
-                if self.try_on(&Self::one(o, Label::Class(ObjectClass::Vase)), &s, 8).is_some() {
+                let mut o = make(&mut self.rng);
+                if back_to_wall {
+                    let (lo, hi) = o.bounds();
+                    o = o.transformed(&at(0.0, 0.0, -(lo.z + hi.z) / 2.0));
+                }
+                if self.try_on(&Self::one(o, Label::Class(class)), &s, tries).is_some() {
                     return true;
                 }
             }
@@ -916,24 +935,9 @@ impl<'a> Furnisher<'a> {
     }
 
     fn microwave(&mut self, r: Option<usize>) -> bool {
-        for kind in [SurfaceKind::Counter, SurfaceKind::Cabinet, SurfaceKind::Table] {
-            let cands: Vec<Surface> = self
-                .surfaces
-                .iter()
-                .filter(|s| s.kind == kind && r.is_none_or(|r| s.room == r))
-                .copied()
-                .collect();
-            for s in cands {
-                let o = m::microwave(&mut self.rng);
-                // Back to the wall: the surface's frame has its back at local z = 0.
-                let (lo, hi) = o.bounds();
-                let o = o.transformed(&at(0.0, 0.0, -(lo.z + hi.z) / 2.0));
-                if self.try_on(&Self::one(o, Label::Class(ObjectClass::Microwave)), &s, 10).is_some() {
-                    return true;
-                }
-            }
-        }
-        false
+        // Back to the wall: the surface's frame has its back at local z = 0.
+        let kinds = [SurfaceKind::Counter, SurfaceKind::Cabinet, SurfaceKind::Table];
+        self.small_object_on(r, &kinds, ObjectClass::Microwave, 10, true, m::microwave)
     }
 
     /// A dining table with chairs around it; `attempt_from` skips the larger sizes.
@@ -1085,23 +1089,7 @@ impl<'a> Furnisher<'a> {
     }
 
     fn laptop_on(&mut self, r: Option<usize>, kinds: &[SurfaceKind]) -> bool {
-        for &k in kinds {
-            let cands: Vec<Surface> = self
-                .surfaces
-                .iter()
-                .filter(|s| s.kind == k && r.is_none_or(|r| s.room == r))
-                .copied()
-                .collect();
-            for s in cands {
-                let o = m::laptop(&mut self.rng);
-                let (lo, hi) = o.bounds();
-                let o = o.transformed(&at(0.0, 0.0, -(lo.z + hi.z) / 2.0));
-                if self.try_on(&Self::one(o, Label::Class(ObjectClass::Laptop)), &s, 10).is_some() {
-                    return true;
-                }
-            }
-        }
-        false
+        self.small_object_on(r, kinds, ObjectClass::Laptop, 10, true, m::laptop)
     }
 
     fn bedroom(&mut self, r: usize, master: bool) {
