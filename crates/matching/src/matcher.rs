@@ -560,14 +560,13 @@ impl Matcher {
         Ok(())
     }
 
-    /// Fills `self.fine_map` with the (centred, masked) correlation at an arbitrary yaw.
-    fn fine(&mut self, prepared: &PreparedMap, yaw: f64) -> Result<(), MatchError> {
+    /// Resamples the active reference planes of `prepared` at `yaw` into `self.rotated` (with
+    /// their row spans), for the refinement's FFT and hill-climbing paths alike.
+    fn rotate_reference(&mut self, prepared: &PreparedMap, yaw: f64) {
         let (w, h) = (self.grid.width, self.grid.height);
-        let cells = w * h;
-        let len = self.len;
         let plen = padded_len(w, h);
         let n_pairs = self.pairs.len();
-        self.rotated.resize(n_pairs * cells, 0.0);
+        self.rotated.resize(n_pairs * w * h, 0.0);
         self.rotated_spans.resize(n_pairs * h, (0, 0));
         let pairs = &self.pairs;
         let source = |slot: usize| prepared.plane(pairs[slot].0, plen);
@@ -581,6 +580,15 @@ impl Matcher {
             &mut self.rotated,
             &mut self.rotated_spans,
         );
+    }
+
+    /// Fills `self.fine_map` with the (centred, masked) correlation at an arbitrary yaw.
+    fn fine(&mut self, prepared: &PreparedMap, yaw: f64) -> Result<(), MatchError> {
+        let (w, h) = (self.grid.width, self.grid.height);
+        let cells = w * h;
+        let len = self.len;
+        let n_pairs = self.pairs.len();
+        self.rotate_reference(prepared, yaw);
         self.a_re.fill(0.0);
         self.a_im.fill(0.0);
         for slot in 0..n_pairs {
@@ -620,10 +628,6 @@ impl Matcher {
         expected: [f64; 2],
         radius: f64,
     ) -> Option<Peak> {
-        let (w, h) = (self.grid.width, self.grid.height);
-        let cells = w * h;
-        let plen = padded_len(w, h);
-        let n_pairs = self.pairs.len();
         let in_window = |sx: i32, sz: i32| {
             let (dx, dz) = (sx as f64 - expected[0], sz as f64 - expected[1]);
             dx * dx + dz * dz <= radius * radius
@@ -632,20 +636,7 @@ impl Matcher {
         if !in_window(start.0, start.1) || !self.searched(start.0, start.1) {
             return None;
         }
-        self.rotated.resize(n_pairs * cells, 0.0);
-        self.rotated_spans.resize(n_pairs * h, (0, 0));
-        let pairs = &self.pairs;
-        let source = |slot: usize| prepared.plane(pairs[slot].0, plen);
-        rotate_padded(
-            w,
-            h,
-            yaw,
-            n_pairs,
-            source,
-            &mut self.geometry,
-            &mut self.rotated,
-            &mut self.rotated_spans,
-        );
+        self.rotate_reference(prepared, yaw);
         self.visited.clear();
         let mut current = Peak { value: self.shift_score(query, start.0, start.1), sx: start.0, sz: start.1 };
         self.visited.push(current);
@@ -1435,139 +1426,5 @@ mod tests {
         let f = |x: f64| -((x - 0.3) * (x - 0.3)) as f32;
         assert!((parabola_offset(f(-1.0), f(0.0), f(1.0)) - 0.3).abs() < 1e-5);
         assert_eq!(parabola_offset(1.0, 0.0, 1.0), 0.0);
-    }
-}
-
-#[cfg(test)]
-mod timing {
-    use super::*;
-    use std::time::Instant;
-    use tlo2m_core::Rng;
-
-    fn map(rng: &mut Rng, size: usize, classes: usize) -> Vec<Vec<f32>> {
-        let mut planes = vec![vec![0.0f32; size * size]; 15];
-        let c = size as f64 / 2.0;
-        let view = 0.44 * size as f64;
-        for r in 0..size {
-            for col in 0..size {
-                let (x, z) = (col as f64 + 0.5 - c, r as f64 + 0.5 - c);
-                if x.hypot(z) < view {
-                    planes[0][r * size + col] = if rng.chance(0.15) { 2.0 } else { -0.7 };
-                }
-            }
-        }
-        for plane in planes.iter_mut().skip(1).take(classes) {
-            for _ in 0..3 {
-                let (bx, bz) = (rng.below(size - 8), rng.below(size - 8));
-                for r in bz..bz + 8 {
-                    for col in bx..bx + 8 {
-                        plane[r * size + col] = rng.uniform(0.5, 3.0) as f32;
-                    }
-                }
-            }
-        }
-        planes
-    }
-
-    fn time(name: &str, reps: usize, mut f: impl FnMut()) {
-        let mut best = f64::INFINITY;
-        for _ in 0..5 {
-            let t = Instant::now();
-            for _ in 0..reps {
-                f();
-            }
-            best = best.min(t.elapsed().as_secs_f64() / reps as f64);
-        }
-        println!("{name:30} {:9.1} µs", best * 1e6);
-    }
-
-    #[test]
-    #[ignore]
-    fn component_timing() {
-        let n = 128;
-        let grid = LocalGrid::new(n, n, 0.05);
-        let mut rng = Rng::new(2024);
-        let a = map(&mut rng, n, 4);
-        let b = map(&mut rng, n, 4);
-        let (ra, rb): (Vec<&[f32]>, Vec<&[f32]>) =
-            (a.iter().map(|p| p.as_slice()).collect(), b.iter().map(|p| p.as_slice()).collect());
-        let weights = vec![1.0f32; 15];
-        let mut m = Matcher::new(grid, MatchConfig::default()).unwrap();
-        let prepared = m.prepare(&ra, &weights).unwrap();
-        time("prepare", 20, || {
-            let _ = m.prepare(&ra, &weights).unwrap();
-        });
-        time("match_prepared", 20, || {
-            let _ = m.match_prepared(&rb, &prepared).unwrap();
-        });
-        time("match_maps", 20, || {
-            let _ = m.match_maps(&ra, &rb, &weights).unwrap();
-        });
-        let mut m0 = Matcher::new(grid, MatchConfig { refine_levels: 0, ..MatchConfig::default() }).unwrap();
-        time("match_prepared levels 0", 20, || {
-            let _ = m0.match_prepared(&rb, &prepared).unwrap();
-        });
-        let na = prepared.active.len();
-        let plen = padded_len(n, n);
-        let mut rotated = vec![0.0; na * n * n];
-        let mut spans = vec![(0, 0); na * n];
-        let mut geo = RowGeometry::default();
-        let src = |a: usize| prepared.plane(a, plen);
-        time("rotate all channels", 200, || {
-            rotate_padded(n, n, 0.3, na, src, &mut geo, &mut rotated, &mut spans)
-        });
-        let src0 = |_: usize| prepared.plane(0, plen);
-        time("rotate occupancy", 200, || {
-            rotate_padded(n, n, 0.3, 1, src0, &mut geo, &mut rotated, &mut spans)
-        });
-        let mut samples = 0;
-        for &(lo, hi) in &spans[..n] {
-            samples += (hi - lo) as usize;
-        }
-        println!("occupancy samples {samples}");
-        let mut spec = vec![Complex::new(0.0, 0.0); m.len];
-        time("fft forward occupancy", 200, || {
-            m.fft.forward(&rotated[..n * n], n, n, Some(&spans[..n]), &mut spec).unwrap()
-        });
-        time("fft forward full", 200, || m.fft.forward(&rotated[..n * n], n, n, None, &mut spec).unwrap());
-        let mut corr = vec![0.0; n * n];
-        time("fft inverse", 200, || {
-            spec.iter_mut().for_each(|z| *z = Complex::new(0.01, 0.0));
-            m.fft.inverse(&mut spec, &mut corr).unwrap()
-        });
-        time("check_map", 200, || check_map(&rb, "q", 15, grid, &mut m.nonzero).unwrap());
-        m.match_prepared(&rb, &prepared).unwrap();
-        time("coarse", 50, || m.coarse(&rb, &prepared).unwrap());
-        time("finish", 50, || {
-            let _ = m.finish(&rb, &prepared).unwrap();
-        });
-        time("fine", 50, || m.fine(&prepared, 0.3).unwrap());
-        time("confidence", 50, || {
-            let _ = m.confidence(3, m.rot_best[3]);
-        });
-        let n_active = prepared.active.len();
-        let len = m.len;
-        m.offsets.clear();
-        let np = m.pairs.len();
-        for (slot, &(a, _)) in m.pairs.iter().enumerate() {
-            m.offsets.push(((n_active + a) * len, [slot * len, (np + slot) * len]));
-        }
-        time("mac_chunked (2 variants)", 200, || {
-            mac_chunked(
-                XSpectra::Split(Spectra { re: &prepared.re, im: &prepared.im }),
-                Spectra { re: &m.q_re, im: &m.q_im },
-                &m.offsets,
-                2,
-                len,
-                Some(Spectra { re: &m.phase_re, im: &m.phase_im }),
-                &mut m.outs,
-            )
-        });
-        time("corr_into_volume R0", 200, || m.correlation_into_volume(1, Turn::R0, 0).unwrap());
-        time("corr_into_volume R90", 200, || m.correlation_into_volume(1, Turn::R90, 0).unwrap());
-        let ranges = m.ranges.clone();
-        time("scan", 200, || {
-            let _ = scan(&m.corr, n, n, false, false, &ranges, &mut m.fine_map);
-        });
     }
 }
