@@ -30,6 +30,10 @@ enum Command {
     O2m(cmd::o2m::Args),
     /// Time the kernels on a fixed seeded workload.
     Perf(cmd::perf::Args),
+    /// Walk out and home in one scene with one method.
+    Home(cmd::home::Args),
+    /// The homing benchmark (paper Table I) over seeded episodes.
+    Bench(cmd::bench::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -41,6 +45,8 @@ fn main() -> std::process::ExitCode {
         Command::Eval(c) => cmd::eval::run(c),
         Command::O2m(a) => cmd::o2m::run(a),
         Command::Perf(a) => cmd::perf::run(a),
+        Command::Home(a) => cmd::home::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

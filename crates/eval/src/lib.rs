@@ -3,6 +3,8 @@
 //! the agent would observe, and scores the result against the truth.
 #![deny(missing_docs)]
 
+pub mod bench;
+pub mod homing;
 pub mod localization;
 pub mod pairs;
 pub mod stats;

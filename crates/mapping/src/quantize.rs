@@ -112,8 +112,13 @@ impl QuantizedO2m {
         let config_bytes = bytes.get(9..9 + len).ok_or_else(|| bad("truncated config".into()))?;
         let config: O2mConfig =
             serde_json::from_slice(config_bytes).map_err(|e| bad(format!("config: {e}")))?;
+        Self::from_codes(config, bytes[9 + len..].to_vec())
+    }
+
+    /// A quantised map from its config and codes (in the layout of [`O2m::log_odds`]), checking
+    /// the config and the number of codes.
+    pub fn from_codes(config: O2mConfig, codes: Vec<u8>) -> Result<Self> {
         config.validate()?;
-        let codes = bytes[9 + len..].to_vec();
         let expected = crate::o2m::NUM_CHANNELS * config.grid.len();
         if codes.len() != expected {
             return Err(MappingError::SizeMismatch {

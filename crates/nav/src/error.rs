@@ -22,6 +22,19 @@ pub enum NavError {
         /// What is wrong.
         message: String,
     },
+    /// Settings that cannot work.
+    #[error("invalid settings: {0}")]
+    Config(String),
+    /// A map could not be built or matched (the mapping or matching crate's message).
+    #[error("{0}")]
+    Map(String),
+}
+
+impl NavError {
+    /// Wraps an error of the mapping or matching crates.
+    pub(crate) fn mapping(e: impl std::fmt::Display) -> Self {
+        NavError::Map(e.to_string())
+    }
 }
 
 /// Result alias of this crate.

@@ -14,9 +14,8 @@
 //! change, never the true pose). Edges hold the dead-reckoned relative pose between consecutive
 //! nodes and a standard deviation that grows with the distance walked between them.
 //!
-//! The learned rules (φ: localizability, ψ: similarity) enter through [`NodeRule`]; until the
-//! networks exist, [`NodeRule::DistanceOnly`] opens a node whenever `dist ≥ th_dist` (the
-//! `distance_only` variant).
+//! The learned rules (φ: localizability, ψ: similarity) enter through [`NodeRule`];
+//! [`NodeRule::DistanceOnly`] opens a node whenever `dist ≥ th_dist` (the `distance_only` variant).
 
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{Action, Se2};
@@ -41,12 +40,31 @@ impl DeadReckoning {
     }
 }
 
-/// How a new node is decided once `dist ≥ th_dist`.
+/// How a new node is decided once `dist ≥ th_dist` (Algorithm 1's inner `if`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NodeRule {
-    /// Always open a node (φ ≡ 1).
+    /// Always open a node (φ ≡ 1): the `distance_only` variant, and the rule of every method
+    /// until the learned networks are loaded.
     DistanceOnly,
+    /// `φ(I(t_k)) = 1` (the `phi_only` ablation).
+    Localizability,
+    /// `S(t_k, LastNode) < th_sim` (the `psi_only` ablation).
+    Similarity,
+    /// `φ(I(t_k)) = 1 or S(t_k, LastNode) < th_sim`: Algorithm 1 as printed (`tlo2m`).
+    LocalizabilityOrSimilarity,
+}
+
+impl NodeRule {
+    /// Whether the rule asks φ.
+    pub fn uses_phi(self) -> bool {
+        matches!(self, NodeRule::Localizability | NodeRule::LocalizabilityOrSimilarity)
+    }
+
+    /// Whether the rule asks ψ.
+    pub fn uses_psi(self) -> bool {
+        matches!(self, NodeRule::Similarity | NodeRule::LocalizabilityOrSimilarity)
+    }
 }
 
 /// Node-selection settings.
@@ -57,15 +75,18 @@ pub struct SelectionConfig {
     pub th_dist_m: f64,
     /// The rule applied beyond `th_dist`.
     pub rule: NodeRule,
+    /// `th_sim`: with ψ, a place whose similarity to the last node is below this opens a node.
+    pub th_sim: f32,
     /// Edge uncertainty: standard deviation per metre walked, metres.
     pub edge_sigma_per_m: f64,
 }
 
 impl Default for SelectionConfig {
     /// `th_dist` 1.5 m (six forward steps): a starting value, to be tuned on training houses
-    /// against the paper's sparsity of about 0.1 nodes per action.
+    /// against the paper's sparsity of about 0.1 nodes per action; `th_sim` 0.5 (S = ½ is a
+    /// cosine of 0 between the embeddings).
     fn default() -> Self {
-        Self { th_dist_m: 1.5, rule: NodeRule::DistanceOnly, edge_sigma_per_m: 0.1 }
+        Self { th_dist_m: 1.5, rule: NodeRule::DistanceOnly, th_sim: 0.5, edge_sigma_per_m: 0.1 }
     }
 }
 
@@ -115,61 +136,141 @@ impl Selection {
     }
 }
 
-/// Runs Algorithm 1 over a walk given as its commanded actions (`actions[k]` follows observation
-/// k; observation k+1 is taken after it) and bumper flags (`bumped[k+1]`: the action after
-/// observation k was blocked). Only dead reckoning is used.
-pub fn select_nodes(actions: &[Action], bumped: &[bool], config: &SelectionConfig) -> Selection {
-    let n = actions.len();
-    let mut dr = DeadReckoning::default();
-    let mut poses = Vec::with_capacity(n);
-    let mut walked = Vec::with_capacity(n);
-    for (k, &action) in actions.iter().enumerate() {
-        poses.push(dr.pose);
-        walked.push(dr.walked_m);
-        dr.step(action, bumped.get(k + 1).copied().unwrap_or(false));
+/// Algorithm 1 run online, one observation at a time, as the agent walks: call
+/// [`Selector::observe`] for each observation (taken at the current dead-reckoned pose), then
+/// [`Selector::moved`] with the action commanded after it, and [`Selector::finish`] at the end.
+#[derive(Clone, Debug)]
+pub struct Selector {
+    config: SelectionConfig,
+    dr: DeadReckoning,
+    /// Distance walked when each node opened.
+    node_walked: Vec<f64>,
+    sel: Selection,
+    /// Pose and distance walked of the last observation.
+    last: (Se2, f64),
+}
+
+impl Selector {
+    /// A selector before the first observation.
+    pub fn new(config: SelectionConfig) -> Self {
+        Self {
+            config,
+            dr: DeadReckoning::default(),
+            node_walked: Vec::new(),
+            sel: Selection {
+                assignments: Vec::new(),
+                node_poses: Vec::new(),
+                node_frames: Vec::new(),
+                edges: Vec::new(),
+            },
+            last: (Se2::IDENTITY, 0.0),
+        }
     }
-    let mut sel = Selection {
-        assignments: Vec::with_capacity(n),
-        node_poses: Vec::new(),
-        node_frames: Vec::new(),
-        edges: Vec::new(),
-    };
-    if n == 0 {
-        return sel;
+
+    /// The settings.
+    pub fn config(&self) -> &SelectionConfig {
+        &self.config
     }
-    let open = |sel: &mut Selection, k: usize| {
-        let id = sel.node_poses.len();
-        if let (Some(&prev), Some(&pf)) = (sel.node_poses.last(), sel.node_frames.last()) {
-            sel.edges.push(Edge {
+
+    /// The believed pose now (frame of the first observation).
+    pub fn pose(&self) -> Se2 {
+        self.dr.pose
+    }
+
+    /// The selection so far.
+    pub fn selection(&self) -> &Selection {
+        &self.sel
+    }
+
+    /// The distance from the current pose to the last node's centre, or `None` before the first
+    /// observation: what `dist(t_k, LastNode)` compares with `th_dist`.
+    pub fn distance_to_last_node(&self) -> Option<f64> {
+        self.sel.node_poses.last().map(|p| p.distance_to(&self.dr.pose))
+    }
+
+    fn open(&mut self) -> Assignment {
+        let id = self.sel.node_poses.len();
+        let k = self.sel.assignments.len();
+        if let (Some(&prev), Some(&walked)) = (self.sel.node_poses.last(), self.node_walked.last()) {
+            self.sel.edges.push(Edge {
                 from: id - 1,
                 to: id,
-                from_to: prev.inverse().compose(&poses[k]),
-                sigma_m: config.edge_sigma_per_m * (walked[k] - walked[pf]),
+                from_to: prev.inverse().compose(&self.dr.pose),
+                sigma_m: self.config.edge_sigma_per_m * (self.dr.walked_m - walked),
             });
         }
-        sel.node_poses.push(poses[k]);
-        sel.node_frames.push(k);
-        sel.assignments.push(Assignment::Opens(id));
-    };
-    open(&mut sel, 0);
-    for (k, pose) in poses.iter().enumerate().skip(1) {
-        let last = sel.node_frames.len() - 1;
-        let d = pose.distance_to(&sel.node_poses[last]);
-        if d < config.th_dist_m {
-            sel.assignments.push(Assignment::FusedInto(last));
-        } else {
-            match config.rule {
-                NodeRule::DistanceOnly => open(&mut sel, k),
+        self.sel.node_poses.push(self.dr.pose);
+        self.sel.node_frames.push(k);
+        self.node_walked.push(self.dr.walked_m);
+        Assignment::Opens(id)
+    }
+
+    /// Decides the observation taken at the current pose. `rule_opens` is asked only beyond
+    /// `th_dist` and only for the learned rules (it evaluates φ and/or ψ).
+    pub fn observe(&mut self, rule_opens: impl FnOnce() -> bool) -> Assignment {
+        self.last = (self.dr.pose, self.dr.walked_m);
+        // Paper: `o_c ← o(t_1); N ← N ∪ o(t_1); LastNode ← t_1`.
+        let a = match self.distance_to_last_node() {
+            None => self.open(),
+            // Paper: `if dist(t_k, LastNode) < th_dist then o_c ← Integrate(o_c, o(t_k))`.
+            Some(d) if d < self.config.th_dist_m => Assignment::FusedInto(self.sel.node_poses.len() - 1),
+            // Paper: `else if L̂(I(t_k)) == 1 or S(t_k, LastNode) < th_sim then N ← N ∪ o_c,
+            // LastNode ← t_k`.
+            Some(_) => {
+                if self.config.rule == NodeRule::DistanceOnly || rule_opens() {
+                    self.open()
+                } else {
+                    Assignment::Dropped
+                }
             }
+        };
+        self.sel.assignments.push(a);
+        a
+    }
+
+    /// Advances dead reckoning by the action commanded after the last observation; `bumped`
+    /// (the bumper fired) drops its translation.
+    pub fn moved(&mut self, action: Action, bumped: bool) {
+        self.dr.step(action, bumped);
+    }
+
+    /// Ends the walk. The end must be a place the homing agent can start from (within `th_dist`
+    /// of the last node): a last observation that was dropped opens a node. Returns the selection
+    /// and whether that happened.
+    pub fn finish(mut self) -> (Selection, bool) {
+        if self.sel.assignments.last() == Some(&Assignment::Dropped) {
+            self.sel.assignments.pop();
+            let (pose, walked) = self.last;
+            self.dr = DeadReckoning { pose, walked_m: walked };
+            let a = self.open();
+            self.sel.assignments.push(a);
+            return (self.sel, true);
         }
+        (self.sel, false)
     }
-    // The end must be a place the homing agent can start from: within th_dist of the last node.
-    let end = n - 1;
-    if sel.assignments[end] == Assignment::Dropped {
-        sel.assignments.pop();
-        open(&mut sel, end);
+}
+
+/// Runs Algorithm 1 with the distance rule over a walk given as its commanded actions
+/// (`actions[k]` follows observation k; observation k+1 is taken after it) and bumper flags
+/// (`bumped[k+1]`: the action after observation k was blocked). Only dead reckoning is used.
+/// With a learned rule configured, `rule_opens(k)` answers for observation k.
+pub fn select_nodes_with(
+    actions: &[Action],
+    bumped: &[bool],
+    config: &SelectionConfig,
+    mut rule_opens: impl FnMut(usize) -> bool,
+) -> Selection {
+    let mut s = Selector::new(*config);
+    for (k, &action) in actions.iter().enumerate() {
+        s.observe(|| rule_opens(k));
+        s.moved(action, bumped.get(k + 1).copied().unwrap_or(false));
     }
-    sel
+    s.finish().0
+}
+
+/// [`select_nodes_with`] for the distance rule (any learned rule in `config` is answered "no").
+pub fn select_nodes(actions: &[Action], bumped: &[bool], config: &SelectionConfig) -> Selection {
+    select_nodes_with(actions, bumped, config, |_| false)
 }
 
 #[cfg(test)]
@@ -216,5 +317,33 @@ mod tests {
         let s = select_nodes(&spin, &[false; 24], &cfg);
         assert_eq!(s.nodes(), 1);
         assert!(select_nodes(&[], &[], &cfg).assignments.is_empty());
+    }
+
+    #[test]
+    fn learned_rule_drops_far_places_it_rejects_and_the_end_becomes_a_node() {
+        let mut actions = vec![Action::MoveForward; 20];
+        actions.push(Action::Stop);
+        let bumped = vec![false; actions.len()];
+        let cfg = SelectionConfig { rule: NodeRule::Localizability, ..Default::default() };
+        // φ says yes only at observation 9: observations 6..=8 are dropped (far, not unique),
+        // 9 opens node 1, 10..=14 are fused into it, 15.. are dropped, and the end (20), dropped
+        // too, becomes node 2 so that homing can start from a node.
+        let s = select_nodes_with(&actions, &bumped, &cfg, |k| k == 9);
+        assert_eq!(s.node_frames, vec![0, 9, 20]);
+        assert_eq!(s.assignments[7], Assignment::Dropped);
+        assert_eq!(s.assignments[12], Assignment::FusedInto(1));
+        assert_eq!(s.assignments[17], Assignment::Dropped);
+        assert_eq!(s.assignments[20], Assignment::Opens(2));
+        assert_eq!(s.assignments.len(), 21);
+        // Edge 1→2 spans 11 steps: its sigma grows with the distance walked.
+        assert!((s.edges[1].sigma_m - 0.1 * 11.0 * FORWARD_STEP_M).abs() < 1e-9);
+        assert!((s.edges[1].from_to.z + 11.0 * FORWARD_STEP_M).abs() < 1e-9);
+        // The rule is asked only beyond th_dist.
+        let mut asked = Vec::new();
+        let _ = select_nodes_with(&actions, &bumped, &cfg, |k| {
+            asked.push(k);
+            false
+        });
+        assert_eq!(asked.first(), Some(&6));
     }
 }

@@ -17,8 +17,17 @@
 pub mod envelope;
 mod error;
 mod graph;
+mod homing;
+mod memory;
+mod method;
 mod planner;
 
 pub use error::{NavError, Result};
-pub use graph::{Assignment, DeadReckoning, Edge, NodeRule, Selection, SelectionConfig, select_nodes};
+pub use graph::{
+    Assignment, DeadReckoning, Edge, NodeRule, Selection, SelectionConfig, Selector, select_nodes,
+    select_nodes_with,
+};
+pub use homing::{Homer, HomingConfig, HomingEvent, NodeHoming, ReverseReplay, homer_for};
+pub use memory::{MAP_FORMAT_VERSION, Memory, MemoryBuilder, MemoryConfig, ModelsIdentity, Node, PlaceJudge};
+pub use method::Method;
 pub use planner::{CellState, Path, PlannerConfig, dijkstra_reference, inflate, plan};

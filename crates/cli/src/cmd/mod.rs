@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+pub mod bench;
 pub mod eval;
+pub mod home;
 pub mod o2m;
 pub mod perf;
 pub mod record;

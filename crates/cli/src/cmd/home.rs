@@ -1,0 +1,94 @@
+//! `tlo2m home`: one outbound walk and its homing, with the episode log and a plan view.
+
+use crate::util::{create_dir, parse_detector, parse_noise, write_json};
+use anyhow::{Context, Result, anyhow};
+use std::path::PathBuf;
+use tlo2m_eval::homing::{HomingRunConfig, outbound, run_method};
+use tlo2m_nav::Method;
+use tlo2m_sequence::write_png_rgb8;
+use tlo2m_sim::{EpisodeConfig, TopDown, World};
+
+/// Walk out and home in one scene: the noisy expert walks the outbound episode of a seed, the
+/// method builds its memory from what the agent saw, then the agent homes from where the walk
+/// ended. Writes `episode.json` (every action with the true and believed pose, the node events
+/// and matches, the metrics), `map.tlo2m` (the memory) and `home.png` (the plan with the outbound
+/// walk in grey, the true homing path in blue, the believed one in orange, node centres in cyan
+/// where they truly are, the start in green).
+///
+/// Example: tlo2m home --scene house:test/0 --seed 1 --method tlo2m --out out/home
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene name or file.
+    #[arg(long)]
+    scene: String,
+    /// Episode seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Method: reverse_replay, o2m_dense, tlo2m_no_class, tlo2m, distance_only, phi_only, psi_only.
+    #[arg(long, default_value = "tlo2m")]
+    method: String,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Actuation noise model: `rpf` or `locobot`.
+    #[arg(long, default_value = "rpf")]
+    noise: String,
+    /// Noise multiplier (0 = noise-free).
+    #[arg(long, default_value_t = 1.0)]
+    noise_multiplier: f64,
+    /// Object masks: `default` (detector model) or `oracle`.
+    #[arg(long, default_value = "default")]
+    detector: String,
+}
+
+pub fn parse_method(s: &str) -> Result<Method> {
+    Method::from_name(s).ok_or_else(|| {
+        let names: Vec<_> = Method::ALL.iter().map(|m| m.name()).collect();
+        anyhow!("unknown method {s:?}: expected one of {}", names.join(", "))
+    })
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let method = parse_method(&a.method)?;
+    let config = HomingRunConfig {
+        episode: EpisodeConfig { noise: parse_noise(&a.noise, a.noise_multiplier)?, ..Default::default() },
+        detector: parse_detector(&a.detector)?,
+        ..Default::default()
+    };
+    let world = World::load(&a.scene)?;
+    let out = outbound(&world, &config, a.seed)?;
+    let (result, memory) = run_method(&world, &out, method, &config, None)?;
+    create_dir(&a.out)?;
+    memory.write_file(&a.out.join("map.tlo2m"))?;
+    write_json(&a.out.join("episode.json"), &serde_json::json!({ "config": config, "result": result }))?;
+    let mut img = TopDown::render(&world, 0.02);
+    img.draw_path(&result.outbound, [150, 150, 150]);
+    let believed: Vec<_> = result.steps.iter().map(|s| s.believed_pose).collect();
+    img.draw_path(&believed, [240, 140, 20]);
+    let mut truth: Vec<_> = result.steps.iter().map(|s| s.true_pose).collect();
+    truth.push(result.final_pose);
+    img.draw_path(&truth, [20, 60, 230]);
+    for p in &result.node_true_poses {
+        img.dot(p.x, p.z, 3, [0, 200, 220]);
+    }
+    let start = result.outbound.first().copied().context("empty episode")?;
+    img.dot(start.x, start.z, 5, [0, 160, 0]);
+    write_png_rgb8(&a.out.join("home.png"), img.spec.width, img.spec.height, &img.rgb)?;
+    println!(
+        "{} {} seed {}: {} — final distance {:.2} m, {} homing actions ({} collisions), {} nodes for {} \
+         outbound actions (sparsity {:.3}), map {} bytes, agent {:.1} ms/step",
+        world.scene.name,
+        method,
+        a.seed,
+        if result.success { "SUCCESS" } else { "failure" },
+        result.final_distance_m,
+        result.homing_actions,
+        result.collisions,
+        result.nodes,
+        result.outbound_actions,
+        result.sparsity,
+        result.map_bytes,
+        result.ms_per_step,
+    );
+    Ok(())
+}

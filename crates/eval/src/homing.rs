@@ -1,0 +1,271 @@
+//! Homing episodes: the outbound walk in the simulator, the memory each method builds from what
+//! the agent saw, then homing — the simulator moving the agent with noise and rendering what it
+//! sees, the agent deciding from its memory and observations only — and the metrics of
+//! PROTOCOL.md ("Episodes").
+//!
+//! All methods of one episode share the outbound walk and its observations (so they differ only
+//! in what they remember and how they use it) and the homing actuation-noise seed.
+
+use serde::Serialize;
+use std::time::Instant;
+use tlo2m_core::{Action, Rng, Se2};
+use tlo2m_nav::{
+    HomingConfig, HomingEvent, Memory, MemoryBuilder, MemoryConfig, Method, PlaceJudge, homer_for,
+};
+use tlo2m_sequence::Observation;
+use tlo2m_sim::{Agent, Detector, EpisodeConfig, Observer, RenderConfig, World, generate_episode};
+
+/// Stream tags of the homing phase's randomness.
+const HOMING_MOTION_STREAM: u64 = 0x484F_4D45;
+const HOMING_VIEW_STREAM: u64 = 0x4849_4557;
+
+/// Settings of a homing episode.
+#[derive(Clone, Debug, Serialize)]
+pub struct HomingRunConfig {
+    /// The outbound episode (its length and the actuation noise, used on the way back too).
+    pub episode: EpisodeConfig,
+    /// The masks' detector model.
+    pub detector: Detector,
+    /// The renderer.
+    pub render: RenderConfig,
+    /// The memory.
+    pub memory: MemoryConfig,
+    /// The homing agent.
+    pub homing: HomingConfig,
+    /// Success radius, metres (PROTOCOL.md: 0.36).
+    pub success_m: f64,
+}
+
+impl Default for HomingRunConfig {
+    fn default() -> Self {
+        Self {
+            episode: EpisodeConfig::default(),
+            detector: Detector::default(),
+            render: RenderConfig::default(),
+            memory: MemoryConfig::default(),
+            homing: HomingConfig::default(),
+            success_m: 0.36,
+        }
+    }
+}
+
+/// One homing step, as the evaluation saw it.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct StepLog {
+    /// The action commanded.
+    pub action: Action,
+    /// True pose before the action (world frame).
+    pub true_pose: Se2,
+    /// The agent's belief before the action, mapped into the world through the true start pose
+    /// (the agent believes in the frame of its first pose).
+    pub believed_pose: Se2,
+    /// Whether the action was blocked.
+    pub bumped: bool,
+}
+
+/// The outcome of one method on one episode.
+#[derive(Clone, Debug, Serialize)]
+pub struct EpisodeResult {
+    /// Scene name.
+    pub scene: String,
+    /// Episode seed.
+    pub seed: u64,
+    /// Method name.
+    pub method: String,
+    /// Outbound actions (`Stop` excluded).
+    pub outbound_actions: usize,
+    /// Nodes of the memory.
+    pub nodes: usize,
+    /// Nodes / outbound actions.
+    pub sparsity: f64,
+    /// Bytes of the memory's map file.
+    pub map_bytes: usize,
+    /// Homing actions, `Stop` included.
+    pub homing_actions: usize,
+    /// Homing actions the bumper stopped.
+    pub collisions: usize,
+    /// Whether the agent called `Stop` (rather than running out of budget).
+    pub stopped: bool,
+    /// `Stop` within the success radius of the start.
+    pub success: bool,
+    /// … within 0.2 m.
+    pub success_0_2m: bool,
+    /// … within 1.0 m.
+    pub success_1_0m: bool,
+    /// Distance from the final position to the start, metres.
+    pub final_distance_m: f64,
+    /// Geodesic distance from where homing began to the start, metres.
+    pub geodesic_m: f64,
+    /// Length actually travelled while homing, metres.
+    pub path_length_m: f64,
+    /// SPL = success · d / max(d, p).
+    pub spl: f64,
+    /// Agent compute per homing step (everything the agent did, not the simulator), ms.
+    pub ms_per_step: f64,
+    /// Agent compute to build the memory on the way out, ms per outbound observation.
+    pub build_ms_per_step: f64,
+    /// True outbound poses.
+    pub outbound: Vec<Se2>,
+    /// True poses of the observations that opened the nodes.
+    pub node_true_poses: Vec<Se2>,
+    /// Node centres as the agent believes them, mapped into the world through the true start.
+    pub node_believed_poses: Vec<Se2>,
+    /// Every homing step.
+    pub steps: Vec<StepLog>,
+    /// Final true pose.
+    pub final_pose: Se2,
+    /// The agent's events.
+    pub events: Vec<HomingEvent>,
+}
+
+/// Errors of a homing run, naming the scene and episode.
+#[derive(Debug, thiserror::Error)]
+#[error("{scene}, episode {seed}: {message}")]
+pub struct HomingError {
+    /// Scene.
+    pub scene: String,
+    /// Episode seed.
+    pub seed: u64,
+    /// What failed.
+    pub message: String,
+}
+
+/// The outbound walk with what the agent saw, shared by the methods of one episode.
+pub struct Outbound {
+    /// The episode (true poses, actions, bumper flags).
+    pub episode: tlo2m_sim::Episode,
+    /// One observation per pose.
+    pub observations: Vec<Observation>,
+}
+
+/// Draws episode `seed` in `world` and renders its observations (as `tlo2m record` does).
+pub fn outbound(world: &World, config: &HomingRunConfig, seed: u64) -> Result<Outbound, HomingError> {
+    let fail = |m: String| HomingError { scene: world.scene.name.clone(), seed, message: m };
+    let episode = generate_episode(&world.nav, &world.scene.name, &config.episode, seed)
+        .map_err(|e| fail(e.to_string()))?;
+    let observer = Observer::new(world, config.render, config.detector.clone());
+    let observations = episode
+        .poses
+        .iter()
+        .enumerate()
+        .map(|(k, pose)| observer.observe(pose, Rng::derived(seed, k as u64).next_u64()).0)
+        .collect();
+    Ok(Outbound { episode, observations })
+}
+
+/// Builds `method`'s memory from an outbound walk, as the agent would while walking: each
+/// observation, then the action commanded after it and its bumper.
+pub fn build_memory(
+    out: &Outbound,
+    method: Method,
+    config: &MemoryConfig,
+    camera: tlo2m_sequence::CameraInfo,
+    judge: Option<&mut dyn PlaceJudge>,
+) -> tlo2m_nav::Result<Memory> {
+    let ep = &out.episode;
+    let mut builder = MemoryBuilder::new(method, *config, camera, judge)?;
+    for (k, obs) in out.observations.iter().enumerate() {
+        builder.observe(obs)?;
+        let action = ep.actions[k];
+        builder.moved(action, ep.collided.get(k + 1).copied().unwrap_or(false));
+    }
+    builder.finish()
+}
+
+/// Runs `method` on an outbound walk: builds its memory, homes, and scores it.
+pub fn run_method(
+    world: &World,
+    out: &Outbound,
+    method: Method,
+    config: &HomingRunConfig,
+    judge: Option<&mut dyn PlaceJudge>,
+) -> Result<(EpisodeResult, Memory), HomingError> {
+    let ep = &out.episode;
+    let fail = |m: String| HomingError { scene: world.scene.name.clone(), seed: ep.seed, message: m };
+    let observer = Observer::new(world, config.render, config.detector.clone());
+    let camera = observer.camera_info();
+    let t0 = Instant::now();
+    let memory = build_memory(out, method, &config.memory, camera, judge).map_err(|e| fail(e.to_string()))?;
+    let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let map_bytes = memory.to_bytes().map_err(fail)?.len();
+    let start = ep.start;
+    let world_from_walk = |p: Se2| start.compose(&p);
+
+    let end = *ep.poses.last().ok_or_else(|| fail("empty outbound episode".into()))?;
+    let mut agent = Agent::new(
+        &world.nav,
+        end,
+        config.episode.noise,
+        Rng::derived(ep.seed, HOMING_MOTION_STREAM).next_u64(),
+    )
+    .map_err(|e| fail(e.to_string()))?;
+    let mut homer = homer_for(&memory, &config.homing).map_err(|e| fail(e.to_string()))?;
+    let budget = if config.homing.budget_actions > 0 {
+        config.homing.budget_actions
+    } else {
+        3 * memory.outbound_actions().max(1)
+    };
+    let mut steps = Vec::new();
+    let mut bumped = false;
+    let mut agent_s = 0.0;
+    let mut path_length_m = 0.0;
+    let mut stopped = false;
+    for k in 0..budget {
+        let pose = agent.pose();
+        let (obs, _) =
+            observer.observe(&pose, Rng::derived(ep.seed ^ HOMING_VIEW_STREAM, k as u64).next_u64());
+        let t = Instant::now();
+        let action = homer.act(&obs, bumped).map_err(|e| fail(e.to_string()))?;
+        agent_s += t.elapsed().as_secs_f64();
+        let believed = world_from_walk(homer.believed_pose());
+        if action == Action::Stop {
+            steps.push(StepLog { action, true_pose: pose, believed_pose: believed, bumped: false });
+            stopped = true;
+            break;
+        }
+        let o = agent.step(action);
+        path_length_m += pose.distance_to(&o.pose);
+        bumped = o.collided;
+        steps.push(StepLog { action, true_pose: pose, believed_pose: believed, bumped });
+    }
+    let final_pose = agent.pose();
+    let final_distance_m = final_pose.distance_to(&start);
+    let geodesic_m = world
+        .nav
+        .distances_from(start.x, start.z)
+        .ok()
+        .and_then(|f| f.at(end.x, end.z))
+        .unwrap_or_else(|| end.distance_to(&start));
+    let success = stopped && final_distance_m <= config.success_m;
+    let spl = if success { geodesic_m / geodesic_m.max(path_length_m).max(1e-9) } else { 0.0 };
+    let outbound_actions = ep.num_actions();
+    let result = EpisodeResult {
+        scene: world.scene.name.clone(),
+        seed: ep.seed,
+        method: method.name().to_string(),
+        outbound_actions,
+        nodes: memory.nodes.len(),
+        sparsity: memory.nodes.len() as f64 / outbound_actions.max(1) as f64,
+        map_bytes,
+        homing_actions: steps.len(),
+        collisions: steps.iter().filter(|s| s.bumped).count(),
+        stopped,
+        success,
+        success_0_2m: stopped && final_distance_m <= 0.2,
+        success_1_0m: stopped && final_distance_m <= 1.0,
+        final_distance_m,
+        geodesic_m,
+        path_length_m,
+        spl,
+        ms_per_step: agent_s * 1e3 / steps.len().max(1) as f64,
+        build_ms_per_step: build_ms / out.observations.len().max(1) as f64,
+        outbound: ep.poses.clone(),
+        node_true_poses: memory.nodes.iter().map(|n| ep.poses[n.frame]).collect(),
+        node_believed_poses: memory.nodes.iter().map(|n| world_from_walk(n.pose)).collect(),
+        steps,
+        final_pose,
+        events: homer.events().to_vec(),
+    };
+    drop(homer);
+    Ok((result, memory))
+}

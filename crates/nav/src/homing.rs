@@ -1,0 +1,683 @@
+//! Homing (paper §III-D): from node to node back to the start, planning with A* on the next
+//! node's O2M and localising against it by matching.
+//!
+//! "The location of the center position of the neighboring node can be localized in the node by
+//! using edge information. With the current O2M and the next subgoal position, we can plan a path
+//! to the subgoal from the current position by using the A* algorithm. […] after executing the
+//! obtained actions of the path plan, the agent localizes and updates its position on the O2M of
+//! the next node. […] the agent repeatedly plans and runs the path to the true next node position
+//! until the expected distance becomes less than a threshold."
+//!
+//! The agent keeps one belief: its pose in the frame of the node it is heading for (the target),
+//! with a standard deviation that grows as it walks blind and shrinks on an accepted match. Each
+//! cycle it (1) builds the O2M of its panorama, (2) matches it against the target's map and
+//! accepts the match when it is confident and lies within a gate around the belief, else against
+//! the node it last reached (through their edge), (3) moves the target to the next node when the
+//! belief is within `reach_m` of the target's centre (`home_reach_m` for the start, where it calls
+//! `Stop`), and (4) plans A* on the target's map — overlaid with what it sees now and where its
+//! bumper fired — and queues the first few actions of the plan. What the printed method leaves to
+//! a real robot is decided here:
+//! - a **bump** drops the queued actions, marks the cell ahead as an obstacle, and re-plans;
+//! - a **match that is not confident** or falls outside the gate is not used (the belief walks on
+//!   by dead reckoning), and the node last reached is tried instead;
+//! - a **node that is not found** — its centre reached by belief without a single accepted match
+//!   since it became the target — is searched for around its expected position (a ring of
+//!   sub-goals), then given up: the agent moves on to the next node by dead reckoning;
+//! - the **budget**: the agent calls `Stop` on its last allowed action, and gives up a node after
+//!   `max_cycles_per_node` plan cycles.
+//!
+//! The agent sees only its memory, its new observations, its bumper and the actions it commanded.
+
+use crate::error::{NavError, Result};
+use crate::memory::Memory;
+use crate::planner::{CellState, PlannerConfig, plan};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use tlo2m_core::{Action, FORWARD_STEP_M, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
+use tlo2m_mapping::{Channel, FeatureMode, O2m, O2mBuilder, PanoramaView};
+use tlo2m_matching::{MatchConfig, Matcher, PreparedMap};
+use tlo2m_sequence::Observation;
+
+/// Radius factor of the second planning attempt when the first finds no path.
+const TIGHT_RADIUS_FACTOR: f64 = 0.6;
+
+/// Settings of the homing agent.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HomingConfig {
+    /// An intermediate node is reached when the belief is this close to its centre, metres.
+    pub reach_m: f64,
+    /// The start is reached (and `Stop` called) this close, metres (success counts at 0.36 m).
+    pub home_reach_m: f64,
+    /// Forward steps executed per plan before localising again.
+    pub forward_steps_per_plan: usize,
+    /// Lowest match confidence accepted.
+    pub min_confidence: f32,
+    /// A match is accepted only within `gate_m + gate_sigmas · σ` of the belief, metres.
+    pub gate_m: f64,
+    /// See `gate_m`.
+    pub gate_sigmas: f64,
+    /// Standard deviation of the belief after an accepted match, metres.
+    pub sigma_fix_m: f64,
+    /// Growth of the standard deviation per forward step walked blind, metres.
+    pub sigma_per_step_m: f64,
+    /// Radius of the ring searched around a node that was not found, metres (0: no search).
+    pub search_radius_m: f64,
+    /// Plan cycles spent on one node before it is given up.
+    pub max_cycles_per_node: usize,
+    /// Actions allowed in all (the last one is `Stop`); 0 means 3 × the outbound actions
+    /// (PROTOCOL.md's budget, which the agent knows: it counted its own actions).
+    pub budget_actions: usize,
+    /// A cell is an obstacle for the planner above this occupancy log-odds, free below its
+    /// negative, unknown in between.
+    pub occupied_log_odds: f32,
+    /// The planner.
+    pub planner: PlannerConfig,
+    /// The matcher (its translation window is the map's, the gate does the rest).
+    pub matcher: MatchConfig,
+}
+
+impl Default for HomingConfig {
+    fn default() -> Self {
+        Self {
+            reach_m: 0.3,
+            home_reach_m: 0.15,
+            forward_steps_per_plan: 2,
+            min_confidence: 0.1,
+            gate_m: 0.75,
+            gate_sigmas: 3.0,
+            sigma_fix_m: 0.1,
+            sigma_per_step_m: 0.05,
+            search_radius_m: 0.5,
+            max_cycles_per_node: 12,
+            budget_actions: 0,
+            occupied_log_odds: 0.1,
+            planner: PlannerConfig::default(),
+            matcher: MatchConfig { max_translation_m: Some(3.0), ..MatchConfig::default() },
+        }
+    }
+}
+
+/// Something the agent did or concluded, for the episode log.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum HomingEvent {
+    /// A match of the current O2M against a node.
+    Match {
+        /// Homing step.
+        step: usize,
+        /// Node matched against.
+        node: usize,
+        /// Whether it was against the node last reached (the fallback).
+        fallback: bool,
+        /// Score `M`.
+        score: f32,
+        /// Confidence.
+        confidence: f32,
+        /// The matched pose of the agent in that node's frame.
+        pose: Se2,
+        /// Distance from the belief, metres.
+        innovation_m: f64,
+        /// Whether the belief took it.
+        accepted: bool,
+    },
+    /// A node's centre was reached (by belief).
+    Reached {
+        /// Homing step.
+        step: usize,
+        /// The node.
+        node: usize,
+        /// Whether a match was accepted while it was the target.
+        localized: bool,
+    },
+    /// The bumper fired.
+    Bump {
+        /// Homing step.
+        step: usize,
+    },
+    /// A plan was made.
+    Plan {
+        /// Homing step.
+        step: usize,
+        /// Target node.
+        node: usize,
+        /// Planned length, metres (0 when no path was found and the agent heads straight).
+        length_m: f64,
+        /// Actions queued.
+        actions: usize,
+    },
+    /// A search around a node that was not found began.
+    Search {
+        /// Homing step.
+        step: usize,
+        /// The node.
+        node: usize,
+    },
+    /// A node was given up (not found, or too many cycles).
+    GaveUp {
+        /// Homing step.
+        step: usize,
+        /// The node.
+        node: usize,
+    },
+    /// `Stop` was called.
+    Stop {
+        /// Homing step.
+        step: usize,
+        /// `home` or `budget`.
+        reason: String,
+    },
+}
+
+/// A homing agent: each step it is given the new observation and whether the last action
+/// bumped, and answers with the next action.
+pub trait Homer {
+    /// The next action (`Stop` ends the episode).
+    fn act(&mut self, obs: &Observation, bumped: bool) -> Result<Action>;
+    /// Where the agent believes it is, in the frame of the outbound walk's first pose.
+    fn believed_pose(&self) -> Se2;
+    /// What it did so far.
+    fn events(&self) -> &[HomingEvent];
+}
+
+/// The homing agent for a memory: [`ReverseReplay`] for a memory without nodes built by
+/// `reverse_replay`, [`NodeHoming`] otherwise.
+pub fn homer_for<'m>(memory: &'m Memory, config: &HomingConfig) -> Result<Box<dyn Homer + 'm>> {
+    if memory.method.uses_maps() {
+        Ok(Box::new(NodeHoming::new(memory, config.clone())?))
+    } else {
+        Ok(Box::new(ReverseReplay::new(memory)))
+    }
+}
+
+/// `reverse_replay`: turn round (six 30° turns), replay the outbound actions backwards with the
+/// turns swapped (forward steps the bumper stopped are left out: they did not move the agent),
+/// then `Stop`. Blind: observations are ignored.
+pub struct ReverseReplay {
+    queue: VecDeque<Action>,
+    pose: Se2,
+    last: Option<Action>,
+    steps: usize,
+    events: Vec<HomingEvent>,
+}
+
+impl ReverseReplay {
+    /// The replay of `memory`'s actions.
+    pub fn new(memory: &Memory) -> Self {
+        let half_turn = (std::f64::consts::PI / TURN_STEP_RAD).round() as usize;
+        let mut queue: VecDeque<Action> = std::iter::repeat_n(Action::TurnLeft, half_turn).collect();
+        // bumped[k] is the bumper of actions[k] (MemoryBuilder::moved records them together).
+        for (k, &a) in memory.actions.iter().enumerate().rev() {
+            let blocked = memory.bumped.get(k).copied().unwrap_or(false);
+            match a {
+                Action::MoveForward if !blocked => queue.push_back(Action::MoveForward),
+                Action::TurnLeft => queue.push_back(Action::TurnRight),
+                Action::TurnRight => queue.push_back(Action::TurnLeft),
+                _ => {}
+            }
+        }
+        queue.push_back(Action::Stop);
+        Self { queue, pose: memory.end_pose, last: None, steps: 0, events: Vec::new() }
+    }
+}
+
+impl Homer for ReverseReplay {
+    fn act(&mut self, _obs: &Observation, bumped: bool) -> Result<Action> {
+        if let Some(a) = self.last {
+            let (fwd, dyaw) = a.nominal();
+            self.pose = self.pose.advanced(if bumped { 0.0 } else { fwd }, dyaw);
+        }
+        let a = self.queue.pop_front().unwrap_or(Action::Stop);
+        if a == Action::Stop {
+            self.events.push(HomingEvent::Stop { step: self.steps, reason: "replayed".into() });
+        }
+        self.last = Some(a);
+        self.steps += 1;
+        Ok(a)
+    }
+
+    fn believed_pose(&self) -> Se2 {
+        self.pose
+    }
+
+    fn events(&self) -> &[HomingEvent] {
+        &self.events
+    }
+}
+
+/// The target node's map, decoded, with what the planner and matcher need of it.
+struct TargetMap {
+    node: usize,
+    map: O2m,
+    prepared: PreparedMap,
+}
+
+/// Homing through the nodes of a TLO2M (see the module docs).
+pub struct NodeHoming<'m> {
+    memory: &'m Memory,
+    config: HomingConfig,
+    features: FeatureMode,
+    budget: usize,
+    matcher: Matcher,
+    builder: O2mBuilder,
+    grid: LocalGrid,
+    /// The node heading for, and the one reached last (the fallback for matching).
+    target: TargetMap,
+    previous: Option<TargetMap>,
+    /// Pose of the agent in the target's frame, and its standard deviation (metres).
+    belief: Se2,
+    sigma_m: f64,
+    localized_on_target: bool,
+    cycles_on_target: usize,
+    /// Sub-goals of a search around the target (target frame), when searching.
+    search: Option<VecDeque<(f64, f64)>>,
+    /// Where the bumper fired, target frame.
+    bumps: Vec<(f64, f64)>,
+    queue: VecDeque<Action>,
+    last: Option<Action>,
+    bumped_last: bool,
+    escape_turns: usize,
+    steps: usize,
+    events: Vec<HomingEvent>,
+}
+
+fn occupancy_planes(map: &O2m, mode: FeatureMode) -> (Vec<Vec<f32>>, Vec<f32>) {
+    let f = map.matching_channels(mode);
+    (f.channels, f.weights)
+}
+
+impl<'m> NodeHoming<'m> {
+    /// An agent standing where `memory`'s walk ended.
+    pub fn new(memory: &'m Memory, config: HomingConfig) -> Result<Self> {
+        let last = memory
+            .nodes
+            .len()
+            .checked_sub(1)
+            .ok_or_else(|| NavError::Config("the memory has no nodes: nothing to home with".into()))?;
+        let grid = memory.config.o2m.grid;
+        let mut matcher = Matcher::new(grid, config.matcher.clone()).map_err(NavError::mapping)?;
+        let features = memory.method.features();
+        let target = Self::load_target(memory, last, features, &mut matcher)?;
+        let belief = memory.nodes[last].pose.inverse().compose(&memory.end_pose);
+        let budget = if config.budget_actions > 0 {
+            config.budget_actions
+        } else {
+            3 * memory.outbound_actions().max(1)
+        };
+        Ok(Self {
+            memory,
+            features,
+            budget,
+            matcher,
+            builder: O2mBuilder::new(),
+            grid,
+            target,
+            previous: None,
+            belief,
+            sigma_m: config.sigma_fix_m,
+            localized_on_target: false,
+            cycles_on_target: 0,
+            search: None,
+            bumps: Vec::new(),
+            queue: VecDeque::new(),
+            last: None,
+            bumped_last: false,
+            escape_turns: 0,
+            steps: 0,
+            events: Vec::new(),
+            config,
+        })
+    }
+
+    fn load_target(
+        memory: &Memory,
+        node: usize,
+        features: FeatureMode,
+        matcher: &mut Matcher,
+    ) -> Result<TargetMap> {
+        let map = memory.nodes[node].map.to_o2m().map_err(NavError::mapping)?;
+        let (planes, weights) = occupancy_planes(&map, features);
+        let slices: Vec<&[f32]> = planes.iter().map(Vec::as_slice).collect();
+        let prepared = matcher.prepare(&slices, &weights).map_err(NavError::mapping)?;
+        Ok(TargetMap { node, map, prepared })
+    }
+
+    /// The node the agent is heading for.
+    pub fn target_node(&self) -> usize {
+        self.target.node
+    }
+
+    /// The belief: pose in the target node's frame.
+    pub fn belief_in_target(&self) -> Se2 {
+        self.belief
+    }
+
+    /// `from` → `to` where `to = from − 1`: the pose of `from`'s centre in `to`'s frame.
+    fn edge_to_prev(&self, from: usize) -> Se2 {
+        let nodes = &self.memory.nodes;
+        self.memory
+            .edges
+            .iter()
+            .find(|e| e.from + 1 == from && e.to == from)
+            .map(|e| e.from_to)
+            .unwrap_or_else(|| nodes[from - 1].pose.inverse().compose(&nodes[from].pose))
+    }
+
+    fn edge_sigma(&self, from: usize) -> f64 {
+        self.memory.edges.iter().find(|e| e.to == from).map_or(0.0, |e| e.sigma_m)
+    }
+
+    fn stop(&mut self, reason: &str) -> Action {
+        self.events.push(HomingEvent::Stop { step: self.steps, reason: reason.into() });
+        self.last = Some(Action::Stop);
+        self.steps += 1;
+        Action::Stop
+    }
+
+    /// Matches `query` against `target` (or the fallback), returning the agent's pose in the
+    /// *target's* frame when accepted.
+    fn localize(&mut self, query: &[Vec<f32>], fallback: bool) -> Result<Option<Se2>> {
+        let (map, to_target) = match (fallback, &self.previous) {
+            (false, _) => (&self.target, Se2::IDENTITY),
+            (true, Some(prev)) => (prev, self.edge_to_prev(prev.node)),
+            (true, None) => return Ok(None),
+        };
+        let slices: Vec<&[f32]> = query.iter().map(Vec::as_slice).collect();
+        let m = self.matcher.match_prepared(&slices, &map.prepared).map_err(NavError::mapping)?;
+        let pose_in_target = to_target.compose(&m.reference_from_query);
+        let innovation = pose_in_target.distance_to(&self.belief);
+        let gate = self.config.gate_m + self.config.gate_sigmas * self.sigma_m;
+        let accepted = m.score > 0.0 && m.confidence >= self.config.min_confidence && innovation <= gate;
+        self.events.push(HomingEvent::Match {
+            step: self.steps,
+            node: map.node,
+            fallback,
+            score: m.score,
+            confidence: m.confidence,
+            pose: m.reference_from_query,
+            innovation_m: innovation,
+            accepted,
+        });
+        Ok(accepted.then_some(pose_in_target))
+    }
+
+    fn localize_any(&mut self, query: &[Vec<f32>]) -> Result<bool> {
+        let fix = match self.localize(query, false)? {
+            Some(p) => {
+                self.localized_on_target = true;
+                Some(p)
+            }
+            None => self.localize(query, true)?,
+        };
+        let Some(p) = fix else { return Ok(false) };
+        self.belief = p;
+        self.sigma_m = self.config.sigma_fix_m;
+        Ok(true)
+    }
+
+    /// Moves the target to the next node towards the start.
+    fn advance_target(&mut self) -> Result<()> {
+        let from = self.target.node;
+        let to = from - 1;
+        let t_from = self.edge_to_prev(from);
+        let next = Self::load_target(self.memory, to, self.features, &mut self.matcher)?;
+        self.belief = t_from.compose(&self.belief);
+        self.sigma_m += self.edge_sigma(from);
+        self.bumps = self
+            .bumps
+            .iter()
+            .map(|&(x, z)| {
+                let p = t_from.transform_point([x, z]);
+                (p[0], p[1])
+            })
+            .collect();
+        self.previous = Some(std::mem::replace(&mut self.target, next));
+        self.localized_on_target = false;
+        self.cycles_on_target = 0;
+        self.search = None;
+        Ok(())
+    }
+
+    /// The planning grid: the target's map, overlaid with the current map at the belief and the
+    /// bump marks.
+    fn planning_cells(&self, current: &O2m) -> Vec<CellState> {
+        let thr = self.config.occupied_log_odds;
+        let state = |l: f32| {
+            if l > thr {
+                CellState::Occupied
+            } else if l < -thr {
+                CellState::Free
+            } else {
+                CellState::Unknown
+            }
+        };
+        let g = self.grid;
+        let occ = self.target.map.plane(Channel::Occupancy);
+        let mut cells: Vec<CellState> = occ.iter().map(|&l| state(l)).collect();
+        // What the agent sees now is fresher than the node's memory.
+        let cur = current.plane(Channel::Occupancy);
+        let cg = *current.grid();
+        for r in 0..cg.height {
+            for c in 0..cg.width {
+                let s = state(cur[r * cg.width + c]);
+                if s == CellState::Unknown {
+                    continue;
+                }
+                let (x, z) = cg.center(c, r);
+                let p = self.belief.transform_point([x, z]);
+                if let Some((tc, tr)) = g.cell_of(p[0], p[1]) {
+                    let i = tr * g.width + tc;
+                    if s == CellState::Occupied || cells[i] == CellState::Unknown {
+                        cells[i] = s;
+                    }
+                }
+            }
+        }
+        for &(x, z) in &self.bumps {
+            if let Some((c, r)) = g.cell_of(x, z) {
+                cells[r * g.width + c] = CellState::Occupied;
+            }
+        }
+        cells
+    }
+
+    /// Turns a path (target frame) into actions from the belief: face a point `LOOKAHEAD_M`
+    /// along the path within 15°, else turn towards it; stop after `forward_steps_per_plan`
+    /// forward steps or at the goal.
+    fn actions_along(&self, waypoints: &[(f64, f64)], goal: (f64, f64)) -> Vec<Action> {
+        const LOOKAHEAD_M: f64 = 0.5;
+        let mut pose = self.belief;
+        let mut out = Vec::new();
+        let mut forwards = 0;
+        let reach = self.reach_now() * 0.5;
+        while forwards < self.config.forward_steps_per_plan && out.len() < 16 {
+            let here = (pose.x, pose.z);
+            let d_goal = (goal.0 - here.0).hypot(goal.1 - here.1);
+            if d_goal < reach.max(0.5 * FORWARD_STEP_M) {
+                break;
+            }
+            // The nearest waypoint, then the first one LOOKAHEAD_M beyond it (or the goal).
+            let nearest = waypoints
+                .iter()
+                .enumerate()
+                .min_by(|a, b| {
+                    let da = (a.1.0 - here.0).hypot(a.1.1 - here.1);
+                    let db = (b.1.0 - here.0).hypot(b.1.1 - here.1);
+                    da.total_cmp(&db)
+                })
+                .map_or(0, |(i, _)| i);
+            let aim = waypoints[nearest..]
+                .iter()
+                .find(|p| (p.0 - here.0).hypot(p.1 - here.1) >= LOOKAHEAD_M.min(d_goal))
+                .copied()
+                .unwrap_or(goal);
+            let want = (-(aim.0 - here.0)).atan2(-(aim.1 - here.1));
+            let diff = wrap_angle(want - pose.yaw);
+            let action = if diff.abs() <= TURN_STEP_RAD / 2.0 {
+                forwards += 1;
+                Action::MoveForward
+            } else if diff > 0.0 {
+                Action::TurnLeft
+            } else {
+                Action::TurnRight
+            };
+            let (fwd, dyaw) = action.nominal();
+            pose = pose.advanced(fwd, dyaw);
+            out.push(action);
+        }
+        out
+    }
+
+    fn reach_now(&self) -> f64 {
+        if self.target.node == 0 { self.config.home_reach_m } else { self.config.reach_m }
+    }
+
+    /// One localise–decide–plan cycle; returns the first action of the new plan.
+    fn cycle(&mut self, obs: &Observation) -> Result<Action> {
+        let view = PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
+        let current = self.builder.from_panorama(self.memory.config.o2m, &view).map_err(NavError::mapping)?;
+        let (query, _) = occupancy_planes(&current, self.features);
+        self.localize_any(&query)?;
+        // Reached nodes (several at once with dense nodes), the start last.
+        loop {
+            let goal = self.current_goal();
+            let d = (self.belief.x - goal.0).hypot(self.belief.z - goal.1);
+            let near_centre = self.search.is_none() && d < self.reach_now();
+            if self.search.is_some() && d < self.config.reach_m {
+                // A search sub-goal reached without a fix: the next one.
+                if let Some(s) = self.search.as_mut() {
+                    s.pop_front();
+                }
+                if self.search.as_ref().is_some_and(VecDeque::is_empty) {
+                    self.search = None;
+                    self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
+                    if self.give_up_target()? {
+                        return Ok(self.stop("home_not_found"));
+                    }
+                    self.localize_any(&query)?;
+                }
+                continue;
+            }
+            if near_centre && !self.localized_on_target && self.config.search_radius_m > 0.0 {
+                let r = self.config.search_radius_m;
+                let ring: VecDeque<(f64, f64)> = (0..4)
+                    .map(|k| {
+                        let a = std::f64::consts::FRAC_PI_2 * k as f64;
+                        (r * a.cos(), r * a.sin())
+                    })
+                    .collect();
+                self.events.push(HomingEvent::Search { step: self.steps, node: self.target.node });
+                self.search = Some(ring);
+                continue;
+            }
+            if !near_centre {
+                break;
+            }
+            self.events.push(HomingEvent::Reached {
+                step: self.steps,
+                node: self.target.node,
+                localized: self.localized_on_target,
+            });
+            if self.target.node == 0 {
+                return Ok(self.stop("home"));
+            }
+            self.advance_target()?;
+            self.localize_any(&query)?;
+        }
+        self.cycles_on_target += 1;
+        if self.cycles_on_target > self.config.max_cycles_per_node {
+            self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
+            if self.give_up_target()? {
+                return Ok(self.stop("home_not_found"));
+            }
+        }
+        let goal = self.current_goal();
+        let cells = self.planning_cells(&current);
+        let start = (self.belief.x, self.belief.z);
+        // No path with the agent's radius (pressed against an obstacle after a bump, or a door
+        // narrowed by noisy cells): try again with a smaller disc before heading straight.
+        let path = plan(&self.grid, &cells, start, goal, &self.config.planner).or_else(|| {
+            let tight = PlannerConfig {
+                agent_radius_m: self.config.planner.agent_radius_m * TIGHT_RADIUS_FACTOR,
+                ..self.config.planner
+            };
+            plan(&self.grid, &cells, start, goal, &tight)
+        });
+        let actions = match &path {
+            Some(p) => self.actions_along(&p.waypoints, goal),
+            None if self.bumped_last => {
+                // Blocked and no way round in the map: turn away and step, then look again.
+                self.escape_turns += 1;
+                let turn = if self.escape_turns % 2 == 1 { Action::TurnLeft } else { Action::TurnRight };
+                vec![turn; 3 * self.escape_turns.min(2)].into_iter().chain([Action::MoveForward]).collect()
+            }
+            None => self.actions_along(&[goal], goal),
+        };
+        let length_m = path.as_ref().map_or(0.0, |p| p.length_m);
+        self.events.push(HomingEvent::Plan {
+            step: self.steps,
+            node: self.target.node,
+            length_m,
+            actions: actions.len(),
+        });
+        self.queue = actions.into();
+        Ok(self.queue.pop_front().unwrap_or(Action::TurnLeft))
+    }
+
+    /// Gives the target up: moves on to the next node, or — at the start — reports that homing
+    /// is over (`true`).
+    fn give_up_target(&mut self) -> Result<bool> {
+        if self.target.node == 0 {
+            return Ok(true);
+        }
+        self.advance_target()?;
+        Ok(false)
+    }
+
+    fn current_goal(&self) -> (f64, f64) {
+        self.search.as_ref().and_then(|s| s.front().copied()).unwrap_or((0.0, 0.0))
+    }
+}
+
+impl Homer for NodeHoming<'_> {
+    fn act(&mut self, obs: &Observation, bumped: bool) -> Result<Action> {
+        self.bumped_last = bumped;
+        if !bumped && self.last == Some(Action::MoveForward) {
+            self.escape_turns = 0;
+        }
+        if let Some(a) = self.last {
+            let (fwd, dyaw) = a.nominal();
+            let moved = if bumped { 0.0 } else { fwd };
+            self.belief = self.belief.advanced(moved, dyaw);
+            if moved > 0.0 {
+                self.sigma_m += self.config.sigma_per_step_m;
+            }
+            if bumped {
+                self.events.push(HomingEvent::Bump { step: self.steps });
+                self.queue.clear();
+                let ahead = self.belief.advanced(self.config.planner.agent_radius_m + 0.05, 0.0);
+                self.bumps.push((ahead.x, ahead.z));
+            }
+        }
+        if self.steps + 1 >= self.budget {
+            return Ok(self.stop("budget"));
+        }
+        let action = match self.queue.pop_front() {
+            Some(a) => a,
+            None => self.cycle(obs)?,
+        };
+        if action != Action::Stop {
+            self.last = Some(action);
+            self.steps += 1;
+        }
+        Ok(action)
+    }
+
+    fn believed_pose(&self) -> Se2 {
+        self.memory.nodes[self.target.node].pose.compose(&self.belief)
+    }
+
+    fn events(&self) -> &[HomingEvent] {
+        &self.events
+    }
+}

@@ -1,0 +1,110 @@
+//! The homing methods compared in every table, by the names the tables use.
+
+use crate::graph::{NodeRule, SelectionConfig};
+use serde::{Deserialize, Serialize};
+use tlo2m_mapping::FeatureMode;
+
+/// A way of remembering the outbound walk and of coming home with it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// No map: turn round, replay the commanded actions backwards (turns swapped), stop.
+    ReverseReplay,
+    /// Every observation a node ("O2M w/o node split", sparsity 1).
+    O2mDense,
+    /// TLO2M matched on the occupancy channel only ("TLO2M w/o object class").
+    Tlo2mNoClass,
+    /// TLO2M: Algorithm 1 with φ or ψ, classes and occupancy.
+    Tlo2m,
+    /// Ablation: nodes by the distance rule alone (φ ≡ 1).
+    DistanceOnly,
+    /// Ablation: nodes by φ only.
+    PhiOnly,
+    /// Ablation: nodes by ψ only.
+    PsiOnly,
+}
+
+impl Method {
+    /// Every method.
+    pub const ALL: [Method; 7] = [
+        Method::ReverseReplay,
+        Method::O2mDense,
+        Method::Tlo2mNoClass,
+        Method::Tlo2m,
+        Method::DistanceOnly,
+        Method::PhiOnly,
+        Method::PsiOnly,
+    ];
+
+    /// The four methods of the paper's Table I, in its order (weakest first).
+    pub const TABLE: [Method; 4] =
+        [Method::ReverseReplay, Method::O2mDense, Method::Tlo2mNoClass, Method::Tlo2m];
+
+    /// The name used in tables, files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::ReverseReplay => "reverse_replay",
+            Method::O2mDense => "o2m_dense",
+            Method::Tlo2mNoClass => "tlo2m_no_class",
+            Method::Tlo2m => "tlo2m",
+            Method::DistanceOnly => "distance_only",
+            Method::PhiOnly => "phi_only",
+            Method::PsiOnly => "psi_only",
+        }
+    }
+
+    /// Parses [`Method::name`].
+    pub fn from_name(s: &str) -> Option<Method> {
+        Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+
+    /// Whether the method keeps maps (all but `reverse_replay`).
+    pub fn uses_maps(self) -> bool {
+        self != Method::ReverseReplay
+    }
+
+    /// The features its matcher correlates.
+    pub fn features(self) -> FeatureMode {
+        if self == Method::Tlo2mNoClass { FeatureMode::OccupancyOnly } else { FeatureMode::Full }
+    }
+
+    /// The node rule it asks for (before knowing whether the networks are there).
+    pub fn rule(self) -> NodeRule {
+        match self {
+            Method::ReverseReplay | Method::O2mDense | Method::DistanceOnly => NodeRule::DistanceOnly,
+            Method::Tlo2m | Method::Tlo2mNoClass => NodeRule::LocalizabilityOrSimilarity,
+            Method::PhiOnly => NodeRule::Localizability,
+            Method::PsiOnly => NodeRule::Similarity,
+        }
+    }
+
+    /// Its node selection, from the shared settings `base`: `o2m_dense` opens a node at every
+    /// observation (`th_dist` 0); `tlo2m` and `tlo2m_no_class` differ only in features.
+    pub fn selection(self, base: &SelectionConfig) -> SelectionConfig {
+        let th_dist_m = if self == Method::O2mDense { 0.0 } else { base.th_dist_m };
+        SelectionConfig { th_dist_m, rule: self.rule(), ..*base }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_the_table_is_in_the_papers_order() {
+        for m in Method::ALL {
+            assert_eq!(Method::from_name(m.name()), Some(m));
+        }
+        assert_eq!(Method::from_name("TLO2M"), None);
+        let names: Vec<_> = Method::TABLE.iter().map(|m| m.name()).collect();
+        assert_eq!(names, ["reverse_replay", "o2m_dense", "tlo2m_no_class", "tlo2m"]);
+        assert_eq!(Method::O2mDense.selection(&SelectionConfig::default()).th_dist_m, 0.0);
+        assert_eq!(Method::Tlo2mNoClass.features(), FeatureMode::OccupancyOnly);
+    }
+}
