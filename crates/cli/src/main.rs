@@ -34,6 +34,9 @@ enum Command {
     Home(cmd::home::Args),
     /// The homing benchmark (paper Table I) over seeded episodes.
     Bench(cmd::bench::Args),
+    /// Build a TLO2M map file from a recorded sequence, or draw one.
+    #[command(subcommand)]
+    Map(cmd::map::Command),
 }
 
 fn main() -> std::process::ExitCode {
@@ -47,6 +50,7 @@ fn main() -> std::process::ExitCode {
         Command::Perf(a) => cmd::perf::run(a),
         Command::Home(a) => cmd::home::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Map(c) => cmd::map::run(c),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

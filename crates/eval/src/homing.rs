@@ -56,8 +56,9 @@ pub struct StepLog {
     pub action: Action,
     /// True pose before the action (world frame).
     pub true_pose: Se2,
-    /// The agent's belief before the action, mapped into the world through the true start pose
-    /// (the agent believes in the frame of its first pose).
+    /// The agent's belief before the action, mapped into the world through the true pose of the
+    /// node it heads for (it believes in that node's frame), or through the true start for
+    /// `reverse_replay`: its distance to `true_pose` is the error the agent acts on.
     pub believed_pose: Se2,
     /// Whether the action was blocked.
     pub bumped: bool,
@@ -217,7 +218,10 @@ pub fn run_method(
         let t = Instant::now();
         let action = homer.act(&obs, bumped).map_err(|e| fail(e.to_string()))?;
         agent_s += t.elapsed().as_secs_f64();
-        let believed = world_from_walk(homer.believed_pose());
+        let believed = match homer.believed_in_node() {
+            Some((node, p)) => ep.poses[memory.nodes[node].frame].compose(&p),
+            None => world_from_walk(homer.believed_pose()),
+        };
         if action == Action::Stop {
             steps.push(StepLog { action, true_pose: pose, believed_pose: believed, bumped: false });
             stopped = true;

@@ -90,10 +90,32 @@ fn cell_color(map: &O2m, i: usize) -> [u8; 3] {
     }
 }
 
+/// A point in a map's body frame, metres.
+pub type MapPoint = (f64, f64);
+
+/// Marks drawn over a map by [`o2m_image_with`], positions in the map's body-frame metres.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overlay {
+    /// Draw the reference-pose marker at the map's origin (and list it in the legend).
+    pub origin_marker: bool,
+    /// Segments `(from, to, colour)`, one pixel wide.
+    pub lines: Vec<(MapPoint, MapPoint, [u8; 3])>,
+    /// Filled discs `(centre, radius in metres, colour)`.
+    pub dots: Vec<(MapPoint, f64, [u8; 3])>,
+    /// Extra legend entries after the map's own.
+    pub legend: Vec<(String, [u8; 3])>,
+}
+
 /// Draws `map` with `px_per_cell × px_per_cell` pixels per cell (at least 1) and a legend to its
 /// right listing occupied, free, unknown, the reference pose and every class that is the most
 /// likely class of some cell, each with its swatch and name.
 pub fn o2m_image(map: &O2m, px_per_cell: usize) -> MapImage {
+    o2m_image_with(map, px_per_cell, &Overlay { origin_marker: true, ..Overlay::default() })
+}
+
+/// [`o2m_image`] with an overlay (e.g. the nodes and edges of a TLO2M over the fused map of its
+/// path, the paper's Fig. 1 left).
+pub fn o2m_image_with(map: &O2m, px_per_cell: usize, overlay: &Overlay) -> MapImage {
     let s = px_per_cell.max(1);
     let g = *map.grid();
     let (mw, mh) = (g.width * s, g.height * s);
@@ -104,12 +126,12 @@ pub fn o2m_image(map: &O2m, px_per_cell: usize) -> MapImage {
             present[c.index()] = true;
         }
     }
-    let mut entries: Vec<(&str, [u8; 3])> = vec![
-        ("occupied", OCCUPIED_COLOR),
-        ("free", FREE_COLOR),
-        ("unknown", UNKNOWN_COLOR),
-        ("agent", AGENT_COLOR),
-    ];
+    let mut entries: Vec<(&str, [u8; 3])> =
+        vec![("occupied", OCCUPIED_COLOR), ("free", FREE_COLOR), ("unknown", UNKNOWN_COLOR)];
+    if overlay.origin_marker {
+        entries.push(("agent", AGENT_COLOR));
+    }
+    entries.extend(overlay.legend.iter().map(|(t, c)| (t.as_str(), *c)));
     entries
         .extend(ObjectClass::ALL.into_iter().filter(|c| present[c.index()]).map(|c| (c.name(), c.color())));
 
@@ -125,12 +147,45 @@ pub fn o2m_image(map: &O2m, px_per_cell: usize) -> MapImage {
             img.fill_rect(c * s, r * s, s, s, cell_color(map, r * g.width + c));
         }
     }
-    draw_agent(
-        &mut img,
-        mw / 2,
-        mh / 2,
-        ((AGENT_MARKER_M / g.cell_m()) * s as f64).round().max(3.0) as usize,
-    );
+    if overlay.origin_marker {
+        draw_agent(
+            &mut img,
+            mw / 2,
+            mh / 2,
+            ((AGENT_MARKER_M / g.cell_m()) * s as f64).round().max(3.0) as usize,
+        );
+    }
+    // Body-frame metres to pixels (cell coordinates scaled; the map's extent only).
+    let px = |p: (f64, f64)| {
+        let (u, v) = g.cell_coords(p.0, p.1);
+        (u * s as f64, v * s as f64)
+    };
+    let inside = |x: f64, y: f64| x >= 0.0 && y >= 0.0 && x < mw as f64 && y < mh as f64;
+    for &(a, b, color) in &overlay.lines {
+        let (pa, pb) = (px(a), px(b));
+        let steps = ((pb.0 - pa.0).abs().max((pb.1 - pa.1).abs()).ceil() as usize).max(1);
+        for k in 0..=steps {
+            let t = k as f64 / steps as f64;
+            let (x, y) = (pa.0 + t * (pb.0 - pa.0), pa.1 + t * (pb.1 - pa.1));
+            if inside(x, y) {
+                img.set(x as usize, y as usize, color);
+            }
+        }
+    }
+    for &(c, radius_m, color) in &overlay.dots {
+        let (cx, cy) = px(c);
+        let r = (radius_m / g.cell_m() * s as f64).max(1.5);
+        let (x0, x1) = ((cx - r).floor().max(0.0) as usize, (cx + r).ceil().max(0.0) as usize);
+        let (y0, y1) = ((cy - r).floor().max(0.0) as usize, (cy + r).ceil().max(0.0) as usize);
+        for y in y0..=y1.min(mh.saturating_sub(1)) {
+            for x in x0..=x1.min(mw.saturating_sub(1)) {
+                let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
+                if dx * dx + dy * dy <= r * r {
+                    img.set(x, y, color);
+                }
+            }
+        }
+    }
 
     for (k, (name, color)) in entries.iter().enumerate() {
         let (x, y) = (mw + pad, pad + k * line);
@@ -187,5 +242,27 @@ mod tests {
         assert!(legend_has(ObjectClass::Chair.color()));
         assert!(!legend_has(ObjectClass::Vase.color()));
         assert!(legend_has(INK));
+    }
+
+    #[test]
+    fn overlay_draws_dots_lines_and_legend_without_the_origin_marker() {
+        let cfg = O2mConfig { grid: LocalGrid::new(40, 40, 0.05), ..O2mConfig::default() };
+        let map = O2m::new(cfg).unwrap();
+        let cyan = [0, 200, 220];
+        let ov = Overlay {
+            origin_marker: false,
+            lines: vec![((-0.5, 0.5), (0.5, 0.5), [0, 0, 255])],
+            dots: vec![((0.5, -0.5), 0.1, cyan)],
+            legend: vec![("node".into(), cyan)],
+        };
+        let img = o2m_image_with(&map, 2, &ov);
+        // (0.5, -0.5) m is cell (30, 10): pixel (61, 21) at 2 px per cell.
+        assert_eq!(img.pixel(61, 21), Some(cyan));
+        // The line at z = 0.5 m runs along pixel row 60 from x 20 to 60.
+        assert_eq!(img.pixel(40, 60), Some([0, 0, 255]));
+        assert_eq!(img.pixel(40, 40), Some(UNKNOWN_COLOR), "no agent marker at the origin");
+        let legend_has =
+            |c: [u8; 3]| (80..img.width).any(|x| (0..img.height).any(|y| img.pixel(x, y) == Some(c)));
+        assert!(legend_has(cyan) && !legend_has(AGENT_COLOR));
     }
 }

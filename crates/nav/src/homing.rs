@@ -38,6 +38,9 @@ use tlo2m_mapping::{Channel, FeatureMode, O2m, O2mBuilder, PanoramaView};
 use tlo2m_matching::{MatchConfig, Matcher, PreparedMap};
 use tlo2m_sequence::Observation;
 
+/// Bumps in a row after which the agent turns away instead of following its plan.
+const ESCAPE_AFTER_BUMPS: usize = 2;
+
 /// Radius factor of the second planning attempt when the first finds no path.
 const TIGHT_RADIUS_FACTOR: f64 = 0.6;
 
@@ -53,10 +56,21 @@ pub struct HomingConfig {
     pub forward_steps_per_plan: usize,
     /// Lowest match confidence accepted.
     pub min_confidence: f32,
-    /// A match is accepted only within `gate_m + gate_sigmas · σ` of the belief, metres.
+    /// A match of at least `min_confidence` is accepted within `gate_m + gate_sigmas · σ` of the
+    /// belief, metres.
     pub gate_m: f64,
     /// See `gate_m`.
     pub gate_sigmas: f64,
+    /// A match that agrees with the belief (within `weak_gate_m`) is accepted from this
+    /// confidence: the belief already rules out the competing peaks that lower the confidence.
+    pub weak_confidence: f32,
+    /// See `weak_confidence`, metres.
+    pub weak_gate_m: f64,
+    /// A match this confident is accepted farther from the belief: within
+    /// `strong_gate_m + gate_sigmas · σ` (how a lost agent finds itself again).
+    pub strong_confidence: f32,
+    /// See `strong_confidence`.
+    pub strong_gate_m: f64,
     /// Standard deviation of the belief after an accepted match, metres.
     pub sigma_fix_m: f64,
     /// Growth of the standard deviation per forward step walked blind, metres.
@@ -78,14 +92,26 @@ pub struct HomingConfig {
 }
 
 impl Default for HomingConfig {
+    /// Chosen on training houses only. The match gate comes from the 4 300 matches of 60 train
+    /// episodes (`tlo2m bench --scenes train --episodes 3 --seed 11`), scored against the truth:
+    /// confidence ≥ 0.1 within 0.5 m of the belief accepts 2 559 of 3 432 good matches (< 0.3 m
+    /// off) and 18 of 794 bad ones (≥ 0.5 m off); widening the gate to 1.5 m adds 17 good and 13
+    /// bad, unless the confidence is ≥ 0.25 (then 5 bad in all). Within 0.25 m of the belief,
+    /// confidence ≥ 0.03 accepts 3 043 good and 33 bad (and those bad ones are at most 0.25 m
+    /// from an already-wrong belief); the start node's matches, often right at low confidence,
+    /// needed it (seed 12's failures).
     fn default() -> Self {
         Self {
             reach_m: 0.3,
             home_reach_m: 0.15,
             forward_steps_per_plan: 2,
             min_confidence: 0.1,
-            gate_m: 0.75,
-            gate_sigmas: 3.0,
+            weak_confidence: 0.03,
+            weak_gate_m: 0.25,
+            gate_m: 0.3,
+            gate_sigmas: 2.0,
+            strong_confidence: 0.25,
+            strong_gate_m: 1.5,
             sigma_fix_m: 0.1,
             sigma_per_step_m: 0.05,
             search_radius_m: 0.5,
@@ -176,6 +202,11 @@ pub trait Homer {
     fn act(&mut self, obs: &Observation, bumped: bool) -> Result<Action>;
     /// Where the agent believes it is, in the frame of the outbound walk's first pose.
     fn believed_pose(&self) -> Se2;
+    /// The node it is heading for and its believed pose in that node's frame, when it homes by
+    /// nodes (the belief it acts on; [`Homer::believed_pose`] adds the drift of the walk).
+    fn believed_in_node(&self) -> Option<(usize, Se2)> {
+        None
+    }
     /// What it did so far.
     fn events(&self) -> &[HomingEvent];
 }
@@ -269,14 +300,19 @@ pub struct NodeHoming<'m> {
     sigma_m: f64,
     localized_on_target: bool,
     cycles_on_target: usize,
+    /// The start was searched for and not found: the agent stops at its believed centre.
+    searched_home: bool,
     /// Sub-goals of a search around the target (target frame), when searching.
     search: Option<VecDeque<(f64, f64)>>,
     /// Where the bumper fired, target frame.
     bumps: Vec<(f64, f64)>,
     queue: VecDeque<Action>,
     last: Option<Action>,
-    bumped_last: bool,
-    escape_turns: usize,
+    /// Bumps in a row (reset by a forward step that moved).
+    bumps_in_row: usize,
+    escapes: usize,
+    /// Heading of the last forward step that moved (target frame).
+    last_free_yaw: f64,
     steps: usize,
     events: Vec<HomingEvent>,
 }
@@ -317,12 +353,14 @@ impl<'m> NodeHoming<'m> {
             sigma_m: config.sigma_fix_m,
             localized_on_target: false,
             cycles_on_target: 0,
+            searched_home: false,
             search: None,
             bumps: Vec::new(),
             queue: VecDeque::new(),
             last: None,
-            bumped_last: false,
-            escape_turns: 0,
+            bumps_in_row: 0,
+            escapes: 0,
+            last_free_yaw: belief.yaw,
             steps: 0,
             events: Vec::new(),
             config,
@@ -387,7 +425,11 @@ impl<'m> NodeHoming<'m> {
         let pose_in_target = to_target.compose(&m.reference_from_query);
         let innovation = pose_in_target.distance_to(&self.belief);
         let gate = self.config.gate_m + self.config.gate_sigmas * self.sigma_m;
-        let accepted = m.score > 0.0 && m.confidence >= self.config.min_confidence && innovation <= gate;
+        let strong_gate = self.config.strong_gate_m + self.config.gate_sigmas * self.sigma_m;
+        let accepted = m.score > 0.0
+            && ((m.confidence >= self.config.weak_confidence && innovation <= self.config.weak_gate_m)
+                || (m.confidence >= self.config.min_confidence && innovation <= gate)
+                || (m.confidence >= self.config.strong_confidence && innovation <= strong_gate));
         self.events.push(HomingEvent::Match {
             step: self.steps,
             node: map.node,
@@ -422,6 +464,7 @@ impl<'m> NodeHoming<'m> {
         let t_from = self.edge_to_prev(from);
         let next = Self::load_target(self.memory, to, self.features, &mut self.matcher)?;
         self.belief = t_from.compose(&self.belief);
+        self.last_free_yaw = wrap_angle(self.last_free_yaw + t_from.yaw);
         self.sigma_m += self.edge_sigma(from);
         self.bumps = self
             .bumps
@@ -528,6 +571,17 @@ impl<'m> NodeHoming<'m> {
         out
     }
 
+    /// Marks what the bumper hit: an arc of cells ahead (±40°) just beyond the agent's radius,
+    /// in the target's frame, kept while the target is.
+    fn mark_bump(&mut self) {
+        let r = self.config.planner.agent_radius_m + 0.05;
+        for k in -4..=4 {
+            let a = self.belief.yaw + (k as f64) * 10f64.to_radians();
+            let p = Se2::new(self.belief.x, self.belief.z, a).advanced(r, 0.0);
+            self.bumps.push((p.x, p.z));
+        }
+    }
+
     fn reach_now(&self) -> f64 {
         if self.target.node == 0 { self.config.home_reach_m } else { self.config.reach_m }
     }
@@ -542,23 +596,24 @@ impl<'m> NodeHoming<'m> {
         loop {
             let goal = self.current_goal();
             let d = (self.belief.x - goal.0).hypot(self.belief.z - goal.1);
-            let near_centre = self.search.is_none() && d < self.reach_now();
-            if self.search.is_some() && d < self.config.reach_m {
+            if self.search.is_some() {
+                if d >= self.config.reach_m {
+                    break;
+                }
                 // A search sub-goal reached without a fix: the next one.
                 if let Some(s) = self.search.as_mut() {
                     s.pop_front();
                 }
                 if self.search.as_ref().is_some_and(VecDeque::is_empty) {
-                    self.search = None;
-                    self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
-                    if self.give_up_target()? {
-                        return Ok(self.stop("home_not_found"));
-                    }
-                    self.localize_any(&query)?;
+                    self.end_search(&query)?;
                 }
                 continue;
             }
-            if near_centre && !self.localized_on_target && self.config.search_radius_m > 0.0 {
+            if d >= self.reach_now() {
+                break;
+            }
+            let searched = self.target.node == 0 && self.searched_home;
+            if !self.localized_on_target && !searched && self.config.search_radius_m > 0.0 {
                 let r = self.config.search_radius_m;
                 let ring: VecDeque<(f64, f64)> = (0..4)
                     .map(|k| {
@@ -570,26 +625,29 @@ impl<'m> NodeHoming<'m> {
                 self.search = Some(ring);
                 continue;
             }
-            if !near_centre {
-                break;
-            }
             self.events.push(HomingEvent::Reached {
                 step: self.steps,
                 node: self.target.node,
                 localized: self.localized_on_target,
             });
             if self.target.node == 0 {
-                return Ok(self.stop("home"));
+                return Ok(self.stop(if self.localized_on_target {
+                    "home"
+                } else {
+                    "home_by_dead_reckoning"
+                }));
             }
             self.advance_target()?;
             self.localize_any(&query)?;
         }
         self.cycles_on_target += 1;
         if self.cycles_on_target > self.config.max_cycles_per_node {
-            self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
-            if self.give_up_target()? {
-                return Ok(self.stop("home_not_found"));
+            if self.target.node == 0 && self.searched_home {
+                return Ok(self.stop("home_not_reached"));
             }
+            self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
+            self.search = None;
+            self.give_up_target()?;
         }
         let goal = self.current_goal();
         let cells = self.planning_cells(&current);
@@ -603,15 +661,26 @@ impl<'m> NodeHoming<'m> {
             };
             plan(&self.grid, &cells, start, goal, &tight)
         });
-        let actions = match &path {
-            Some(p) => self.actions_along(&p.waypoints, goal),
-            None if self.bumped_last => {
-                // Blocked and no way round in the map: turn away and step, then look again.
-                self.escape_turns += 1;
-                let turn = if self.escape_turns % 2 == 1 { Action::TurnLeft } else { Action::TurnRight };
-                vec![turn; 3 * self.escape_turns.min(2)].into_iter().chain([Action::MoveForward]).collect()
+        let actions = if self.bumps_in_row >= ESCAPE_AFTER_BUMPS {
+            // Stuck against something the map does not explain (the belief is off by a few cm
+            // at a door frame, or the obstacle is too low to see up close): face back the way
+            // the last free step came (then 90° either side of it on later tries), step twice,
+            // and look again.
+            self.escapes += 1;
+            self.bumps_in_row = 0;
+            let offsets = [0.0, 90f64.to_radians(), -90f64.to_radians()];
+            let want =
+                self.last_free_yaw + std::f64::consts::PI + offsets[(self.escapes - 1) % offsets.len()];
+            let k = (wrap_angle(want - self.belief.yaw) / TURN_STEP_RAD).round() as i64;
+            let turn = if k > 0 { Action::TurnLeft } else { Action::TurnRight };
+            std::iter::repeat_n(turn, k.unsigned_abs() as usize)
+                .chain([Action::MoveForward, Action::MoveForward])
+                .collect()
+        } else {
+            match &path {
+                Some(p) => self.actions_along(&p.waypoints, goal),
+                None => self.actions_along(&[goal], goal),
             }
-            None => self.actions_along(&[goal], goal),
         };
         let length_m = path.as_ref().map_or(0.0, |p| p.length_m);
         self.events.push(HomingEvent::Plan {
@@ -624,14 +693,26 @@ impl<'m> NodeHoming<'m> {
         Ok(self.queue.pop_front().unwrap_or(Action::TurnLeft))
     }
 
-    /// Gives the target up: moves on to the next node, or — at the start — reports that homing
-    /// is over (`true`).
-    fn give_up_target(&mut self) -> Result<bool> {
-        if self.target.node == 0 {
-            return Ok(true);
+    /// A search ended without a fix: the node is given up.
+    fn end_search(&mut self, query: &[Vec<f32>]) -> Result<()> {
+        self.search = None;
+        self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
+        self.give_up_target()?;
+        if self.target.node != 0 || !self.searched_home {
+            self.localize_any(query)?;
         }
-        self.advance_target()?;
-        Ok(false)
+        Ok(())
+    }
+
+    /// Gives the target up: moves on to the next node by dead reckoning; at the start, which has
+    /// no next node, the agent heads for its believed centre and stops there unlocalised.
+    fn give_up_target(&mut self) -> Result<()> {
+        if self.target.node == 0 {
+            self.searched_home = true;
+            self.cycles_on_target = 0;
+            return Ok(());
+        }
+        self.advance_target()
     }
 
     fn current_goal(&self) -> (f64, f64) {
@@ -641,22 +722,22 @@ impl<'m> NodeHoming<'m> {
 
 impl Homer for NodeHoming<'_> {
     fn act(&mut self, obs: &Observation, bumped: bool) -> Result<Action> {
-        self.bumped_last = bumped;
-        if !bumped && self.last == Some(Action::MoveForward) {
-            self.escape_turns = 0;
-        }
         if let Some(a) = self.last {
             let (fwd, dyaw) = a.nominal();
             let moved = if bumped { 0.0 } else { fwd };
             self.belief = self.belief.advanced(moved, dyaw);
             if moved > 0.0 {
                 self.sigma_m += self.config.sigma_per_step_m;
+                self.bumps_in_row = 0;
+                self.last_free_yaw = self.belief.yaw;
             }
-            if bumped {
+            // A turn's drift may touch what the agent stands against; the turn itself happened,
+            // so only a blocked forward step counts as hitting something.
+            if bumped && a == Action::MoveForward {
                 self.events.push(HomingEvent::Bump { step: self.steps });
                 self.queue.clear();
-                let ahead = self.belief.advanced(self.config.planner.agent_radius_m + 0.05, 0.0);
-                self.bumps.push((ahead.x, ahead.z));
+                self.bumps_in_row += 1;
+                self.mark_bump();
             }
         }
         if self.steps + 1 >= self.budget {
@@ -675,6 +756,10 @@ impl Homer for NodeHoming<'_> {
 
     fn believed_pose(&self) -> Se2 {
         self.memory.nodes[self.target.node].pose.compose(&self.belief)
+    }
+
+    fn believed_in_node(&self) -> Option<(usize, Se2)> {
+        Some((self.target.node, self.belief))
     }
 
     fn events(&self) -> &[HomingEvent] {

@@ -97,6 +97,34 @@ impl Memory {
         self.actions.iter().filter(|a| **a != Action::Stop).count()
     }
 
+    /// The node maps fused into one O2M of the whole path (the paper's Fig. 1, left), on a grid
+    /// of the nodes' cell size covering every node map (at most `max_cells` a side; farther
+    /// parts are cut). The map's frame is centred on the nodes' bounding box, axes as the walk's
+    /// first pose; returns the map and its frame's pose in the walk frame. `None` without nodes.
+    pub fn path_map(&self, max_cells: usize) -> Result<Option<(O2m, Se2)>> {
+        let Some(first) = self.nodes.first() else { return Ok(None) };
+        let cfg = *first.map.config();
+        let g = cfg.grid;
+        let half = 0.5 * (g.width.max(g.height) as f64) * g.cell_m();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for n in &self.nodes {
+            for (k, v) in [n.pose.x, n.pose.z].into_iter().enumerate() {
+                lo[k] = lo[k].min(v - half);
+                hi[k] = hi[k].max(v + half);
+            }
+        }
+        let centre = Se2::new(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.0);
+        let cells =
+            |k: usize| (((hi[k] - lo[k]) / g.cell_m()).ceil() as usize + 2).clamp(1, max_cells.max(1));
+        let grid = tlo2m_core::LocalGrid::new(cells(0), cells(1), g.cell_m());
+        let mut map = O2m::new(O2mConfig { grid, ..cfg }).map_err(NavError::mapping)?;
+        for n in &self.nodes {
+            let node_map = n.map.to_o2m().map_err(NavError::mapping)?;
+            map.integrate_map(&node_map, centre.inverse().compose(&n.pose)).map_err(NavError::mapping)?;
+        }
+        Ok(Some((map, centre)))
+    }
+
     /// The map file's bytes (see [`Memory::write_file`]).
     pub fn to_bytes(&self) -> Result<Vec<u8>, String> {
         envelope::encode(MAP_FORMAT_VERSION, &StoredMemory::from_memory(self))

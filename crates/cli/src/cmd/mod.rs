@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod eval;
 pub mod home;
+pub mod map;
 pub mod o2m;
 pub mod perf;
 pub mod record;

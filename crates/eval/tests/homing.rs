@@ -1,0 +1,68 @@
+//! Homing episodes end to end in the two-room scene: outbound walk, memory, homing, metrics.
+
+use tlo2m_eval::homing::{EpisodeResult, HomingRunConfig, outbound, run_method};
+use tlo2m_nav::{HomingEvent, Memory, Method};
+use tlo2m_sim::{EpisodeConfig, NavGridConfig, NoiseModel, World, two_rooms};
+
+fn world() -> World {
+    World::from_scene(two_rooms(0.9), NavGridConfig::default()).unwrap()
+}
+
+fn config(noise_multiplier: f64) -> HomingRunConfig {
+    HomingRunConfig {
+        episode: EpisodeConfig {
+            min_actions: 12,
+            max_actions: 40,
+            mean_actions: 24,
+            noise: NoiseModel { multiplier: noise_multiplier, ..NoiseModel::default() },
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+fn run(world: &World, method: Method, seed: u64, cfg: &HomingRunConfig) -> (EpisodeResult, Memory) {
+    let out = outbound(world, cfg, seed).unwrap();
+    run_method(world, &out, method, cfg, None).unwrap()
+}
+
+/// The result with its timings zeroed (everything else is deterministic).
+fn untimed(mut r: EpisodeResult) -> String {
+    r.ms_per_step = 0.0;
+    r.build_ms_per_step = 0.0;
+    serde_json::to_string(&r).unwrap()
+}
+
+#[test]
+fn tlo2m_homes_through_the_door_and_a_seeded_episode_replays_identically() {
+    let w = world();
+    let cfg = config(1.0);
+    let mut successes = 0;
+    for seed in 1..=3 {
+        let (r, memory) = run(&w, Method::DistanceOnly, seed, &cfg);
+        successes += usize::from(r.success);
+        assert!(r.nodes >= 2 && r.sparsity < 0.5, "{} nodes for {} actions", r.nodes, r.outbound_actions);
+        assert!(r.homing_actions <= 3 * r.outbound_actions);
+        // Bytes per node of real maps stay under the 64 KB.
+        assert!(r.map_bytes / r.nodes < 64 * 1024, "{} bytes for {} nodes", r.map_bytes, r.nodes);
+        // The map file reads back to the same memory.
+        assert_eq!(Memory::from_bytes(&memory.to_bytes().unwrap()).unwrap(), memory);
+        // The agent matched against its nodes and accepted some matches.
+        assert!(r.events.iter().any(|e| matches!(e, HomingEvent::Match { accepted: true, .. })));
+        if seed == 1 {
+            let (again, _) = run(&w, Method::DistanceOnly, seed, &cfg);
+            assert_eq!(untimed(again), untimed(r), "same seed, same episode");
+        }
+    }
+    assert!(successes >= 2, "{successes}/3 homed within 0.36 m");
+}
+
+#[test]
+fn without_noise_reverse_replay_retraces_an_unobstructed_walk() {
+    let w = world();
+    let cfg = config(0.0);
+    let (r, _) = run(&w, Method::ReverseReplay, 4, &cfg);
+    assert!(r.stopped);
+    assert!(r.final_distance_m < 0.05, "final distance {:.3} m", r.final_distance_m);
+    assert!(r.success && r.spl > 0.5, "{}", r.spl);
+}
