@@ -1,5 +1,7 @@
-//! The homing agent's side of tlo2m: planning on local maps (and, as the next issues land, the
-//! TLO2M graph, node selection, the homing agent and map files).
+//! The homing agent's side of tlo2m: Algorithm 1's node selection run online as the agent walks
+//! out ([`MemoryBuilder`]), the memory it leaves — the TLO2M: nodes with their O2Ms, edges with
+//! dead-reckoned relative poses — and its `.tlo2m` map file ([`Memory`]), A* on local maps, and
+//! the homing agents that bring it back ([`homer_for`]: [`NodeHoming`], [`ReverseReplay`]).
 //!
 //! This crate never depends on the simulator (`tlo2m-sim`): CI's layering check enforces it, so
 //! the agent cannot read ground truth even by mistake.
