@@ -136,3 +136,98 @@ fn o2m_view_and_localization_evaluation_run() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn map_build_and_show_from_a_recorded_walk_and_bad_map_files_are_refused() {
+    let dir = tmp("map");
+    let seq = dir.join("seq");
+    let (code, _, err) =
+        tlo2m(&["record", "--scene", "house:train/1", "--seed", "3", "--out", seq.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let map = dir.join("walk.tlo2m");
+    let (code, out, err) = tlo2m(&[
+        "map",
+        "build",
+        "--seq",
+        seq.to_str().unwrap(),
+        "--method",
+        "distance_only",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("nodes for"), "{out}");
+    let png = dir.join("walk.png");
+    let (code, out, err) = tlo2m(&["map", "show", map.to_str().unwrap(), "--out", png.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("nodes") && png.is_file(), "{out}");
+    // A damaged map file, a missing one, an unknown method, a folder that is no sequence.
+    let mut bytes = std::fs::read(&map).unwrap();
+    let n = bytes.len();
+    bytes[n - 10] ^= 0x40;
+    let bad = dir.join("bad.tlo2m");
+    std::fs::write(&bad, &bytes).unwrap();
+    assert_clean_failure(
+        &["map", "show", bad.to_str().unwrap(), "--out", "x.png"],
+        &["bad.tlo2m", "checksum"],
+    );
+    assert_clean_failure(
+        &["map", "show", "/nonexistent/m.tlo2m", "--out", "x.png"],
+        &["/nonexistent/m.tlo2m"],
+    );
+    let o = map.to_str().unwrap();
+    assert_clean_failure(
+        &["map", "build", "--seq", seq.to_str().unwrap(), "--method", "slam", "--out", o],
+        &["unknown method", "slam"],
+    );
+    assert_clean_failure(
+        &["map", "build", "--seq", dir.to_str().unwrap(), "--out", o],
+        &[dir.to_str().unwrap()],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn dataset_train_and_learned_evaluations_run_and_bad_weights_are_refused() {
+    let dir = tmp("learn");
+    let data = dir.join("data");
+    let d = data.to_str().unwrap();
+    let common =
+        ["--scenes", "house:train/0", "--samples", "6", "--refs", "4", "--shard-size", "2", "--out", d];
+    let (code, out, err) = tlo2m(&[&["dataset", "localizability"], &common[..]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("6 samples × 4 refs") && data.join("labels.json").exists(), "{out}");
+    // A rerun finds every shard made.
+    let (code, out, _) = tlo2m(&[&["dataset", "localizability"], &common[..]].concat());
+    assert_eq!(code, 0);
+    assert!(out.contains("(0 shards made)"), "{out}");
+    for (kind, file) in [("localizability", "phi.safetensors"), ("similarity", "psi.safetensors")] {
+        let model = dir.join(file);
+        let args =
+            ["train", kind, "--data", d, "--out", model.to_str().unwrap(), "--epochs", "1", "--batch", "4"];
+        let (code, _, err) = tlo2m(&[&args[..], &["--val-scenes", "0", "--max-steps", "1"]].concat());
+        assert_eq!(code, 0, "{kind}: {err}");
+        assert!(model.exists());
+    }
+    let psi = dir.join("psi.safetensors");
+    let (code, out, err) = tlo2m(&[
+        "eval",
+        "similarity",
+        "--scenes",
+        "house:train/0",
+        "--anchors",
+        "2",
+        "--model",
+        psi.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("ROC-AUC"), "{out}");
+    let bad = dir.join("bad.safetensors");
+    std::fs::write(&bad, b"not weights").unwrap();
+    assert_clean_failure(&["eval", "similarity", "--model", bad.to_str().unwrap()], &["bad.safetensors"]);
+    assert_clean_failure(
+        &["eval", "localizability", "--model", "/nonexistent/phi.safetensors"],
+        &["/nonexistent/phi.safetensors"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
