@@ -11,13 +11,13 @@ ALLOWED = {
     "tlo2m-sim": {"tlo2m-core", "tlo2m-sequence"},
     "tlo2m-mapping": {"tlo2m-core", "tlo2m-sequence"},
     "tlo2m-matching": {"tlo2m-core"},
-    "tlo2m-learn": {"tlo2m-core", "tlo2m-sequence", "tlo2m-mapping", "tlo2m-matching", "tlo2m-sim"},
+    "tlo2m-learn": {"tlo2m-core", "tlo2m-sequence", "tlo2m-mapping", "tlo2m-matching"},
     "tlo2m-nav": {"tlo2m-core", "tlo2m-sequence", "tlo2m-mapping", "tlo2m-matching", "tlo2m-learn"},
     "tlo2m-eval": None,  # anything but the cli
     "tlo2m-cli": None,
 }
 # The agent must never reach ground truth, not even through another crate.
-FORBIDDEN_TRANSITIVE = {"tlo2m-nav": {"tlo2m-sim"}}
+FORBIDDEN_TRANSITIVE = {"tlo2m-nav": {"tlo2m-sim"}, "tlo2m-learn": {"tlo2m-sim"}}
 
 
 def main() -> int:

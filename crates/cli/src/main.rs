@@ -30,6 +30,12 @@ enum Command {
     O2m(cmd::o2m::Args),
     /// Time the kernels on a fixed seeded workload.
     Perf(cmd::perf::Args),
+    /// Build the datasets the learned networks are trained on.
+    #[command(subcommand)]
+    Dataset(cmd::dataset::Command),
+    /// Train the learned networks φ and ψ.
+    #[command(subcommand)]
+    Train(cmd::train::Command),
     /// Walk out and home in one scene with one method.
     Home(cmd::home::Args),
     /// The homing benchmark (paper Table I) over seeded episodes.
@@ -48,6 +54,8 @@ fn main() -> std::process::ExitCode {
         Command::Eval(c) => cmd::eval::run(c),
         Command::O2m(a) => cmd::o2m::run(a),
         Command::Perf(a) => cmd::perf::run(a),
+        Command::Dataset(c) => cmd::dataset::run(c),
+        Command::Train(c) => cmd::train::run(c),
         Command::Home(a) => cmd::home::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Map(c) => cmd::map::run(c),

@@ -1,7 +1,7 @@
 //! The homing benchmark: seeded episodes over a set of scenes, every method on each, and the
 //! per-method aggregates of PROTOCOL.md ("Metrics per method").
 
-use crate::homing::{EpisodeResult, HomingError, HomingRunConfig, outbound, run_method};
+use crate::homing::{EpisodeResult, HomingError, HomingRunConfig, judge_for, outbound, run_method};
 use crate::stats::quantile_sorted;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -133,7 +133,14 @@ pub fn run_bench(
             let out = outbound(world, &config.run, seed)?;
             let mut results = Vec::with_capacity(config.methods.len());
             for &m in &config.methods {
-                let (r, _) = run_method(world, &out, m, &config.run, None)?;
+                let fail = |e: tlo2m_nav::NavError| HomingError {
+                    scene: world.scene.name.clone(),
+                    seed,
+                    message: e.to_string(),
+                };
+                let mut judge = judge_for(m, &config.run).map_err(fail)?;
+                let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
+                let (r, _) = run_method(world, &out, m, &config.run, judge)?;
                 results.push(r);
             }
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;

@@ -10,7 +10,8 @@ use serde::Serialize;
 use std::time::Instant;
 use tlo2m_core::{Action, Rng, Se2};
 use tlo2m_nav::{
-    HomingConfig, HomingEvent, Memory, MemoryBuilder, MemoryConfig, Method, PlaceJudge, homer_for,
+    HomingConfig, HomingEvent, LearnedJudge, Memory, MemoryBuilder, MemoryConfig, Method, PlaceJudge,
+    homer_for,
 };
 use tlo2m_sequence::Observation;
 use tlo2m_sim::{Agent, Detector, EpisodeConfig, Observer, RenderConfig, World, generate_episode};
@@ -34,6 +35,11 @@ pub struct HomingRunConfig {
     pub homing: HomingConfig,
     /// Success radius, metres (PROTOCOL.md: 0.36).
     pub success_m: f64,
+    /// Give the methods whose node rule asks φ or ψ the shipped networks (otherwise they fall
+    /// back to the distance rule).
+    pub use_models: bool,
+    /// φ's probability at and above which a place counts as unique.
+    pub phi_threshold: f32,
 }
 
 impl Default for HomingRunConfig {
@@ -45,6 +51,8 @@ impl Default for HomingRunConfig {
             memory: MemoryConfig::default(),
             homing: HomingConfig::default(),
             success_m: 0.36,
+            use_models: true,
+            phi_threshold: tlo2m_nav::DEFAULT_PHI_THRESHOLD,
         }
     }
 }
@@ -171,6 +179,16 @@ pub fn build_memory(
         builder.moved(action, ep.collided.get(k + 1).copied().unwrap_or(false));
     }
     builder.finish()
+}
+
+/// The judge `method` gets under `config`: the shipped networks when its rule asks for them and
+/// `use_models` is set, else none (the distance rule).
+pub fn judge_for(method: Method, config: &HomingRunConfig) -> tlo2m_nav::Result<Option<LearnedJudge>> {
+    if config.use_models && method.rule() != tlo2m_nav::NodeRule::DistanceOnly {
+        LearnedJudge::shipped(config.phi_threshold).map(Some)
+    } else {
+        Ok(None)
+    }
 }
 
 /// Runs `method` on an outbound walk: builds its memory, homes, and scores it.

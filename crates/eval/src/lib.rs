@@ -4,7 +4,9 @@
 #![deny(missing_docs)]
 
 pub mod bench;
+pub mod dataset;
 pub mod homing;
+pub mod learned;
 pub mod localization;
 pub mod pairs;
 pub mod stats;

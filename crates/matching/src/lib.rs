@@ -5,7 +5,8 @@
 //!
 //! Key types: [`Matcher`] (the executor: FFT plans and scratch), [`MatchConfig`],
 //! [`PreparedMap`] (a reference map's rotation-stack spectra, computed once and matched against
-//! many queries), [`MatchResult`], [`ScoreVolume`] (all scores, for softmaxes such as the
+//! many queries), [`BatchScorer`] (peak scores only, one map against many: eq. 1's dataset),
+//! [`MatchResult`], [`ScoreVolume`] (all scores, for softmaxes such as the
 //! paper's eq. 1), [`correlate_direct`] (the slow reference) and [`rotate_plane`] (the resampler
 //! both use).
 //!
@@ -55,6 +56,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod batch;
 mod config;
 mod direct;
 mod error;
@@ -63,6 +65,7 @@ mod matcher;
 mod rotate;
 mod volume;
 
+pub use batch::{BatchScorer, MapSpectrum, RotatedSpectra};
 pub use config::{
     DEFAULT_CONFIDENCE_EXCLUSION_DEG, DEFAULT_CONFIDENCE_EXCLUSION_M, DEFAULT_REFINE_LEVELS,
     DEFAULT_ROTATIONS, MatchConfig,

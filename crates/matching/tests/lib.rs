@@ -5,6 +5,7 @@
 // the test functions themselves.
 #![allow(clippy::unwrap_used)]
 
+mod batch;
 mod common;
 mod confidence;
 mod errors;

@@ -77,6 +77,9 @@ pub struct SelectionConfig {
     pub rule: NodeRule,
     /// `th_sim`: with ψ, a place whose similarity to the last node is below this opens a node.
     pub th_sim: f32,
+    /// With a learned rule, a node opens anyway this far from the last node, metres (not in the
+    /// paper: it bounds the gap a homing agent must cross between nodes, whose maps span ±3.2 m).
+    pub max_gap_m: f64,
     /// Edge uncertainty: standard deviation per metre walked, metres.
     pub edge_sigma_per_m: f64,
 }
@@ -86,7 +89,13 @@ impl Default for SelectionConfig {
     /// against the paper's sparsity of about 0.1 nodes per action; `th_sim` 0.5 (S = ½ is a
     /// cosine of 0 between the embeddings).
     fn default() -> Self {
-        Self { th_dist_m: 1.5, rule: NodeRule::DistanceOnly, th_sim: 0.5, edge_sigma_per_m: 0.1 }
+        Self {
+            th_dist_m: 1.5,
+            rule: NodeRule::DistanceOnly,
+            th_sim: 0.5,
+            max_gap_m: 3.0,
+            edge_sigma_per_m: 0.1,
+        }
     }
 }
 
@@ -216,8 +225,8 @@ impl Selector {
             Some(d) if d < self.config.th_dist_m => Assignment::FusedInto(self.sel.node_poses.len() - 1),
             // Paper: `else if L̂(I(t_k)) == 1 or S(t_k, LastNode) < th_sim then N ← N ∪ o_c,
             // LastNode ← t_k`.
-            Some(_) => {
-                if self.config.rule == NodeRule::DistanceOnly || rule_opens() {
+            Some(d) => {
+                if self.config.rule == NodeRule::DistanceOnly || d >= self.config.max_gap_m || rule_opens() {
                     self.open()
                 } else {
                     Assignment::Dropped
@@ -338,6 +347,9 @@ mod tests {
         // Edge 1→2 spans 11 steps: its sigma grows with the distance walked.
         assert!((s.edges[1].sigma_m - 0.1 * 11.0 * FORWARD_STEP_M).abs() < 1e-9);
         assert!((s.edges[1].from_to.z + 11.0 * FORWARD_STEP_M).abs() < 1e-9);
+        // A rule that never fires still leaves a node every max_gap (3 m = 12 steps).
+        let never = select_nodes_with(&actions, &bumped, &cfg, |_| false);
+        assert_eq!(never.node_frames, vec![0, 12, 20]);
         // The rule is asked only beyond th_dist.
         let mut asked = Vec::new();
         let _ = select_nodes_with(&actions, &bumped, &cfg, |k| {

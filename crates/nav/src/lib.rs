@@ -20,6 +20,7 @@ pub mod envelope;
 mod error;
 mod graph;
 mod homing;
+mod learned;
 mod memory;
 mod method;
 mod planner;
@@ -30,6 +31,7 @@ pub use graph::{
     select_nodes_with,
 };
 pub use homing::{Homer, HomingConfig, HomingEvent, NodeHoming, ReverseReplay, homer_for};
+pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
 pub use memory::{MAP_FORMAT_VERSION, Memory, MemoryBuilder, MemoryConfig, ModelsIdentity, Node, PlaceJudge};
 pub use method::Method;
 pub use planner::{CellState, Path, PlannerConfig, dijkstra_reference, inflate, plan};

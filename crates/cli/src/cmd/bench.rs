@@ -37,6 +37,9 @@ pub struct Args {
     /// Base seed of the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
+    #[arg(long)]
+    no_models: bool,
     /// Worker threads (default: every core).
     #[arg(long)]
     threads: Option<usize>,
@@ -70,6 +73,7 @@ pub fn run(a: Args) -> Result<()> {
                 ..Default::default()
             },
             detector: parse_detector(&a.detector)?,
+            use_models: !a.no_models,
             ..Default::default()
         },
     };

@@ -39,6 +39,55 @@ pub enum Command {
         #[arg(long, default_value_t = 0)]
         pad_cells: usize,
     },
+    /// φ against eq. 1 labels on held-out houses: accuracy, balanced accuracy and ROC-AUC. The
+    /// labelled panoramas are made (resumably) in `--data` with `tlo2m dataset localizability`'s
+    /// machinery and thresholded at φ's training threshold.
+    ///
+    /// Example: tlo2m eval localizability --scenes test --json phi-eval.json
+    Localizability {
+        /// `test`, `train`, or a comma-separated list of scene names or files.
+        #[arg(long, default_value = "test")]
+        scenes: String,
+        /// The weights of φ.
+        #[arg(long, default_value = tlo2m_learn::DEFAULT_PHI_PATH)]
+        model: PathBuf,
+        /// Folder of the labelled evaluation panoramas (made when missing, reused when present).
+        #[arg(long, default_value = "out/dataset-eval-localizability")]
+        data: PathBuf,
+        /// Panoramas over all scenes.
+        #[arg(long, default_value_t = 1200)]
+        samples: usize,
+        /// References per panorama for eq. 1, itself included.
+        #[arg(long, default_value_t = 1024)]
+        refs: usize,
+        /// Seed of the evaluation panoramas.
+        #[arg(long, default_value_t = 1000)]
+        seed: u64,
+        /// Write the report to this JSON file.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// ψ: ROC-AUC of S = (cos + 1)/2 separating pairs under 1 m apart from pairs over 3 m apart in
+    /// one house, and the same place with another heading from the far pairs.
+    ///
+    /// Example: tlo2m eval similarity --scenes test --json psi-eval.json
+    Similarity {
+        /// `test`, `train`, or a comma-separated list of scene names or files.
+        #[arg(long, default_value = "test")]
+        scenes: String,
+        /// The weights of ψ.
+        #[arg(long, default_value = tlo2m_learn::DEFAULT_PSI_PATH)]
+        model: PathBuf,
+        /// Anchor poses per scene (each gives one near, one same-place and one far pair).
+        #[arg(long, default_value_t = 100)]
+        anchors: usize,
+        /// Seed of the poses.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Write the report to this JSON file.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
 }
 
 pub fn run(c: Command) -> Result<()> {
@@ -103,6 +152,72 @@ pub fn run(c: Command) -> Result<()> {
                     .collect();
                 println!("  {:<8} {:<15} {}", c.detector, c.features, bins.join("  "));
             }
+            if let Some(path) = json {
+                write_json(&path, &report)?;
+            }
+        }
+        Command::Localizability { scenes, model, data, samples, refs, seed, json } => {
+            let phi = tlo2m_learn::Phi::load(&model)?;
+            let threshold = serde_json::from_str::<serde_json::Value>(phi.notes())
+                .ok()
+                .and_then(|v| v.get("threshold").and_then(|t| t.as_f64()))
+                .map(|t| t as f32);
+            let config = tlo2m_eval::dataset::DatasetConfig {
+                scenes: parse_scenes(&scenes)?,
+                samples,
+                refs,
+                seed,
+                shard_size: 128,
+                detector: "default".into(),
+                scoring: tlo2m_eval::dataset::ScoringConfig::default(),
+            };
+            let pb = progress(samples as u64, "labels");
+            tlo2m_eval::dataset::generate_dataset(&data, &config, &|_, d, _| pb.set_position(d as u64))?;
+            pb.finish_and_clear();
+            let report = tlo2m_eval::learned::evaluate_phi(&phi, &data, threshold)?;
+            let m = &report.metrics;
+            println!(
+                "φ on {} panoramas of {} scenes (labels: L ≥ {:.4}, {:.3} positive): accuracy {:.3}, \
+                 balanced accuracy {:.3}, ROC-AUC {:.3}, Spearman(φ, L) {:.3}",
+                m.n,
+                report.scenes.len(),
+                report.label_threshold,
+                m.positives as f64 / m.n.max(1) as f64,
+                m.accuracy,
+                m.balanced_accuracy,
+                m.roc_auc,
+                report.spearman_vs_l
+            );
+            if let Some(path) = json {
+                write_json(&path, &report)?;
+            }
+        }
+        Command::Similarity { scenes, model, anchors, seed, json } => {
+            let psi = tlo2m_learn::Psi::load(&model)?;
+            let scenes = parse_scenes(&scenes)?;
+            let config = tlo2m_eval::learned::SimilarityConfig {
+                anchors_per_scene: anchors,
+                seed,
+                ..Default::default()
+            };
+            let pb = progress((anchors * scenes.len()) as u64, "anchors");
+            let report = tlo2m_eval::learned::evaluate_similarity(&psi, &scenes, &config, &|d, _| {
+                pb.set_position(d as u64)
+            })?;
+            pb.finish_and_clear();
+            println!(
+                "ψ on {} pairs of each kind: ROC-AUC near (<{} m) vs far (>{} m) {:.3}, same place other \
+                 heading vs far {:.3}; mean S near {:.3}, same place {:.3}, far {:.3}; embedding std {:.4}",
+                report.pairs,
+                config.near_m,
+                config.far_m,
+                report.auc_near_vs_far,
+                report.auc_same_place_vs_far,
+                report.mean_near,
+                report.mean_same_place,
+                report.mean_far,
+                report.embedding_std
+            );
             if let Some(path) = json {
                 write_json(&path, &report)?;
             }

@@ -3,7 +3,7 @@
 use crate::util::{create_dir, parse_detector, parse_noise, write_json};
 use anyhow::{Context, Result, anyhow};
 use std::path::PathBuf;
-use tlo2m_eval::homing::{HomingRunConfig, outbound, run_method};
+use tlo2m_eval::homing::{HomingRunConfig, judge_for, outbound, run_method};
 use tlo2m_nav::Method;
 use tlo2m_sequence::write_png_rgb8;
 use tlo2m_sim::{EpisodeConfig, TopDown, World};
@@ -39,6 +39,9 @@ pub struct Args {
     /// Object masks: `default` (detector model) or `oracle`.
     #[arg(long, default_value = "default")]
     detector: String,
+    /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
+    #[arg(long)]
+    no_models: bool,
 }
 
 pub fn parse_method(s: &str) -> Result<Method> {
@@ -53,11 +56,14 @@ pub fn run(a: Args) -> Result<()> {
     let config = HomingRunConfig {
         episode: EpisodeConfig { noise: parse_noise(&a.noise, a.noise_multiplier)?, ..Default::default() },
         detector: parse_detector(&a.detector)?,
+        use_models: !a.no_models,
         ..Default::default()
     };
     let world = World::load(&a.scene)?;
     let out = outbound(&world, &config, a.seed)?;
-    let (result, memory) = run_method(&world, &out, method, &config, None)?;
+    let mut judge = judge_for(method, &config)?;
+    let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
+    let (result, memory) = run_method(&world, &out, method, &config, judge)?;
     create_dir(&a.out)?;
     memory.write_file(&a.out.join("map.tlo2m"))?;
     write_json(&a.out.join("episode.json"), &serde_json::json!({ "config": config, "result": result }))?;

@@ -27,6 +27,9 @@ pub enum Command {
         /// Output map file.
         #[arg(long)]
         out: PathBuf,
+        /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
+        #[arg(long)]
+        no_models: bool,
     },
     /// Draw a map file like the paper's Fig. 1: the fused O2M of the path coloured by the most
     /// likely class, the nodes (cyan), the edges (blue) and the start (dark blue).
@@ -46,7 +49,7 @@ pub enum Command {
 
 pub fn run(c: Command) -> Result<()> {
     match c {
-        Command::Build { seq, method, th_dist, out } => {
+        Command::Build { seq, method, th_dist, out, no_models } => {
             let method = parse_method(&method)?;
             let reader = SequenceReader::open(&seq)?;
             if reader.is_empty() {
@@ -59,7 +62,13 @@ pub fn run(c: Command) -> Result<()> {
                 }
                 config.selection.th_dist_m = t;
             }
-            let mut builder = MemoryBuilder::new(method, config, reader.info().camera, None)?;
+            let mut judge = if no_models || method.rule() == tlo2m_nav::NodeRule::DistanceOnly {
+                None
+            } else {
+                Some(tlo2m_nav::LearnedJudge::shipped(tlo2m_nav::DEFAULT_PHI_THRESHOLD)?)
+            };
+            let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
+            let mut builder = MemoryBuilder::new(method, config, reader.info().camera, judge)?;
             let steps = reader.steps().to_vec();
             for (k, step) in steps.iter().enumerate() {
                 let obs = reader.frame(k)?;

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod dataset;
 pub mod eval;
 pub mod home;
 pub mod map;
@@ -9,3 +10,4 @@ pub mod perf;
 pub mod record;
 pub mod render;
 pub mod scene;
+pub mod train;

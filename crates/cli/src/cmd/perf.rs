@@ -11,7 +11,9 @@ use tlo2m_sim::{Bvh, NavGrid, NavGridConfig, RenderConfig, Renderer, load_scene}
 
 /// Time the kernels: BVH build, one 64 × 256 panorama render on one thread and rays per second,
 /// the navigability grid, the O2M of one panorama, and one full map match (prepared and from
-/// scratch) with matches per second; medians over repeated runs on `house:test/0`.
+/// scratch) with matches per second, φ and ψ per panorama and one eq. 1 pair score, and the
+/// homing agent's compute per step with the map file's bytes per node (one `tlo2m` episode);
+/// medians over repeated runs on `house:test/0`.
 ///
 /// Example: tlo2m perf --json perf.json
 #[derive(clap::Args)]
@@ -25,6 +27,12 @@ pub struct Args {
     /// Panoramas rendered (at seeded navigable poses).
     #[arg(long, default_value_t = 50)]
     renders: usize,
+    /// φ's weights (its inference is timed when the file exists).
+    #[arg(long, default_value = tlo2m_learn::DEFAULT_PHI_PATH)]
+    phi: PathBuf,
+    /// ψ's weights (its inference is timed when the file exists).
+    #[arg(long, default_value = tlo2m_learn::DEFAULT_PSI_PATH)]
+    psi: PathBuf,
 }
 
 /// One timed kernel.
@@ -49,6 +57,16 @@ struct Report {
     render_rays_per_s_1_thread: f64,
     matches_per_s_1_thread_prepared: f64,
     matches_per_s_1_thread_from_scratch: f64,
+    /// The `.tlo2m` file of the homing episode timed in `homing_agent_step`.
+    tlo2m_map: MapSize,
+}
+
+/// Size of a map file.
+#[derive(Serialize)]
+struct MapSize {
+    nodes: usize,
+    file_bytes: usize,
+    bytes_per_node: usize,
 }
 
 #[derive(Serialize)]
@@ -69,6 +87,146 @@ fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
     let t = Instant::now();
     let out = f();
     (out, t.elapsed().as_secs_f64() * 1e3)
+}
+
+/// φ and ψ inference per panorama and one eq. 1 pair score, each on one thread.
+fn learned_kernels(a: &Args, frames: &[tlo2m_sim::Frame]) -> Result<Vec<Kernel>> {
+    let observations: Vec<tlo2m_sequence::Observation> = frames
+        .iter()
+        .map(|f| tlo2m_sequence::Observation {
+            width: f.width,
+            height: f.height,
+            rgb: f.rgb.clone(),
+            depth_m: f.depth_m.clone(),
+            semantic: f.class_id.clone(),
+        })
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let mut out = Vec::new();
+    if a.phi.exists() {
+        let phi = tlo2m_learn::Phi::load(&a.phi)?;
+        let times: Result<Vec<f64>> = pool.install(|| {
+            let _ = phi.localizability(&observations[0])?;
+            observations.iter().map(|o| Ok(time(|| phi.localizability(o)).1)).collect()
+        });
+        let (m, min) = median_min(times?);
+        out.push(Kernel {
+            name: "phi_localizability",
+            median_ms: m,
+            min_ms: min,
+            runs: observations.len(),
+            threads: 1,
+            note: format!("φ on one 64 × 256 panorama ({})", a.phi.display()),
+        });
+    }
+    if a.psi.exists() {
+        let psi = tlo2m_learn::Psi::load(&a.psi)?;
+        let times: Result<Vec<f64>> = pool.install(|| {
+            let _ = psi.embed(&observations[0])?;
+            observations.iter().map(|o| Ok(time(|| psi.embed(o)).1)).collect()
+        });
+        let (m, min) = median_min(times?);
+        out.push(Kernel {
+            name: "psi_embed",
+            median_ms: m,
+            min_ms: min,
+            runs: observations.len(),
+            threads: 1,
+            note: format!("ψ embedding of one 64 × 256 panorama ({})", a.psi.display()),
+        });
+    }
+    // Eq. 1's pair score: 12 rotations, 64 × 64 cells of 10 cm, 16 cells of padding.
+    let scoring = tlo2m_eval::dataset::ScoringConfig::default();
+    let grid = tlo2m_core::LocalGrid::new(scoring.cells, scoring.cells, scoring.cell_m);
+    let config = RenderConfig::default();
+    let mut scorer = tlo2m_matching::BatchScorer::new(grid, &scoring.matcher())?;
+    let mut spectra = Vec::new();
+    let mut rotated = None;
+    for f in frames {
+        let view = PanoramaView::new(&f.depth_m, &f.class_id, config.camera, config.camera_height_m)?;
+        let feats = O2m::from_panorama(scoring.o2m(), &view)?.matching_channels(FeatureMode::Full);
+        spectra.push(scorer.spectrum(&feats.channel_slices(), &feats.weights)?);
+        if rotated.is_none() {
+            rotated = Some(scorer.rotated(&feats.channel_slices(), &feats.weights)?);
+        }
+    }
+    if let Some(rotated) = rotated {
+        let queries: Vec<_> = spectra.iter().collect();
+        let mut scores = vec![0.0; queries.len()];
+        let mut times = Vec::new();
+        for _ in 0..5 {
+            let (r, ms) = time(|| scorer.peak_scores(&rotated, &queries, &mut scores));
+            r?;
+            times.push(ms / queries.len() as f64);
+        }
+        let (m, min) = median_min(times);
+        out.push(Kernel {
+            name: "eq1_pair_score",
+            median_ms: m,
+            min_ms: min,
+            runs: 5 * queries.len(),
+            threads: 1,
+            note: "peak score of one pair for eq. 1: 12 rotations, 64 × 64 cells of 10 cm, padding 16".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// One homing episode of `tlo2m` (seed 1 in the workload's scene) on one thread: the agent's
+/// compute per homing step (observation in, action out: O2M, matching, planning; not the
+/// simulator's rendering), and the map file's bytes per node.
+fn homing_kernels(a: &Args) -> Result<(Vec<Kernel>, MapSize)> {
+    use tlo2m_eval::homing::{HomingRunConfig, build_memory, judge_for, outbound};
+    use tlo2m_nav::{Method, PlaceJudge, homer_for};
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    pool.install(|| -> Result<(Vec<Kernel>, MapSize)> {
+        let world = tlo2m_sim::World::load(&a.scene)?;
+        let config = HomingRunConfig::default();
+        let out = outbound(&world, &config, 1)?;
+        let observer = tlo2m_sim::Observer::new(&world, config.render, config.detector.clone());
+        let mut judge = judge_for(Method::Tlo2m, &config)?;
+        let memory = build_memory(
+            &out,
+            Method::Tlo2m,
+            &config.memory,
+            observer.camera_info(),
+            judge.as_mut().map(|j| j as &mut dyn PlaceJudge),
+        )?;
+        let bytes = memory.to_bytes().map_err(anyhow::Error::msg)?.len();
+        let end = *out.episode.poses.last().ok_or_else(|| anyhow::anyhow!("empty episode"))?;
+        let mut agent = tlo2m_sim::Agent::new(&world.nav, end, config.episode.noise, 7)?;
+        let mut homer = homer_for(&memory, &config.homing)?;
+        let mut times = Vec::new();
+        let mut bumped = false;
+        for k in 0..3 * memory.outbound_actions() {
+            let (obs, _) = observer.observe(&agent.pose(), k as u64);
+            let (action, ms) = time(|| homer.act(&obs, bumped));
+            times.push(ms);
+            let action = action?;
+            if action == tlo2m_core::Action::Stop {
+                break;
+            }
+            bumped = agent.step(action).collided;
+        }
+        let steps = times.len();
+        let (m, min) = median_min(times.clone());
+        let max = times.iter().copied().fold(0.0, f64::max);
+        let nodes = memory.nodes.len().max(1);
+        let map = MapSize { nodes: memory.nodes.len(), file_bytes: bytes, bytes_per_node: bytes / nodes };
+        Ok((
+            vec![Kernel {
+                name: "homing_agent_step",
+                median_ms: m,
+                min_ms: min,
+                runs: steps,
+                threads: 1,
+                note: format!(
+                    "tlo2m agent, one homing episode (seed 1): observation in, action out; max {max:.1} ms"
+                ),
+            }],
+            map,
+        ))
+    })
 }
 
 fn cpu_model() -> String {
@@ -139,6 +297,8 @@ pub fn run(a: Args) -> Result<()> {
         let prepared = matcher.prepare(&r, &pair[0].weights)?;
         prepared_times.push(time(|| matcher.match_prepared(&q, &prepared)).1);
     }
+    let learned = learned_kernels(&a, &frames)?;
+    let (homing, map_size) = homing_kernels(&a)?;
     let (om, omin) = median_min(o2m_times);
     let (sm, smin) = median_min(scratch_times);
     let (pm, pmin) = median_min(prepared_times);
@@ -207,7 +367,12 @@ pub fn run(a: Args) -> Result<()> {
                 threads,
                 note: format!("{} m cells, floor rays in parallel", nav.spec().cell_m),
             },
-        ],
+        ]
+        .into_iter()
+        .chain(learned)
+        .chain(homing)
+        .collect(),
+        tlo2m_map: map_size,
         render_rays_per_s_1_thread: rays / (render_med / 1e3),
         matches_per_s_1_thread_prepared: 1e3 / pm,
         matches_per_s_1_thread_from_scratch: 1e3 / sm,

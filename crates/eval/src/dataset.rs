@@ -1,0 +1,523 @@
+//! The localizability dataset of the paper's §III-C (`tlo2m dataset localizability`): panoramas at
+//! random navigable poses with random headings, the O2M of each, and its eq. 1 label
+//! `L(o_k) = softmax_j M(o_k, o_j)[k]` over a seeded random subset of the other samples.
+//!
+//! # The score M and its normalisation
+//! `M(o_k, o_j)` is the peak of the matcher's dense correlation over 12 rotations (30°, the
+//! paper's Habitat setting) and every shift up to ±1.6 m, computed by
+//! [`tlo2m_matching::BatchScorer`] on O2Ms built directly at 10 cm cells (64 × 64 cells, the
+//! same 6.4 m square as the agent's 5 cm maps), their matching features
+//! ([`tlo2m_mapping::O2m::matching_channels`], occupancy and the 14 classes) zero-padded by 16
+//! cells: exact linear correlation, no wrap-around. No refinement below 30° or the cell: eq. 1
+//! only needs how well the best alignment scores, and coarse rotations find it (the features are
+//! blurred). `o_k` is the rotated map (the matcher's reference), each `o_j` the query.
+//!
+//! Raw correlation scores grow with how much a map contains (a large open room outscores a
+//! corridor against anything), which would make eq. 1 measure map size. Each score is therefore
+//! normalised like a correlation coefficient: `M̃(k, j) = M(k, j) / √(E_k E_j)` with `E` a map's
+//! energy (its score against itself), so `M̃(k, k) = 1` and `M̃ ≤ 1` up to resampling. The shards
+//! store `M̃`; the label is computed from them at a temperature `T`:
+//! `L(o_k) = 1 / Σ_j exp((M̃_kj − M̃_kk) / T)`. See [`ScoringConfig::temperature`] for `T`.
+//!
+//! # Cost
+//! Per sample: one render and one O2M (a few ms), 12 rotations of its features (once), and per
+//! reference one multiply-accumulate over the shared channels plus one 80 × 80 inverse FFT per
+//! rotation. Every map's unrotated spectra are computed once and kept in memory (about 100 kB a
+//! map), so the 1,024 references of a sample cost only their inverse FFTs.
+//!
+//! # Resuming
+//! Panorama shards are made first, then score shards, then `labels.json`; every file is written
+//! atomically and is a pure function of the manifest (poses, detector draws and reference subsets
+//! come from `Rng` streams derived from the seed and the sample index), so a restarted run skips
+//! the shards that exist and ends with the same bytes.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use tlo2m_core::{LocalGrid, Rng, Se2};
+use tlo2m_learn::dataset::{
+    LabelSummary, MANIFEST_FORMAT, Manifest, PanoramaShard, Sample, ScoreShard, panorama_shard_path,
+    read_scores, score_shard_path, summarize_labels, write_file,
+};
+use tlo2m_mapping::{FeatureMode, O2mBuilder, O2mConfig, PanoramaView};
+use tlo2m_matching::{BatchScorer, MapSpectrum, MatchConfig};
+use tlo2m_sim::{Detector, Observer, RenderConfig, World};
+
+use crate::localization::EvalError;
+
+/// A sample's reference indices and normalised scores.
+type ScoreRow = (Vec<u32>, Vec<f32>);
+/// A sample's query spectrum, and its features when it still has to be scored.
+type PreparedMap = (MapSpectrum, Option<tlo2m_mapping::MatchingFeatures>);
+
+fn err(e: impl std::fmt::Display) -> EvalError {
+    EvalError(e.to_string())
+}
+
+/// How the scores and labels are computed (stored in the manifest).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScoringConfig {
+    /// Cells per side of the scoring O2M.
+    pub cells: usize,
+    /// Cell size of the scoring O2M, metres.
+    pub cell_m: f64,
+    /// Coarse rotations.
+    pub rotations: usize,
+    /// Zero padding of the correlation, cells (the largest shift searched).
+    pub pad_cells: usize,
+    /// Softmax temperature of eq. 1 on the normalised scores (default 0.1). An other sample adds
+    /// `exp(−(1 − M̃)/T)` to the denominator of `L` (the self term is 1). Measured on 400
+    /// training-house samples against 400 references each (`--seed 7`): the mean score against
+    /// another sample is 0.17 and each sample's best other score has median 0.58 (5 %: 0.38,
+    /// 95 %: 0.85). At `T = 0.1` the bulk adds about `1023 · e^{−8.3} ≈ 0.25` and a look-alike
+    /// at 0.85 adds 0.22, so `L` spreads over (0.14, 0.95) with 400 references (median 0.83);
+    /// at 0.02 every `L` is 1.000 (too cold: nothing but a near-identical map counts), at 0.3
+    /// all lie in (0.02, 0.05) (too hot: `L` only counts references). `labels.json` records
+    /// the distribution that a dataset gets.
+    pub temperature: f32,
+    /// The quantile of `L` that separates the two classes (0.5: the median, balanced classes).
+    pub threshold_quantile: f64,
+}
+
+impl Default for ScoringConfig {
+    fn default() -> Self {
+        Self {
+            cells: 64,
+            cell_m: 0.1,
+            rotations: 12,
+            pad_cells: 16,
+            temperature: 0.1,
+            threshold_quantile: 0.5,
+        }
+    }
+}
+
+impl ScoringConfig {
+    /// The O2M settings of the scoring maps.
+    pub fn o2m(&self) -> O2mConfig {
+        O2mConfig { grid: LocalGrid::new(self.cells, self.cells, self.cell_m), ..O2mConfig::default() }
+    }
+
+    /// The matcher settings of the scores.
+    pub fn matcher(&self) -> MatchConfig {
+        MatchConfig { rotations: self.rotations, pad_cells: self.pad_cells, ..MatchConfig::default() }
+    }
+}
+
+/// What to make.
+#[derive(Clone, Debug)]
+pub struct DatasetConfig {
+    /// Scenes (samples split evenly in order).
+    pub scenes: Vec<String>,
+    /// Samples.
+    pub samples: usize,
+    /// References per sample, itself included (at most `samples`).
+    pub refs: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Samples per shard.
+    pub shard_size: usize,
+    /// `default` (the Mask R-CNN-like model, what the agent sees) or `oracle`.
+    pub detector: String,
+    /// Scores and labels.
+    pub scoring: ScoringConfig,
+}
+
+impl DatasetConfig {
+    /// The manifest of this config.
+    pub fn manifest(&self) -> Result<Manifest, EvalError> {
+        Ok(Manifest {
+            format: MANIFEST_FORMAT.into(),
+            scenes: self.scenes.clone(),
+            samples: self.samples,
+            refs: self.refs.min(self.samples),
+            seed: self.seed,
+            shard_size: self.shard_size,
+            detector: self.detector.clone(),
+            scoring: serde_json::to_value(&self.scoring).map_err(err)?,
+        })
+    }
+}
+
+/// Which part of the work a progress report is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Rendering panoramas.
+    Panoramas,
+    /// Spectra of every map.
+    Spectra,
+    /// Scores against the references.
+    Scores,
+}
+
+/// Timings and counts of a run.
+#[derive(Clone, Debug, Serialize)]
+pub struct GenerateReport {
+    /// Samples.
+    pub samples: usize,
+    /// References per sample.
+    pub refs: usize,
+    /// Panorama shards made by this run (the others existed).
+    pub panorama_shards_made: usize,
+    /// Score shards made by this run.
+    pub score_shards_made: usize,
+    /// Seconds rendering (this run).
+    pub panorama_seconds: f64,
+    /// Seconds of the spectra.
+    pub spectra_seconds: f64,
+    /// Seconds scoring (this run).
+    pub score_seconds: f64,
+    /// Pairs scored by this run.
+    pub pairs_scored: usize,
+    /// Pairs per second while scoring.
+    pub pairs_per_second: f64,
+    /// Rayon threads.
+    pub threads: usize,
+    /// The labels.
+    pub labels: LabelSummary,
+}
+
+fn detector(name: &str) -> Result<Detector, EvalError> {
+    match name {
+        "default" => Ok(Detector::default()),
+        "oracle" => Ok(Detector::Oracle),
+        _ => Err(EvalError(format!("detector {name:?}: expected default or oracle"))),
+    }
+}
+
+/// Checks `dir/dataset.json` against `manifest` (writing it when absent).
+fn check_manifest(dir: &Path, manifest: &Manifest) -> Result<(), EvalError> {
+    let path = dir.join("dataset.json");
+    if path.exists() {
+        let old = Manifest::read(dir).map_err(err)?;
+        if &old != manifest {
+            return Err(EvalError(format!(
+                "{}: made with other settings (scenes, samples, refs, seed, shard size, detector or \
+                 scoring differ); use another folder or remove it",
+                path.display()
+            )));
+        }
+        return Ok(());
+    }
+    let bytes = serde_json::to_vec_pretty(manifest).map_err(err)?;
+    write_file(&path, &bytes).map_err(err)
+}
+
+/// A random navigable pose with a random heading.
+fn random_pose(world: &World, rng: &mut Rng) -> Se2 {
+    let (x, z) = world.nav.random_navigable_point(rng);
+    Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
+}
+
+/// Renders panorama shard `s`.
+fn make_panorama_shard(
+    manifest: &Manifest,
+    s: usize,
+    world: &mut Option<(usize, World)>,
+    done: &AtomicUsize,
+    progress: &(dyn Fn(Phase, usize, usize) + Sync),
+) -> Result<PanoramaShard, EvalError> {
+    let range = manifest.shard_range(s);
+    let det = detector(&manifest.detector)?;
+    let mut samples = Vec::with_capacity(range.len());
+    let mut i = range.start;
+    while i < range.end {
+        let scene = manifest.scene_of(i);
+        let end = (i..range.end).find(|&j| manifest.scene_of(j) != scene).unwrap_or(range.end);
+        if world.as_ref().is_none_or(|(k, _)| *k != scene) {
+            *world = None;
+            *world = Some((scene, World::load(&manifest.scenes[scene]).map_err(err)?));
+        }
+        let Some((_, w)) = world.as_ref() else { continue };
+        let observer = Observer::new(w, RenderConfig::default(), det.clone());
+        let part: Vec<Sample> = (i..end)
+            .into_par_iter()
+            .map(|k| {
+                let pose = random_pose(w, &mut Rng::derived(manifest.seed, k as u64));
+                let seed = Rng::derived(manifest.seed ^ 0x0B5E, k as u64).next_u64();
+                let (obs, _) = observer.observe(&pose, seed);
+                // Stored depth is millimetres: quantise now, so that maps made from this sample
+                // and from its shard after a restart are the same.
+                let mut observation = obs;
+                for d in &mut observation.depth_m {
+                    *d = tlo2m_sequence::depth_m_from_mm(tlo2m_sequence::depth_mm_from_m(*d));
+                }
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(Phase::Panoramas, n, manifest.samples);
+                Sample { scene: scene as u32, pose: [pose.x, pose.z, pose.yaw], observation }
+            })
+            .collect();
+        samples.extend(part);
+        i = end;
+    }
+    Ok(PanoramaShard { first: range.start, samples })
+}
+
+/// The scoring features of one sample's map.
+fn features(
+    sample: &Sample,
+    camera: &tlo2m_sequence::CameraInfo,
+    o2m: O2mConfig,
+    builder: &mut O2mBuilder,
+) -> Result<tlo2m_mapping::MatchingFeatures, EvalError> {
+    let view = PanoramaView::from_observation(&sample.observation, camera).map_err(err)?;
+    let map = builder.from_panorama(o2m, &view).map_err(err)?;
+    Ok(map.matching_channels(FeatureMode::Full))
+}
+
+/// The camera the panoramas were rendered with.
+fn camera_info() -> tlo2m_sequence::CameraInfo {
+    let c = RenderConfig::default();
+    tlo2m_sequence::CameraInfo {
+        equirect: c.camera,
+        height_m: c.camera_height_m,
+        depth_units_per_m: 1000.0,
+        min_depth_m: c.min_depth_m,
+        max_depth_m: c.max_depth_m,
+    }
+}
+
+/// The references of sample `k`: itself first, then `refs − 1` distinct others, seeded.
+pub fn reference_subset(seed: u64, k: usize, samples: usize, refs: usize) -> Vec<u32> {
+    let refs = refs.min(samples).max(1);
+    let mut out = Vec::with_capacity(refs);
+    out.push(k as u32);
+    if refs == samples {
+        out.extend((0..samples).filter(|&j| j != k).map(|j| j as u32));
+        return out;
+    }
+    let mut taken = vec![false; samples];
+    taken[k] = true;
+    let mut rng = Rng::derived(seed ^ 0x5EF5, k as u64);
+    while out.len() < refs {
+        let j = rng.below(samples);
+        if !taken[j] {
+            taken[j] = true;
+            out.push(j as u32);
+        }
+    }
+    out
+}
+
+/// Makes (or completes) the dataset in `dir`; `progress(phase, done, total)` as work is done.
+pub fn generate_dataset(
+    dir: &Path,
+    config: &DatasetConfig,
+    progress: &(dyn Fn(Phase, usize, usize) + Sync),
+) -> Result<GenerateReport, EvalError> {
+    if config.scenes.is_empty() || config.samples == 0 || config.shard_size == 0 || config.refs == 0 {
+        return Err(EvalError("scenes, samples, refs and the shard size must be positive".into()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| EvalError(format!("{}: {e}", dir.display())))?;
+    let manifest = config.manifest()?;
+    check_manifest(dir, &manifest)?;
+    let shards = manifest.shards();
+
+    // 1. Panoramas.
+    let t0 = std::time::Instant::now();
+    let done = AtomicUsize::new(0);
+    let mut world = None;
+    let mut panorama_shards_made = 0;
+    for s in 0..shards {
+        let path = panorama_shard_path(dir, s);
+        if path.exists() {
+            done.fetch_add(manifest.shard_range(s).len(), Ordering::Relaxed);
+            continue;
+        }
+        let shard = make_panorama_shard(&manifest, s, &mut world, &done, progress)?;
+        shard.write(&path).map_err(err)?;
+        panorama_shards_made += 1;
+    }
+    drop(world);
+    let panorama_seconds = t0.elapsed().as_secs_f64();
+
+    // 2. Spectra of every map (only when a score shard is missing).
+    let missing: Vec<usize> = (0..shards).filter(|&s| !score_shard_path(dir, s).exists()).collect();
+    let t1 = std::time::Instant::now();
+    let scoring = &config.scoring;
+    let grid = LocalGrid::new(scoring.cells, scoring.cells, scoring.cell_m);
+    let matcher = scoring.matcher();
+    let o2m = scoring.o2m();
+    let camera = camera_info();
+    let mut spectra: Vec<MapSpectrum> = Vec::new();
+    let mut features_of: Vec<Option<tlo2m_mapping::MatchingFeatures>> = Vec::new();
+    if !missing.is_empty() {
+        let mut needed = vec![false; manifest.samples];
+        for &s in &missing {
+            for k in manifest.shard_range(s) {
+                needed[k] = true;
+            }
+        }
+        let done = AtomicUsize::new(0);
+        spectra.reserve(manifest.samples);
+        features_of.resize_with(manifest.samples, || None);
+        for s in 0..shards {
+            let shard = PanoramaShard::read(&panorama_shard_path(dir, s)).map_err(err)?;
+            let made: Vec<Result<PreparedMap, EvalError>> = shard
+                .samples
+                .par_iter()
+                .enumerate()
+                .map_init(
+                    || (BatchScorer::new(grid, &matcher), O2mBuilder::new()),
+                    |(scorer, builder), (i, sample)| {
+                        let scorer = scorer.as_mut().map_err(|e| err(e.clone()))?;
+                        let f = features(sample, &camera, o2m, builder)?;
+                        let spec = scorer.spectrum(&f.channel_slices(), &f.weights).map_err(err)?;
+                        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                        progress(Phase::Spectra, n, manifest.samples);
+                        Ok((spec, needed[shard.first + i].then_some(f)))
+                    },
+                )
+                .collect();
+            for (i, r) in made.into_iter().enumerate() {
+                let (spec, f) = r?;
+                spectra.push(spec);
+                features_of[shard.first + i] = f;
+            }
+        }
+    }
+    let spectra_seconds = t1.elapsed().as_secs_f64();
+
+    // 3. Scores.
+    let t2 = std::time::Instant::now();
+    let done = AtomicUsize::new(
+        (0..shards).filter(|s| !missing.contains(s)).map(|s| manifest.shard_range(s).len()).sum(),
+    );
+    let mut pairs_scored = 0usize;
+    for &s in &missing {
+        let range = manifest.shard_range(s);
+        let rows: Vec<Result<ScoreRow, EvalError>> = range
+            .clone()
+            .into_par_iter()
+            .map_init(
+                || BatchScorer::new(grid, &matcher),
+                |scorer, k| {
+                    let scorer = scorer.as_mut().map_err(|e| err(e.clone()))?;
+                    let f =
+                        features_of[k].as_ref().ok_or_else(|| EvalError(format!("no map for sample {k}")))?;
+                    let rotated = scorer.rotated(&f.channel_slices(), &f.weights).map_err(err)?;
+                    let refs = reference_subset(manifest.seed, k, manifest.samples, manifest.refs);
+                    let queries: Vec<&MapSpectrum> = refs.iter().map(|&j| &spectra[j as usize]).collect();
+                    let mut raw = vec![0.0f32; refs.len()];
+                    scorer.peak_scores(&rotated, &queries, &mut raw).map_err(err)?;
+                    let ek = spectra[k].energy();
+                    let norm: Vec<f32> = refs
+                        .iter()
+                        .zip(&raw)
+                        .map(|(&j, &m)| {
+                            let d = (ek as f64 * spectra[j as usize].energy() as f64).sqrt();
+                            if d > 0.0 { (m as f64 / d) as f32 } else { 0.0 }
+                        })
+                        .collect();
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    progress(Phase::Scores, n, manifest.samples);
+                    Ok((refs, norm))
+                },
+            )
+            .collect();
+        let mut shard =
+            ScoreShard { first: range.start, refs: manifest.refs, indices: Vec::new(), scores: Vec::new() };
+        for r in rows {
+            let (idx, sc) = r?;
+            shard.indices.extend(idx);
+            shard.scores.extend(sc);
+        }
+        pairs_scored += range.len() * manifest.refs;
+        shard.write(&score_shard_path(dir, s)).map_err(err)?;
+    }
+    let score_seconds = t2.elapsed().as_secs_f64();
+
+    // 4. Labels.
+    let scores = read_scores(dir, &manifest).map_err(err)?;
+    let rows: Vec<&[f32]> = scores.iter().map(Vec::as_slice).collect();
+    let labels = summarize_labels(&rows, scoring.temperature, scoring.threshold_quantile);
+    let bytes = serde_json::to_vec_pretty(&labels).map_err(err)?;
+    write_file(&dir.join("labels.json"), &bytes).map_err(err)?;
+    Ok(GenerateReport {
+        samples: manifest.samples,
+        refs: manifest.refs,
+        panorama_shards_made,
+        score_shards_made: missing.len(),
+        panorama_seconds,
+        spectra_seconds,
+        score_seconds,
+        pairs_scored,
+        pairs_per_second: if score_seconds > 0.0 { pairs_scored as f64 / score_seconds } else { 0.0 },
+        threads: rayon::current_num_threads(),
+        labels,
+    })
+}
+
+/// The scoring settings stored in a manifest.
+pub fn scoring_of(manifest: &Manifest) -> Result<ScoringConfig, EvalError> {
+    serde_json::from_value(manifest.scoring.clone()).map_err(err)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+    use super::*;
+
+    fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+        let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.file_name().is_some_and(|n| n != "generate-report.json"))
+            .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+            .collect();
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn dataset_is_seeded_and_resumes_to_the_same_bytes() {
+        let base = std::env::temp_dir().join(format!("tlo2m-dataset-{}", std::process::id()));
+        let (a, b) = (base.join("a"), base.join("b"));
+        let config = DatasetConfig {
+            scenes: vec!["house:train/0".into()],
+            samples: 6,
+            refs: 4,
+            seed: 3,
+            shard_size: 2,
+            detector: "default".into(),
+            scoring: ScoringConfig::default(),
+        };
+        let report = generate_dataset(&a, &config, &|_, _, _| {}).unwrap();
+        assert_eq!(report.panorama_shards_made, 3);
+        assert_eq!(report.labels.samples, 6);
+        // Self-scores are 1 (normalised), the others at most about 1.
+        let manifest = Manifest::read(&a).unwrap();
+        for row in read_scores(&a, &manifest).unwrap() {
+            assert!((row[0] - 1.0).abs() < 1e-3, "self score {}", row[0]);
+            assert!(row.iter().all(|&v| v <= 1.01), "{row:?}");
+        }
+        // An interrupted run (a panorama shard and a score shard missing, labels not written)
+        // completes to the same bytes.
+        generate_dataset(&b, &config, &|_, _, _| {}).unwrap();
+        std::fs::remove_file(panorama_shard_path(&b, 1)).unwrap();
+        std::fs::remove_file(score_shard_path(&b, 2)).unwrap();
+        std::fs::remove_file(b.join("labels.json")).unwrap();
+        let again = generate_dataset(&b, &config, &|_, _, _| {}).unwrap();
+        assert_eq!((again.panorama_shards_made, again.score_shards_made), (1, 1));
+        assert_eq!(files(&a), files(&b));
+        // Other settings in the same folder are refused.
+        let other = DatasetConfig { seed: 4, ..config };
+        let e = generate_dataset(&b, &other, &|_, _, _| {}).unwrap_err();
+        assert!(e.to_string().contains("dataset.json"), "{e}");
+        std::fs::remove_dir_all(&base).ok();
+    }
+
+    #[test]
+    fn reference_subsets_are_distinct_and_start_with_self() {
+        let r = reference_subset(1, 5, 100, 20);
+        assert_eq!(r[0], 5);
+        let mut s = r.clone();
+        s.sort();
+        s.dedup();
+        assert_eq!(s.len(), 20);
+        assert_eq!(reference_subset(1, 5, 100, 20), r);
+        assert_eq!(reference_subset(1, 2, 4, 10), vec![2, 0, 1, 3]);
+    }
+}
