@@ -40,6 +40,12 @@ pub struct Args {
     /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
     #[arg(long)]
     no_models: bool,
+    /// `th_dist`: least dead-reckoned distance between nodes, metres.
+    #[arg(long)]
+    th_dist: Option<f64>,
+    /// `th_sim`: ψ opens a node where the similarity to the last node falls below this.
+    #[arg(long)]
+    th_sim: Option<f32>,
     /// Worker threads (default: every core).
     #[arg(long)]
     threads: Option<usize>,
@@ -62,7 +68,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let config = BenchConfig {
+    let mut config = BenchConfig {
         scenes: parse_scenes(&a.scenes)?,
         episodes_per_scene: a.episodes,
         methods: parse_methods(a.methods.as_deref())?,
@@ -77,6 +83,19 @@ pub fn run(a: Args) -> Result<()> {
             ..Default::default()
         },
     };
+    let sel = &mut config.run.memory.selection;
+    if let Some(t) = a.th_dist {
+        if !(t.is_finite() && t >= 0.0) {
+            bail!("--th-dist {t}: expected a distance ≥ 0");
+        }
+        sel.th_dist_m = t;
+    }
+    if let Some(t) = a.th_sim {
+        if !(0.0..=1.0).contains(&t) {
+            bail!("--th-sim {t}: expected a similarity in [0, 1]");
+        }
+        sel.th_sim = t;
+    }
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {
         pool = pool.num_threads(t.max(1));
