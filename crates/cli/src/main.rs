@@ -2,6 +2,7 @@
 //! they are evaluated in.
 
 mod cmd;
+mod plot;
 mod util;
 
 use clap::{Parser, Subcommand};

@@ -231,3 +231,73 @@ fn dataset_train_and_learned_evaluations_run_and_bad_weights_are_refused() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `results.json` without its timings (`timing`, each method's `ms_per_step`).
+fn untimed_results(dir: &std::path::Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("results.json")).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("timing");
+    for m in v["methods"].as_object_mut().unwrap().values_mut() {
+        m.as_object_mut().unwrap().remove("ms_per_step");
+    }
+    v
+}
+
+#[test]
+fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
+    let dir = tmp("bench");
+    let d = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let base = ["bench", "--scenes", "house:test/0", "--episodes", "2", "--methods", "reverse_replay,tlo2m"];
+    let run = |extra: &[&str]| {
+        let args: Vec<&str> = base.iter().copied().chain(extra.iter().copied()).collect();
+        let (code, out, err) = tlo2m(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        out
+    };
+    let out = run(&["--threads", "1", "--out", &d("one")]);
+    assert!(out.contains("success") && out.contains("tlo2m") && out.contains("digest"), "{out}");
+    for f in [
+        "results.json",
+        "config.json",
+        "episodes.jsonl",
+        "success_vs_length.png",
+        "final_distance.png",
+        "map_episode.png",
+    ] {
+        assert!(dir.join("one").join(f).is_file(), "{f} missing");
+    }
+    let lines = std::fs::read_to_string(dir.join("one/episodes.jsonl")).unwrap();
+    assert_eq!(lines.lines().count(), 4, "2 episodes × 2 methods");
+    let one = untimed_results(&dir.join("one"));
+    for m in ["reverse_replay", "tlo2m"] {
+        for k in [
+            "episodes",
+            "success",
+            "spl",
+            "avg_path_length",
+            "sparsity",
+            "success_0_2m",
+            "success_1_0m",
+            "final_distance_m_mean",
+            "final_distance_m_median",
+            "map_bytes_mean",
+        ] {
+            assert!(one["methods"][m][k].is_number(), "methods.{m}.{k} missing");
+        }
+    }
+    run(&["--threads", "2", "--out", &d("two")]);
+    assert_eq!(untimed_results(&dir.join("two")), one, "one thread and two differ");
+    run(&["--shard", "0/2", "--out", &d("s0")]);
+    run(&["--shard", "1/2", "--out", &d("s1")]);
+    let (code, out, err) = tlo2m(&["bench", "merge", &d("s0"), &d("s1"), "--out", &d("merged")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("2 shards merged"), "{out}");
+    assert_eq!(untimed_results(&dir.join("merged")), one, "merged shards differ from one run");
+    // A missing shard, a shard given twice, a shard out of range, a folder without results.
+    assert_clean_failure(&["bench", "merge", &d("s0")], &["shard 1/2 is missing"]);
+    assert_clean_failure(&["bench", "merge", &d("s0"), &d("s0")], &["given twice"]);
+    assert_clean_failure(&["bench", "merge", &d("one"), &d("s0")], &["split"]);
+    assert_clean_failure(&["bench", "--shard", "2/2", "--episodes", "1"], &["shard", "2/2"]);
+    assert_clean_failure(&["bench", "merge", &d("nothing")], &["config.json"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

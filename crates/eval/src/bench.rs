@@ -1,17 +1,22 @@
 //! The homing benchmark: seeded episodes over a set of scenes, every method on each, and the
 //! per-method aggregates of PROTOCOL.md ("Metrics per method").
+//!
+//! A benchmark is a list of jobs, one per (scene, episode), each running every method on the
+//! same outbound walk. A [`Shard`] `I/N` runs the jobs whose index is `I` modulo `N`, so that an
+//! array job spreads the benchmark over machines; [`merge`] puts the shards' episodes back into
+//! the one report a single run would have given (the same `results` up to the timings).
 
 use crate::homing::{EpisodeResult, HomingError, HomingRunConfig, judge_for, outbound, run_method};
 use crate::stats::quantile_sorted;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tlo2m_core::Rng;
 use tlo2m_nav::Method;
 use tlo2m_sim::World;
 
 /// What to run.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BenchConfig {
     /// Scene names.
     pub scenes: Vec<String>,
@@ -23,6 +28,56 @@ pub struct BenchConfig {
     pub seed: u64,
     /// The episodes' settings.
     pub run: HomingRunConfig,
+    /// The slice of the jobs this run makes.
+    #[serde(default)]
+    pub shard: Shard,
+}
+
+/// A deterministic slice of a benchmark's jobs: job `j` (scene `s`, episode `e`, `j = s ·
+/// episodes + e`) belongs to shard `j mod count`. Round robin spreads every scene over the shards,
+/// so that shards take about the same time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard, `0 ≤ index < count`.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl Default for Shard {
+    fn default() -> Self {
+        Self { index: 0, count: 1 }
+    }
+}
+
+impl Shard {
+    /// Parses `I/N`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = || format!("shard {s:?}: expected I/N with 0 ≤ I < N, e.g. 0/4");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Whether job `job` is in this shard.
+    pub fn contains(&self, job: usize) -> bool {
+        job % self.count.max(1) == self.index
+    }
+
+    /// Whether this is the whole benchmark.
+    pub fn is_whole(&self) -> bool {
+        self.count <= 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
 }
 
 /// One episode's seed.
@@ -30,8 +85,9 @@ pub fn episode_seed(base: u64, scene_index: usize, episode: usize) -> u64 {
     Rng::derived(base, (scene_index as u64) << 32 | episode as u64).next_u64()
 }
 
-/// Aggregates of one method (the fields of `results.json`'s `methods.<name>`).
-#[derive(Clone, Debug, Serialize)]
+/// Aggregates of one method (the fields of `results.json`'s `methods.<name>`). Every field but
+/// `ms_per_step` is a deterministic function of the seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MethodSummary {
     /// Episodes run.
     pub episodes: usize,
@@ -94,8 +150,19 @@ pub fn summarize_method(eps: &[&EpisodeResult]) -> MethodSummary {
     }
 }
 
+/// The per-method aggregates of `episodes`, in `methods`' order.
+pub fn summarize(methods: &[Method], episodes: &[EpisodeResult]) -> BTreeMap<String, MethodSummary> {
+    methods
+        .iter()
+        .map(|m| {
+            let eps: Vec<&EpisodeResult> = episodes.iter().filter(|e| e.method == m.name()).collect();
+            (m.name().to_string(), summarize_method(&eps))
+        })
+        .collect()
+}
+
 /// The benchmark's output.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug)]
 pub struct BenchReport {
     /// What ran.
     pub config: BenchConfig,
@@ -105,42 +172,93 @@ pub struct BenchReport {
     pub episodes: Vec<EpisodeResult>,
 }
 
-/// Runs the benchmark; `progress(done, total)` after each episode (all its methods).
+impl BenchReport {
+    /// `results.json`: the configuration, the per-method aggregates, a digest of everything
+    /// deterministic in them, and `timing` (the caller's wall-clock fields, plus each method's
+    /// `ms_per_step`). Two runs with one seed give the same file but for `timing` and each
+    /// method's `ms_per_step` (so the same `digest`), whatever the thread count.
+    pub fn results(&self, mut timing: serde_json::Value) -> serde_json::Value {
+        let mut v = serde_json::json!({ "config": self.config, "methods": self.methods });
+        let digest = fnv1a64(strip_timings(v.clone()).to_string().as_bytes());
+        let agent_ms: BTreeMap<&str, f64> =
+            self.methods.iter().map(|(k, m)| (k.as_str(), m.ms_per_step)).collect();
+        if !timing.is_object() {
+            timing = serde_json::json!({});
+        }
+        timing["ms_per_step"] = serde_json::json!(agent_ms);
+        v["digest"] = serde_json::json!(format!("{digest:016x}"));
+        v["timing"] = timing;
+        v
+    }
+}
+
+/// A results value with its timings taken out: `timing` and every method's `ms_per_step`.
+pub fn strip_timings(mut v: serde_json::Value) -> serde_json::Value {
+    if let Some(o) = v.as_object_mut() {
+        o.remove("timing");
+        o.remove("digest");
+    }
+    if let Some(methods) = v.get_mut("methods").and_then(|m| m.as_object_mut()) {
+        for m in methods.values_mut() {
+            if let Some(o) = m.as_object_mut() {
+                o.remove("ms_per_step");
+            }
+        }
+    }
+    v
+}
+
+/// 64-bit FNV-1a: a stable digest of the deterministic part of the results.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The jobs of `config` in its shard: (scene index, episode index).
+pub fn jobs(config: &BenchConfig) -> Vec<(usize, usize)> {
+    let e = config.episodes_per_scene;
+    (0..config.scenes.len() * e).filter(|&j| config.shard.contains(j)).map(|j| (j / e, j % e)).collect()
+}
+
+/// Runs the benchmark (the jobs of its shard); `progress(done, total)` after each job.
 pub fn run_bench(
     config: &BenchConfig,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<BenchReport, HomingError> {
-    let worlds: Vec<World> = config
-        .scenes
-        .iter()
-        .map(|name| {
-            World::load(name).map_err(|e| HomingError {
-                scene: name.clone(),
-                seed: 0,
-                message: e.to_string(),
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    let jobs: Vec<(usize, usize)> =
-        (0..worlds.len()).flat_map(|s| (0..config.episodes_per_scene).map(move |e| (s, e))).collect();
+    let load = |name: &String| {
+        World::load(name).map_err(|e| HomingError { scene: name.clone(), seed: 0, message: e.to_string() })
+    };
+    let jobs = jobs(config);
+    // Load only the scenes this shard touches.
+    let mut worlds: Vec<Option<World>> = config.scenes.iter().map(|_| None).collect();
+    for (s, w) in worlds.iter_mut().enumerate() {
+        if jobs.iter().any(|&(js, _)| js == s) {
+            *w = Some(load(&config.scenes[s])?);
+        }
+    }
     let total = jobs.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let per_job: Vec<Result<Vec<EpisodeResult>, HomingError>> = jobs
         .par_iter()
         .map(|&(s, e)| {
-            let world = &worlds[s];
+            let world = worlds[s].as_ref().ok_or_else(|| HomingError {
+                scene: config.scenes[s].clone(),
+                seed: 0,
+                message: "scene not loaded".into(),
+            })?;
             let seed = episode_seed(config.seed, s, e);
             let out = outbound(world, &config.run, seed)?;
             let mut results = Vec::with_capacity(config.methods.len());
             for &m in &config.methods {
-                let fail = |e: tlo2m_nav::NavError| HomingError {
+                let fail = |err: tlo2m_nav::NavError| HomingError {
                     scene: world.scene.name.clone(),
                     seed,
-                    message: e.to_string(),
+                    message: err.to_string(),
                 };
                 let mut judge = judge_for(m, &config.run).map_err(fail)?;
                 let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
-                let (r, _) = run_method(world, &out, m, &config.run, judge)?;
+                let (mut r, _) = run_method(world, &out, m, &config.run, judge)?;
+                r.scene_index = s;
+                r.episode = e;
                 results.push(r);
             }
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -152,13 +270,86 @@ pub fn run_bench(
     for r in per_job {
         episodes.extend(r?);
     }
-    let methods = config
-        .methods
-        .iter()
-        .map(|m| {
-            let eps: Vec<&EpisodeResult> = episodes.iter().filter(|e| e.method == m.name()).collect();
-            (m.name().to_string(), summarize_method(&eps))
-        })
-        .collect();
+    let methods = summarize(&config.methods, &episodes);
     Ok(BenchReport { config: config.clone(), methods, episodes })
+}
+
+/// Runs episode `episode` of scene `scene_index` of a benchmark again with one method (the same
+/// seeds, so the same episode), returning its memory too: for the figures.
+pub fn rerun_episode(
+    config: &BenchConfig,
+    scene_index: usize,
+    episode: usize,
+    method: Method,
+) -> Result<(EpisodeResult, tlo2m_nav::Memory), HomingError> {
+    let name = config.scenes.get(scene_index).cloned().unwrap_or_default();
+    let world = World::load(&name).map_err(|e| HomingError {
+        scene: name.clone(),
+        seed: 0,
+        message: e.to_string(),
+    })?;
+    let seed = episode_seed(config.seed, scene_index, episode);
+    let out = outbound(&world, &config.run, seed)?;
+    let mut judge = judge_for(method, &config.run).map_err(|e| HomingError {
+        scene: name.clone(),
+        seed,
+        message: e.to_string(),
+    })?;
+    let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
+    let (mut r, memory) = run_method(&world, &out, method, &config.run, judge)?;
+    r.scene_index = scene_index;
+    r.episode = episode;
+    Ok((r, memory))
+}
+
+/// Why shards cannot be merged.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct MergeError(pub String);
+
+/// Merges the reports of the shards of one benchmark into the report of the whole: the shards
+/// must share every setting but the shard, and together hold each shard `0..N` once.
+pub fn merge(parts: Vec<BenchReport>) -> Result<BenchReport, MergeError> {
+    let first = parts.first().ok_or_else(|| MergeError("nothing to merge".into()))?;
+    let count = first.config.shard.count;
+    let mut whole = first.config.clone();
+    whole.shard = Shard::default();
+    let mut seen = vec![false; count];
+    for p in &parts {
+        let mut c = p.config.clone();
+        if c.shard.count != count {
+            return Err(MergeError(format!(
+                "shard {} is of a {}-way split, shard {} of a {count}-way one",
+                c.shard, c.shard.count, first.config.shard
+            )));
+        }
+        let i = c.shard.index;
+        if std::mem::replace(&mut seen[i], true) {
+            return Err(MergeError(format!("shard {} is given twice", c.shard)));
+        }
+        c.shard = Shard::default();
+        if c != whole {
+            return Err(MergeError(format!(
+                "shard {} ran other settings than shard {} (scenes, episodes, methods, seed or episode settings differ)",
+                p.config.shard, first.config.shard
+            )));
+        }
+    }
+    if let Some(i) = seen.iter().position(|s| !s) {
+        return Err(MergeError(format!("shard {i}/{count} is missing")));
+    }
+    let order: BTreeMap<&str, usize> = whole.methods.iter().enumerate().map(|(k, m)| (m.name(), k)).collect();
+    let mut episodes: Vec<EpisodeResult> = parts.into_iter().flat_map(|p| p.episodes).collect();
+    episodes.sort_by_key(|e| {
+        (e.scene_index, e.episode, order.get(e.method.as_str()).copied().unwrap_or(usize::MAX))
+    });
+    let expected = whole.scenes.len() * whole.episodes_per_scene * whole.methods.len();
+    if episodes.len() != expected {
+        return Err(MergeError(format!(
+            "the shards hold {} episode results, the benchmark has {expected}",
+            episodes.len()
+        )));
+    }
+    let methods = summarize(&whole.methods, &episodes);
+    Ok(BenchReport { config: whole, methods, episodes })
 }

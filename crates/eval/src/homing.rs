@@ -6,7 +6,7 @@
 //! All methods of one episode share the outbound walk and its observations (so they differ only
 //! in what they remember and how they use it) and the homing actuation-noise seed.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use tlo2m_core::{Action, Rng, Se2};
 use tlo2m_nav::{
@@ -21,7 +21,7 @@ const HOMING_MOTION_STREAM: u64 = 0x484F_4D45;
 const HOMING_VIEW_STREAM: u64 = 0x4849_4557;
 
 /// Settings of a homing episode.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HomingRunConfig {
     /// The outbound episode (its length and the actuation noise, used on the way back too).
     pub episode: EpisodeConfig,
@@ -58,7 +58,7 @@ impl Default for HomingRunConfig {
 }
 
 /// One homing step, as the evaluation saw it.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepLog {
     /// The action commanded.
     pub action: Action,
@@ -73,10 +73,16 @@ pub struct StepLog {
 }
 
 /// The outcome of one method on one episode.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeResult {
     /// Scene name.
     pub scene: String,
+    /// The scene's index in the benchmark's list (0 outside a benchmark).
+    #[serde(default)]
+    pub scene_index: usize,
+    /// The episode's index in its scene (0 outside a benchmark).
+    #[serde(default)]
+    pub episode: usize,
     /// Episode seed.
     pub seed: u64,
     /// Method name.
@@ -263,6 +269,8 @@ pub fn run_method(
     let outbound_actions = ep.num_actions();
     let result = EpisodeResult {
         scene: world.scene.name.clone(),
+        scene_index: 0,
+        episode: 0,
         seed: ep.seed,
         method: method.name().to_string(),
         outbound_actions,

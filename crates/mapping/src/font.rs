@@ -1,6 +1,7 @@
-//! A tiny 5 × 7 bitmap font for map legends: there is no font crate in the workspace, and class
-//! names need only `a`–`z`, `0`–`9`, `_`, `-`, `.` and space. Letters are drawn as capitals (the
-//! classic HD44780 character-LCD shapes), which read better than 5 × 7 lower case.
+//! A tiny 5 × 7 bitmap font for map legends and chart labels: there is no font crate in the
+//! workspace, and these need only `a`–`z`, `0`–`9`, `_ - . / ( ) : , = %` and space. Letters are
+//! drawn as capitals (the classic HD44780 character-LCD shapes), which read better than 5 × 7
+//! lower case.
 
 /// Glyph width, pixels (before scaling).
 pub const GLYPH_WIDTH: usize = 5;
@@ -10,7 +11,7 @@ pub const GLYPH_HEIGHT: usize = 7;
 pub const ADVANCE: usize = GLYPH_WIDTH + 1;
 
 /// Rows top to bottom; bit 4 is the leftmost column.
-const GLYPHS: [(char, [u8; GLYPH_HEIGHT]); 40] = [
+const GLYPHS: [(char, [u8; GLYPH_HEIGHT]); 47] = [
     ('a', [0b01110, 0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001]),
     ('b', [0b11110, 0b10001, 0b10001, 0b11110, 0b10001, 0b10001, 0b11110]),
     ('c', [0b01110, 0b10001, 0b10000, 0b10000, 0b10000, 0b10001, 0b01110]),
@@ -51,6 +52,13 @@ const GLYPHS: [(char, [u8; GLYPH_HEIGHT]); 40] = [
     ('-', [0b00000, 0b00000, 0b00000, 0b11111, 0b00000, 0b00000, 0b00000]),
     ('.', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100]),
     (' ', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000]),
+    ('/', [0b00001, 0b00010, 0b00010, 0b00100, 0b01000, 0b01000, 0b10000]),
+    ('(', [0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010]),
+    (')', [0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000]),
+    (':', [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b01100, 0b00000]),
+    (',', [0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b00100, 0b01000]),
+    ('=', [0b00000, 0b00000, 0b11111, 0b00000, 0b11111, 0b00000, 0b00000]),
+    ('%', [0b11000, 0b11001, 0b00010, 0b00100, 0b01000, 0b10011, 0b00011]),
 ];
 
 /// Shown for characters the font lacks: a hollow box.

@@ -3,7 +3,7 @@
 use crate::cmd::home::parse_method;
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
-use tlo2m_mapping::{Overlay, o2m_image_with};
+use tlo2m_mapping::{MapImage, Overlay, o2m_image_with};
 use tlo2m_nav::{Memory, MemoryBuilder, MemoryConfig};
 use tlo2m_sequence::{SequenceReader, write_png_rgb8};
 
@@ -92,38 +92,42 @@ pub fn run(c: Command) -> Result<()> {
         }
         Command::Show { map, out, px_per_cell } => {
             let memory = Memory::read_file(&map)?;
-            let Some((fused, walk_from_map)) = memory.path_map(2048)? else {
+            let Some(img) = memory_image(&memory, px_per_cell)? else {
                 bail!(
                     "{}: the memory has no nodes (method {}): nothing to draw",
                     map.display(),
                     memory.method
                 );
             };
-            let to_map = |p: tlo2m_core::Se2| {
-                let q = walk_from_map.inverse().compose(&p);
-                (q.x, q.z)
-            };
-            let (node, edge, start) = ([0, 200, 220], [40, 90, 230], [10, 20, 160]);
-            let mut overlay = Overlay {
-                origin_marker: false,
-                legend: vec![("node".into(), node), ("edge".into(), edge), ("start".into(), start)],
-                ..Overlay::default()
-            };
-            for e in &memory.edges {
-                overlay.lines.push((
-                    to_map(memory.nodes[e.from].pose),
-                    to_map(memory.nodes[e.to].pose),
-                    edge,
-                ));
-            }
-            for n in &memory.nodes {
-                overlay.dots.push((to_map(n.pose), 0.12, node));
-            }
-            overlay.dots.push((to_map(memory.nodes[0].pose), 0.16, start));
-            let img = o2m_image_with(&fused, px_per_cell, &overlay);
             write_png_rgb8(&out, img.width, img.height, &img.rgb)?;
             println!("{}: {} nodes, {} edges", out.display(), memory.nodes.len(), memory.edges.len());
         }
     }
     Ok(())
+}
+
+/// The paper's Fig. 1 for a memory: the fused O2M of the path coloured by the most likely class,
+/// the nodes (cyan), the edges (blue) and the start (dark blue); `None` for a memory without nodes.
+pub fn memory_image(memory: &Memory, px_per_cell: usize) -> Result<Option<MapImage>> {
+    let Some((fused, walk_from_map)) = memory.path_map(2048)? else {
+        return Ok(None);
+    };
+    let to_map = |p: tlo2m_core::Se2| {
+        let q = walk_from_map.inverse().compose(&p);
+        (q.x, q.z)
+    };
+    let (node, edge, start) = ([0, 200, 220], [40, 90, 230], [10, 20, 160]);
+    let mut overlay = Overlay {
+        origin_marker: false,
+        legend: vec![("node".into(), node), ("edge".into(), edge), ("start".into(), start)],
+        ..Overlay::default()
+    };
+    for e in &memory.edges {
+        overlay.lines.push((to_map(memory.nodes[e.from].pose), to_map(memory.nodes[e.to].pose), edge));
+    }
+    for n in &memory.nodes {
+        overlay.dots.push((to_map(n.pose), 0.12, node));
+    }
+    overlay.dots.push((to_map(memory.nodes[0].pose), 0.16, start));
+    Ok(Some(o2m_image_with(&fused, px_per_cell, &overlay)))
 }
