@@ -85,14 +85,19 @@ pub struct SelectionConfig {
 }
 
 impl Default for SelectionConfig {
-    /// `th_dist` 1.5 m (six forward steps): a starting value, to be tuned on training houses
-    /// against the paper's sparsity of about 0.1 nodes per action; `th_sim` 0.5 (S = ½ is a
-    /// cosine of 0 between the embeddings).
+    /// `th_dist` 1.5 m (six forward steps): `distance_only` then keeps 0.110 nodes per action on
+    /// training houses (seed 12), near the paper's sparsity of 0.105. `th_sim` 0.85: the shipped ψ gives places under
+    /// 1 m apart S ≈ 0.97 and places over 3 m apart S ≈ 0.53 on average (docs/models.md), so ½
+    /// would almost never fire; 0.85 lies between the two. On training houses (`tlo2m bench
+    /// --scenes train --episodes 3 --seed 12`, 60 episodes) `psi_only` went 0.917 → 0.933 → 0.950
+    /// for th_sim 0.5 → 0.85 → 0.92 at sparsity 0.080 → 0.090 → 0.094, and `tlo2m` 0.983 → 0.983
+    /// → 0.967 at 0.102 → 0.104 → 0.105: differences of one to two episodes, so the choice rests
+    /// on the separation, not on these rates.
     fn default() -> Self {
         Self {
             th_dist_m: 1.5,
             rule: NodeRule::DistanceOnly,
-            th_sim: 0.5,
+            th_sim: 0.85,
             max_gap_m: 3.0,
             edge_sigma_per_m: 0.1,
         }
