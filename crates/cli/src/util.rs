@@ -60,12 +60,14 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     Ok(())
 }
 
-/// Scene lists: `test` (the 12 held-out houses), `train` (the 20 training houses), a folder of
-/// scene files (sorted by name), or a comma-separated list of names and files.
+/// Scene lists: `test` (the 12 held-out houses), `train` (the 20 training houses), `sh3d` (Sweet
+/// Home 3D's nine example homes), a folder of scene files (sorted by name), or a comma-separated
+/// list of names and files.
 pub fn parse_scenes(s: &str) -> Result<Vec<String>> {
     let names: Vec<String> = match s {
         "test" => tlo2m_sim::Split::Test.scene_names(),
         "train" => tlo2m_sim::Split::Train.scene_names(),
+        "sh3d" => tlo2m_sim::sh3d_scene_names(),
         _ if Path::new(s).is_dir() => {
             let entries =
                 std::fs::read_dir(s).with_context(|| format!("--scenes {s}: cannot list the folder"))?;
@@ -73,13 +75,13 @@ pub fn parse_scenes(s: &str) -> Result<Vec<String>> {
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|p| {
                     let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-                    matches!(ext.as_deref(), Some("obj" | "gltf" | "glb"))
+                    matches!(ext.as_deref(), Some("obj" | "gltf" | "glb" | "sh3d"))
                 })
                 .map(|p| p.display().to_string())
                 .collect();
             files.sort();
             if files.is_empty() {
-                bail!("--scenes {s}: the folder holds no scene files (.obj, .gltf, .glb)");
+                bail!("--scenes {s}: the folder holds no scene files (.obj, .gltf, .glb, .sh3d)");
             }
             files
         }

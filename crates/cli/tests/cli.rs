@@ -299,5 +299,8 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
     assert_clean_failure(&["bench", "merge", &d("one"), &d("s0")], &["split"]);
     assert_clean_failure(&["bench", "--shard", "2/2", "--episodes", "1"], &["shard", "2/2"]);
     assert_clean_failure(&["bench", "merge", &d("nothing")], &["config.json"]);
+    std::fs::create_dir_all(dir.join("empty")).unwrap();
+    assert_clean_failure(&["bench", "--scenes", &d("empty")], &["empty", "no scene files"]);
+    assert_clean_failure(&["bench", "--sweep", "colour"], &["--sweep", "colour"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -32,7 +32,7 @@ pub enum SimError {
     },
     /// A scene name that is neither a built-in scene nor an existing file.
     #[error(
-        "unknown scene {0:?}: expected house:train/0..19, house:test/0..11, house:seed/N, or a path to an .obj, .gltf or .glb file"
+        "unknown scene {0:?}: expected house:train/0..19, house:test/0..11, house:seed/N, sh3d:NAME[@LEVEL], or a path to an .obj, .gltf, .glb, .sh3d or Home.xml file"
     )]
     UnknownScene(String),
     /// A pose the agent cannot stand at.

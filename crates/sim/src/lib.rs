@@ -2,7 +2,8 @@
 //!
 //! Key types:
 //! - [`Scene`], built with [`SceneBuilder`]: triangles grouped into objects with classes and
-//!   materials; from procedural houses ([`house`]), OBJ/glTF files ([`import`]) or code.
+//!   materials; from procedural houses ([`house`]), OBJ/glTF files and Sweet Home 3D homes
+//!   ([`import`]) or code.
 //! - [`Bvh`]: the ray-casting acceleration structure; [`Renderer`] casts panoramas with it.
 //! - [`NavGrid`]: what the agent's cylinder can stand on, geodesic distances, collisions.
 //! - [`Agent`] motion with actuation noise ([`NoiseModel`]), the shortest-path [`Expert`], and
@@ -42,6 +43,6 @@ pub use scene::{
     Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
     linear_to_srgb, srgb_to_linear,
 };
-pub use scenes::{Split, house_seed, load_scene, two_rooms};
+pub use scenes::{Split, house_seed, load_scene, sh3d_scene_names, two_rooms};
 pub use topdown::TopDown;
 pub use world::{SceneInfo, World};

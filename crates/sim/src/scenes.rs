@@ -3,11 +3,15 @@
 //! - `house:train/0` … `house:train/19`: the 20 training houses;
 //! - `house:test/0` … `house:test/11`: the 12 held-out test houses (never used for training or tuning);
 //! - `house:seed/N`: the house of any other seed;
-//! - a path to a `.obj`, `.gltf` or `.glb` file.
+//! - `sh3d:NAME` (or `sh3d:NAME@LEVEL`): one of Sweet Home 3D's nine example homes
+//!   ([`EXAMPLE_HOMES`](crate::import::sh3d::EXAMPLE_HOMES), installed by
+//!   `scripts/setup-sh3d.sh`), at its largest level or the level named;
+//! - a path to a `.obj`, `.gltf`, `.glb`, `.sh3d` or `Home.xml` (`.xml`) file.
 
 use crate::error::{Result, SimError};
 use crate::house::{TEST_HOUSES, TRAIN_HOUSES, house, test_seed, train_seed};
 use crate::import::load_scene_file;
+use crate::import::sh3d::{EXAMPLE_HOMES, Sh3dOptions, import_example_home};
 use crate::scene::{Material, ObjectKind, Scene, SceneBuilder};
 use glam::{Affine3A, Vec3};
 use std::path::Path;
@@ -56,11 +60,23 @@ pub fn load_scene(name: &str) -> Result<Scene> {
     if let Some(seed) = house_seed(name) {
         return house(seed?, name);
     }
+    if let Some(rest) = name.strip_prefix("sh3d:") {
+        let (home, level) = match rest.split_once('@') {
+            Some((h, l)) => (h, Some(l.to_string())),
+            None => (rest, None),
+        };
+        return import_example_home(home, &Sh3dOptions { level }).map(|i| i.scene);
+    }
     let path = Path::new(name);
     if path.extension().is_some() || path.exists() {
         return load_scene_file(path);
     }
     Err(SimError::UnknownScene(name.to_string()))
+}
+
+/// The scene names of Sweet Home 3D's nine example homes (`sh3d:Studio`, …).
+pub fn sh3d_scene_names() -> Vec<String> {
+    EXAMPLE_HOMES.iter().map(|h| format!("sh3d:{h}")).collect()
 }
 
 /// Two 3 m × 3 m rooms side by side along X, joined by a door `door_m` wide (0 = no door).

@@ -50,8 +50,8 @@ enum Sub {
 
 #[derive(clap::Args)]
 struct RunArgs {
-    /// `test`, `train`, a folder of scene files (.obj, .gltf, .glb), or a comma-separated list
-    /// of scene names or files.
+    /// `test`, `train`, `sh3d` (Sweet Home 3D's example homes), a folder of scene files (.obj,
+    /// .gltf, .glb, .sh3d), or a comma-separated list of scene names or files.
     #[arg(long, default_value = "test")]
     scenes: String,
     /// Episodes per scene (default 10; 2 per sweep point with --sweep; 100 with --full).

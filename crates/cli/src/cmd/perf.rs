@@ -43,6 +43,12 @@ struct Kernel {
     min_ms: f64,
     runs: usize,
     threads: usize,
+    /// Mean and largest time, for kernels whose runs are unlike each other (a homing step
+    /// may follow its plan or build, match and plan anew).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mean_ms: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_ms: Option<f64>,
     note: String,
 }
 
@@ -116,6 +122,8 @@ fn learned_kernels(a: &Args, frames: &[tlo2m_sim::Frame]) -> Result<Vec<Kernel>>
             min_ms: min,
             runs: observations.len(),
             threads: 1,
+            mean_ms: None,
+            max_ms: None,
             note: format!("φ on one 64 × 256 panorama ({})", a.phi.display()),
         });
     }
@@ -132,6 +140,8 @@ fn learned_kernels(a: &Args, frames: &[tlo2m_sim::Frame]) -> Result<Vec<Kernel>>
             min_ms: min,
             runs: observations.len(),
             threads: 1,
+            mean_ms: None,
+            max_ms: None,
             note: format!("ψ embedding of one 64 × 256 panorama ({})", a.psi.display()),
         });
     }
@@ -166,6 +176,8 @@ fn learned_kernels(a: &Args, frames: &[tlo2m_sim::Frame]) -> Result<Vec<Kernel>>
             min_ms: min,
             runs: 5 * queries.len(),
             threads: 1,
+            mean_ms: None,
+            max_ms: None,
             note: "peak score of one pair for eq. 1: 12 rotations, 64 × 64 cells of 10 cm, padding 16".into(),
         });
     }
@@ -211,6 +223,7 @@ fn homing_kernels(a: &Args) -> Result<(Vec<Kernel>, MapSize)> {
         let steps = times.len();
         let (m, min) = median_min(times.clone());
         let max = times.iter().copied().fold(0.0, f64::max);
+        let mean = times.iter().sum::<f64>() / steps.max(1) as f64;
         let nodes = memory.nodes.len().max(1);
         let map = MapSize { nodes: memory.nodes.len(), file_bytes: bytes, bytes_per_node: bytes / nodes };
         Ok((
@@ -220,9 +233,11 @@ fn homing_kernels(a: &Args) -> Result<(Vec<Kernel>, MapSize)> {
                 min_ms: min,
                 runs: steps,
                 threads: 1,
-                note: format!(
-                    "tlo2m agent, one homing episode (seed 1): observation in, action out; max {max:.1} ms"
-                ),
+                mean_ms: Some(mean),
+                max_ms: Some(max),
+                note: "tlo2m agent, one homing episode (seed 1): observation in, action out; most \
+                       steps follow the plan, one in a few builds an O2M, matches and re-plans"
+                    .into(),
             }],
             map,
         ))
@@ -321,6 +336,8 @@ pub fn run(a: Args) -> Result<()> {
                 min_ms: bmin,
                 runs: 5,
                 threads: 1,
+                mean_ms: None,
+                max_ms: None,
                 note: "binned SAH over all triangles".into(),
             },
             Kernel {
@@ -329,6 +346,8 @@ pub fn run(a: Args) -> Result<()> {
                 min_ms: render_min,
                 runs: renders,
                 threads: 1,
+                mean_ms: None,
+                max_ms: None,
                 note: format!(
                     "{} × {} RGB-D-semantic, seeded navigable poses",
                     config.camera.height, config.camera.width
@@ -340,6 +359,8 @@ pub fn run(a: Args) -> Result<()> {
                 min_ms: omin,
                 runs: frames.len(),
                 threads: 1,
+                mean_ms: None,
+                max_ms: None,
                 note: "1 + 14 channels, 128 × 128 cells of 5 cm, from a 64 × 256 panorama".into(),
             },
             Kernel {
@@ -348,6 +369,8 @@ pub fn run(a: Args) -> Result<()> {
                 min_ms: pmin,
                 runs: feats.len().saturating_sub(1),
                 threads: 1,
+                mean_ms: None,
+                max_ms: None,
                 note: "query against a reference whose rotation-stack spectra are precomputed (homing)"
                     .into(),
             },
@@ -357,6 +380,8 @@ pub fn run(a: Args) -> Result<()> {
                 min_ms: smin,
                 runs: feats.len().saturating_sub(1),
                 threads: 1,
+                mean_ms: None,
+                max_ms: None,
                 note: "36 rotations, all translations, refinement; both maps 15 channels 128 × 128".into(),
             },
             Kernel {
@@ -365,6 +390,8 @@ pub fn run(a: Args) -> Result<()> {
                 min_ms: nmin,
                 runs: 3,
                 threads,
+                mean_ms: None,
+                max_ms: None,
                 note: format!("{} m cells, floor rays in parallel", nav.spec().cell_m),
             },
         ]

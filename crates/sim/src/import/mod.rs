@@ -1,5 +1,6 @@
 //! Scene importers for user scenes (PROTOCOL.md, "Scenes"): Wavefront OBJ (+ MTL colours) and
-//! glTF 2.0 (`.gltf` JSON or `.glb` binary), in metres, Y up, floor at y = 0.
+//! glTF 2.0 (`.gltf` JSON or `.glb` binary), in metres, Y up, floor at y = 0; and Sweet Home 3D
+//! homes (`.sh3d` archives or `Home.xml`, in [`sh3d`]'s own units and frames, converted).
 //!
 //! Both formats map onto the same [`Scene`] model: every named part of the file (an OBJ `o`/`g`
 //! group, a glTF node) becomes a [`SceneObject`](crate::SceneObject) whose class comes from its name by
@@ -7,6 +8,10 @@
 //! materials. The two formats live in their own files because they share nothing but that mapping
 //! (kept here in [`kind_from_name`]): OBJ is parsed by `tobj`, glTF by `gltf` with the buffers
 //! loaded here (the `gltf` crate's own loader drags in an image stack the simulator does not need).
+//! Sweet Home 3D homes are a different kind of file (a plan of walls, rooms and placed models),
+//! read from XML by `roxmltree`, from zip archives by the small reader in `zipfile`, with their
+//! furniture models parsed by the OBJ code; their classes come from a keyword table
+//! ([`sh3d::CLASS_KEYWORDS`]) rather than the naming rule.
 //!
 //! Errors name the file: a missing file is [`SimError::Io`], anything malformed is
 //! [`SimError::Parse`], and a file without usable triangles is [`SimError::InvalidScene`] from
@@ -14,6 +19,8 @@
 
 mod gltf;
 mod obj;
+pub mod sh3d;
+mod zipfile;
 
 use crate::error::{Result, SimError};
 use crate::scene::{Material, ObjectKind, Scene, Texture};
@@ -22,9 +29,10 @@ use tlo2m_core::ObjectClass;
 
 pub use self::gltf::load_gltf;
 pub use self::obj::load_obj;
+pub use self::sh3d::{Sh3dImport, Sh3dOptions, import_sh3d, load_sh3d};
 
 /// File extensions [`load_scene_file`] understands (matched case-insensitively).
-pub const SUPPORTED_EXTENSIONS: [&str; 3] = ["obj", "gltf", "glb"];
+pub const SUPPORTED_EXTENSIONS: [&str; 5] = ["obj", "gltf", "glb", "sh3d", "xml"];
 
 /// Linear RGB of parts that have no material (or whose material cannot be found): a neutral,
 /// mid-grey (sRGB ≈ 128) that neither dominates nor vanishes in a rendered panorama.
@@ -49,8 +57,8 @@ const STRUCTURE_NAMES: [&str; 14] = [
     "roof",
 ];
 
-/// Loads a scene file, dispatching on its extension (`.obj`, `.gltf`, `.glb`, any case). The
-/// scene is named by the path as given.
+/// Loads a scene file, dispatching on its extension (`.obj`, `.gltf`, `.glb`, `.sh3d`, and
+/// `.xml` for a Sweet Home 3D `Home.xml`; any case). The scene is named by the path as given.
 ///
 /// ```no_run
 /// let scene = tlo2m_sim::import::load_scene_file(std::path::Path::new("home.glb"))?;
@@ -62,6 +70,7 @@ pub fn load_scene_file(path: &Path) -> Result<Scene> {
     match ext.as_deref() {
         Some("obj") => load_obj(path),
         Some("gltf" | "glb") => load_gltf(path),
+        Some("sh3d" | "xml") => load_sh3d(path),
         _ => Err(SimError::Parse {
             path: path.to_path_buf(),
             message: format!(
@@ -121,7 +130,10 @@ mod tests {
         let err = load_scene_file(&path).unwrap_err();
         let msg = err.to_string();
         assert!(matches!(err, SimError::Parse { .. }), "{msg}");
-        assert!(msg.contains(&path.display().to_string()) && msg.contains(".obj, .gltf, .glb"), "{msg}");
+        assert!(
+            msg.contains(&path.display().to_string()) && msg.contains(".obj, .gltf, .glb, .sh3d, .xml"),
+            "{msg}"
+        );
         let no_ext = load_scene_file(Path::new("no_extension")).unwrap_err().to_string();
         assert!(no_ext.contains("no_extension"), "{no_ext}");
         std::fs::remove_file(&path).ok();

@@ -22,9 +22,82 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
     let parse = |message: String| SimError::Parse { path: path.to_path_buf(), message };
     let bytes = std::fs::read(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let text = String::from_utf8_lossy(&bytes);
-    check_vertices_finite(&text).map_err(parse)?;
-
     let dir = path.parent().unwrap_or_else(|| Path::new(""));
+    let parts = obj_parts(&text, false, |mtl_path| std::fs::read(dir.join(mtl_path)).ok()).map_err(parse)?;
+
+    let mut builder = SceneBuilder::new(path.display().to_string());
+    let mut material_ids: HashMap<Option<usize>, MaterialId> = HashMap::new();
+    let mut last_object: Option<(&str, ObjectId)> = None;
+    for part in &parts {
+        let object = match last_object {
+            Some((name, id)) if name == part.name => id,
+            _ => {
+                let class = class_from_object_name(&part.name);
+                let id = builder.object(part.name.clone(), class, kind_from_name(&part.name, class));
+                last_object = Some((&part.name, id));
+                id
+            }
+        };
+        let material = *material_ids
+            .entry(part.material_index)
+            .or_insert_with(|| builder.material(solid_material(part.color.unwrap_or(DEFAULT_COLOR))));
+        builder.add_mesh(object, material, &Affine3A::IDENTITY, &part.positions, &part.triangles);
+    }
+    builder.build()
+}
+
+/// One `o`/`g` group of an OBJ file under one material (as `tobj` splits them), in file order.
+#[derive(Clone, Debug)]
+pub(crate) struct ObjPart {
+    /// The group's name.
+    pub name: String,
+    /// Index of its material among the file's (`None` without one).
+    pub material_index: Option<usize>,
+    /// The material's name (`usemtl`), when it has one.
+    pub material_name: Option<String>,
+    /// The material's `Kd` (linear RGB, unclamped), when defined.
+    pub color: Option<[f32; 3]>,
+    /// Vertex positions, the file's frame and units.
+    pub positions: Vec<Vec3>,
+    /// Triangles indexing `positions`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// The name under which [`obj_parts`] declares the materials of `usemtl` lines that no material
+/// library defines (Sweet Home 3D's models name built-in materials without an `mtllib`).
+const UNDECLARED_MTL: &str = "tlo2m-undeclared-materials.mtl";
+
+/// Parses OBJ text into its parts, reading material libraries through `load_mtl` (a missing or
+/// malformed library costs only the colours). With `keep_undeclared_materials`, a `usemtl` name
+/// that no library defines still splits the groups and is reported in
+/// [`ObjPart::material_name`] (without a colour), so that a caller can colour it by name.
+/// Errors (a non-finite vertex, text `tobj` rejects, no faces) are messages for the caller to
+/// attach to the file.
+pub(crate) fn obj_parts(
+    text: &str,
+    keep_undeclared_materials: bool,
+    load_mtl: impl Fn(&Path) -> Option<Vec<u8>>,
+) -> std::result::Result<Vec<ObjPart>, String> {
+    check_vertices_finite(text)?;
+    // Later libraries override earlier definitions of a name (tobj merges them in order), so the
+    // placeholder library goes first.
+    let mut undeclared = String::new();
+    let text: std::borrow::Cow<'_, str> = if keep_undeclared_materials {
+        let mut names: Vec<&str> = text
+            .lines()
+            .filter_map(|l| l.trim_start().strip_prefix("usemtl"))
+            .map(str::trim)
+            .filter(|n| !n.is_empty())
+            .collect();
+        names.sort_unstable();
+        names.dedup();
+        for n in names {
+            undeclared.push_str(&format!("newmtl {n}\n"));
+        }
+        format!("mtllib {UNDECLARED_MTL}\n{text}").into()
+    } else {
+        text.into()
+    };
     // `..Default::default()` is not needless: `tobj` adds fields under cargo features that
     // another crate of the build may switch on.
     #[allow(clippy::needless_update)]
@@ -36,46 +109,39 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
         ..Default::default()
     };
     let (models, materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |mtl_path| {
-        let file = std::fs::File::open(dir.join(mtl_path)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
-        tobj::load_mtl_buf(&mut BufReader::new(file))
+        let bytes = if mtl_path == Path::new(UNDECLARED_MTL) {
+            Some(undeclared.clone().into_bytes())
+        } else {
+            load_mtl(mtl_path)
+        };
+        let bytes = bytes.ok_or(tobj::LoadError::OpenFileFailed)?;
+        tobj::load_mtl_buf(&mut BufReader::new(bytes.as_slice()))
     })
-    .map_err(|e| parse(format!("not a valid OBJ file: {e}")))?;
+    .map_err(|e| format!("not a valid OBJ file: {e}"))?;
     // A missing or malformed material library only costs the colours (module docs).
     let materials = materials.unwrap_or_default();
 
-    let mut builder = SceneBuilder::new(path.display().to_string());
-    let mut material_ids: HashMap<Option<usize>, MaterialId> = HashMap::new();
-    let mut last_object: Option<(&str, ObjectId)> = None;
-    let mut triangles_added = 0usize;
-    for model in &models {
-        let mesh = &model.mesh;
+    let mut parts = Vec::with_capacity(models.len());
+    for model in models {
+        let mesh = model.mesh;
         if mesh.indices.len() < 3 {
             continue;
         }
-        let object = match last_object {
-            Some((name, id)) if name == model.name => id,
-            _ => {
-                let class = class_from_object_name(&model.name);
-                let id = builder.object(model.name.clone(), class, kind_from_name(&model.name, class));
-                last_object = Some((&model.name, id));
-                id
-            }
-        };
         let material_index = mesh.material_id.filter(|&m| m < materials.len());
-        let material = *material_ids.entry(material_index).or_insert_with(|| {
-            let color = material_index.and_then(|m| materials[m].diffuse).unwrap_or(DEFAULT_COLOR);
-            builder.material(solid_material(color))
+        let material = material_index.map(|m| &materials[m]);
+        parts.push(ObjPart {
+            name: model.name,
+            material_index,
+            material_name: material.map(|m| m.name.clone()),
+            color: material.and_then(|m| m.diffuse),
+            positions: mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect(),
+            triangles: mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
         });
-        let positions: Vec<Vec3> =
-            mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
-        let triangles: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-        triangles_added += triangles.len();
-        builder.add_mesh(object, material, &Affine3A::IDENTITY, &positions, &triangles);
     }
-    if triangles_added == 0 {
-        return Err(parse("no faces (an OBJ scene needs at least one `f` line with three vertices)".into()));
+    if parts.is_empty() {
+        return Err("no faces (an OBJ scene needs at least one `f` line with three vertices)".into());
     }
-    builder.build()
+    Ok(parts)
 }
 
 /// Checks that every `v` line gives finite coordinates (after the optional `w` division), so
