@@ -206,7 +206,8 @@ mod tests {
     #[test]
     fn a_chart_draws_its_lines_inside_the_plot_and_ticks_are_round() {
         assert_eq!(tick_step(1.0, 5.0), 0.2);
-        assert_eq!(tick_step(180.0, 6.0), 50.0);
+        assert_eq!(tick_step(180.0, 6.0), 20.0);
+        assert_eq!(tick_step(3.0, 6.0), 0.5);
         let chart = Chart {
             title: "t".into(),
             x_label: "x".into(),

@@ -88,7 +88,8 @@ struct RunArgs {
     #[arg(long)]
     shard: Option<String>,
     /// Sweep beyond the paper: `length` (outbound walks of 20–200 actions) or `noise`
-    /// (actuation-noise multiplier 0–2); a table, sweep.json and a plot.
+    /// (actuation-noise multiplier 0–2); a table, and with --out sweep.json, episodes.jsonl
+    /// (each line tagged with its `sweep_value`) and a plot.
     #[arg(long, conflicts_with = "shard")]
     sweep: Option<String>,
     /// Worker threads (default: every core).
@@ -440,6 +441,17 @@ fn run_sweep(a: &RunArgs, kind: &str) -> Result<()> {
     if let Some(dir) = &a.out {
         create_dir(dir)?;
         write_json(&dir.join("sweep.json"), &sweep)?;
+        // Every episode of every point, tagged with its point, for looking into the failures.
+        let mut lines = Vec::new();
+        for (v, r) in &rows {
+            for e in &r.episodes {
+                let mut line = serde_json::to_value(e)?;
+                line["sweep_value"] = serde_json::json!(v);
+                serde_json::to_writer(&mut lines, &line)?;
+                lines.write_all(b"\n")?;
+            }
+        }
+        tlo2m_sequence::write_atomically(&dir.join("episodes.jsonl"), &lines)?;
         let series = base
             .methods
             .iter()
