@@ -21,19 +21,8 @@ pub const MAGIC: [u8; 8] = *b"TLO2MMAP";
 /// Header length in bytes.
 const HEADER_LEN: usize = 24;
 
-/// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), bitwise table-free: map files are
-/// read once, so the few megabytes per second this does are plenty.
-pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            let mask = (crc & 1).wrapping_neg();
-            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
-        }
-    }
-    !crc
-}
+/// The envelope's checksum (shared with the zip reader of the simulator).
+pub use tlo2m_sequence::crc32;
 
 /// Encodes `body` in the envelope of format `version`.
 pub fn encode<T: Serialize>(version: u32, body: &T) -> Result<Vec<u8>, String> {
@@ -107,12 +96,6 @@ mod tests {
         name: String,
         #[serde(default)]
         extra: Option<f32>,
-    }
-
-    #[test]
-    fn crc_reference_value() {
-        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
-        assert_eq!(crc32(b""), 0);
     }
 
     #[test]

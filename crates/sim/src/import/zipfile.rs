@@ -12,6 +12,7 @@
 use crate::error::{Result, SimError};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use tlo2m_sequence::crc32;
 
 /// Signature of the end-of-central-directory record.
 const EOCD_SIGNATURE: u32 = 0x0605_4b50;
@@ -243,30 +244,6 @@ fn parse_central_directory(bytes: &[u8]) -> Result<HashMap<String, Entry>, ZipEr
     Ok(entries)
 }
 
-/// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), as zip stores it.
-pub(crate) fn crc32(data: &[u8]) -> u32 {
-    const TABLE: [u32; 256] = {
-        let mut table = [0u32; 256];
-        let mut i = 0;
-        while i < 256 {
-            let mut c = i as u32;
-            let mut k = 0;
-            while k < 8 {
-                c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-                k += 1;
-            }
-            table[i] = c;
-            i += 1;
-        }
-        table
-    };
-    let mut c = u32::MAX;
-    for &b in data {
-        c = TABLE[((c ^ b as u32) & 0xff) as usize] ^ (c >> 8);
-    }
-    !c
-}
-
 /// Writes a zip archive of `(name, contents, deflate?)` entries: the tests' way to build
 /// `.sh3d` files (and broken ones) without shipping binary fixtures.
 #[cfg(test)]
@@ -326,12 +303,6 @@ mod tests {
 
     fn archive(bytes: Vec<u8>) -> Result<ZipArchive, String> {
         ZipArchive::from_bytes(Path::new("test.zip"), bytes).map_err(|e| e.to_string())
-    }
-
-    #[test]
-    fn crc_of_known_strings() {
-        assert_eq!(crc32(b""), 0);
-        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
     }
 
     #[test]
