@@ -302,5 +302,7 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
     std::fs::create_dir_all(dir.join("empty")).unwrap();
     assert_clean_failure(&["bench", "--scenes", &d("empty")], &["empty", "no scene files"]);
     assert_clean_failure(&["bench", "--sweep", "colour"], &["--sweep", "colour"]);
+    assert_clean_failure(&["bench", "--sweep", "length=200,x"], &["--sweep", "\"x\" is not a number"]);
+    assert_clean_failure(&["bench", "--sweep", "length=2.5"], &["--sweep", "out of range"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }

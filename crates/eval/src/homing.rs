@@ -125,6 +125,12 @@ pub struct EpisodeResult {
     pub node_true_poses: Vec<Se2>,
     /// Node centres as the agent believes them, mapped into the world through the true start.
     pub node_believed_poses: Vec<Se2>,
+    /// The memory's edges.
+    #[serde(default)]
+    pub edges: Vec<tlo2m_nav::Edge>,
+    /// Outbound observations whose dead-reckoned pose registration corrected.
+    #[serde(default)]
+    pub registered: usize,
     /// Every homing step.
     pub steps: Vec<StepLog>,
     /// Final true pose.
@@ -292,6 +298,8 @@ pub fn run_method(
         outbound: ep.poses.clone(),
         node_true_poses: memory.nodes.iter().map(|n| ep.poses[n.frame]).collect(),
         node_believed_poses: memory.nodes.iter().map(|n| world_from_walk(n.pose)).collect(),
+        edges: memory.edges.clone(),
+        registered: memory.registered,
         steps,
         final_pose,
         events: homer.events().to_vec(),

@@ -66,3 +66,46 @@ fn without_noise_reverse_replay_retraces_an_unobstructed_walk() {
     assert!(r.final_distance_m < 0.05, "final distance {:.3} m", r.final_distance_m);
     assert!(r.success && r.spl > 0.5, "{}", r.spl);
 }
+
+/// Heading error of each edge (degrees): the believed relative pose of consecutive nodes against
+/// the true one.
+fn edge_yaw_errors_deg(r: &EpisodeResult) -> Vec<f64> {
+    (1..r.node_true_poses.len())
+        .map(|i| {
+            let truth = r.node_true_poses[i - 1].inverse().compose(&r.node_true_poses[i]);
+            let belief = r.node_believed_poses[i - 1].inverse().compose(&r.node_believed_poses[i]);
+            tlo2m_core::wrap_angle(truth.yaw - belief.yaw).abs().to_degrees()
+        })
+        .collect()
+}
+
+#[test]
+fn registering_observations_keeps_the_edges_true_under_heavy_noise() {
+    let w = world();
+    let on = config(2.0);
+    let mut off = config(2.0);
+    off.memory.registration.enabled = false;
+    let (mut with, mut without) = (Vec::new(), Vec::new());
+    let (mut registered, mut frames) = (0, 0);
+    for seed in 1..=4 {
+        let out = outbound(&w, &on, seed).unwrap();
+        let (r_on, m_on) = run_method(&w, &out, Method::DistanceOnly, &on, None).unwrap();
+        let (r_off, m_off) = run_method(&w, &out, Method::DistanceOnly, &off, None).unwrap();
+        assert_eq!(m_off.registered, 0);
+        registered += m_on.registered;
+        frames += m_on.assignments.len();
+        with.extend(edge_yaw_errors_deg(&r_on));
+        without.extend(edge_yaw_errors_deg(&r_off));
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    // Dead reckoning at twice PROTOCOL's noise drifts by about 6° per action; registration
+    // holds the edges to the matcher's accuracy.
+    assert!(!with.is_empty() && !without.is_empty());
+    assert!(
+        mean(&with) < 0.5 * mean(&without),
+        "edge heading error {:.1}° registered vs {:.1}° dead-reckoned",
+        mean(&with),
+        mean(&without)
+    );
+    assert!(registered * 10 >= frames * 8, "{registered} of {frames} frames registered");
+}

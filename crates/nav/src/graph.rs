@@ -82,6 +82,9 @@ pub struct SelectionConfig {
     pub max_gap_m: f64,
     /// Edge uncertainty: standard deviation per metre walked, metres.
     pub edge_sigma_per_m: f64,
+    /// Heading uncertainty of dead reckoning: standard deviation per action commanded, radians
+    /// (the edge's grows with the square root of its actions).
+    pub yaw_sigma_per_action_rad: f64,
 }
 
 impl Default for SelectionConfig {
@@ -100,6 +103,9 @@ impl Default for SelectionConfig {
             th_sim: 0.85,
             max_gap_m: 3.0,
             edge_sigma_per_m: 0.1,
+            // PROTOCOL.md's `rpf` noise: 3° per forward step and per turn (the robot's odometry
+            // model, as a real robot's would be calibrated).
+            yaw_sigma_per_action_rad: 3f64.to_radians(),
         }
     }
 }
@@ -123,10 +129,17 @@ pub struct Edge {
     pub from: usize,
     /// Later node.
     pub to: usize,
-    /// Dead-reckoned pose of `to` in the frame of `from`.
+    /// Dead-reckoned pose of `to` in the frame of `from` (with the registration's corrections,
+    /// see [`Selector::correct`]).
     pub from_to: Se2,
     /// Standard deviation of the translation, metres (grows with the distance walked).
     pub sigma_m: f64,
+    /// Standard deviation of the heading, radians (grows with the actions commanded).
+    #[serde(default)]
+    pub yaw_sigma_rad: f64,
+    /// Actions commanded between the two nodes' opening observations.
+    #[serde(default)]
+    pub actions: usize,
 }
 
 /// The outcome of node selection over a walk: per observation its fate, the nodes' believed poses
@@ -157,11 +170,12 @@ impl Selection {
 pub struct Selector {
     config: SelectionConfig,
     dr: DeadReckoning,
-    /// Distance walked when each node opened.
-    node_walked: Vec<f64>,
+    /// Uncertainty of the pose relative to the last node's centre: the standard deviation of
+    /// the position (metres) and the variance of the heading (radians²).
+    since_node: (f64, f64),
     sel: Selection,
-    /// Pose and distance walked of the last observation.
-    last: (Se2, f64),
+    /// Dead reckoning and uncertainty at the last observation.
+    last: (DeadReckoning, (f64, f64)),
 }
 
 impl Selector {
@@ -170,15 +184,29 @@ impl Selector {
         Self {
             config,
             dr: DeadReckoning::default(),
-            node_walked: Vec::new(),
+            since_node: (0.0, 0.0),
             sel: Selection {
                 assignments: Vec::new(),
                 node_poses: Vec::new(),
                 node_frames: Vec::new(),
                 edges: Vec::new(),
             },
-            last: (Se2::IDENTITY, 0.0),
+            last: (DeadReckoning::default(), (0.0, 0.0)),
         }
+    }
+
+    /// Replaces the believed pose by one registered against the last node's map (the
+    /// registration's corrections of dead reckoning), with the standard deviations of that fix
+    /// (metres, radians); the edge to the next node then carries them.
+    pub fn correct(&mut self, pose: Se2, sigma_m: f64, yaw_sigma_rad: f64) {
+        self.dr.pose = pose;
+        self.since_node = (sigma_m, yaw_sigma_rad * yaw_sigma_rad);
+    }
+
+    /// The standard deviations (position, metres; heading, radians) of the believed pose
+    /// relative to the last node's centre.
+    pub fn uncertainty(&self) -> (f64, f64) {
+        (self.since_node.0, self.since_node.1.sqrt())
     }
 
     /// The settings.
@@ -205,24 +233,29 @@ impl Selector {
     fn open(&mut self) -> Assignment {
         let id = self.sel.node_poses.len();
         let k = self.sel.assignments.len();
-        if let (Some(&prev), Some(&walked)) = (self.sel.node_poses.last(), self.node_walked.last()) {
+        if let (Some(&prev), Some(&frame)) = (self.sel.node_poses.last(), self.sel.node_frames.last()) {
+            // Observation k follows k actions; the previous node opened at observation `frame`.
+            let actions = k - frame;
             self.sel.edges.push(Edge {
                 from: id - 1,
                 to: id,
                 from_to: prev.inverse().compose(&self.dr.pose),
-                sigma_m: self.config.edge_sigma_per_m * (self.dr.walked_m - walked),
+                sigma_m: self.since_node.0,
+                yaw_sigma_rad: self.since_node.1.sqrt(),
+                actions,
             });
         }
         self.sel.node_poses.push(self.dr.pose);
         self.sel.node_frames.push(k);
-        self.node_walked.push(self.dr.walked_m);
+        // The new node's frame is the current pose, exactly.
+        self.since_node = (0.0, 0.0);
         Assignment::Opens(id)
     }
 
     /// Decides the observation taken at the current pose. `rule_opens` is asked only beyond
     /// `th_dist` and only for the learned rules (it evaluates φ and/or ψ).
     pub fn observe(&mut self, rule_opens: impl FnOnce() -> bool) -> Assignment {
-        self.last = (self.dr.pose, self.dr.walked_m);
+        self.last = (self.dr, self.since_node);
         // Paper: `o_c ← o(t_1); N ← N ∪ o(t_1); LastNode ← t_1`.
         let a = match self.distance_to_last_node() {
             None => self.open(),
@@ -245,7 +278,12 @@ impl Selector {
     /// Advances dead reckoning by the action commanded after the last observation; `bumped`
     /// (the bumper fired) drops its translation.
     pub fn moved(&mut self, action: Action, bumped: bool) {
+        let walked = self.dr.walked_m;
         self.dr.step(action, bumped);
+        self.since_node.0 += self.config.edge_sigma_per_m * (self.dr.walked_m - walked);
+        if action != Action::Stop {
+            self.since_node.1 += self.config.yaw_sigma_per_action_rad.powi(2);
+        }
     }
 
     /// Ends the walk. The end must be a place the homing agent can start from (within `th_dist`
@@ -254,8 +292,7 @@ impl Selector {
     pub fn finish(mut self) -> (Selection, bool) {
         if self.sel.assignments.last() == Some(&Assignment::Dropped) {
             self.sel.assignments.pop();
-            let (pose, walked) = self.last;
-            self.dr = DeadReckoning { pose, walked_m: walked };
+            (self.dr, self.since_node) = self.last;
             let a = self.open();
             self.sel.assignments.push(a);
             return (self.sel, true);
@@ -291,6 +328,38 @@ pub fn select_nodes(actions: &[Action], bumped: &[bool], config: &SelectionConfi
 mod tests {
     use super::*;
     use tlo2m_core::FORWARD_STEP_M;
+
+    #[test]
+    fn a_registration_fix_replaces_the_pose_and_the_uncertainty_of_the_next_edge() {
+        let cfg = SelectionConfig::default();
+        let mut s = Selector::new(cfg);
+        s.observe(|| true);
+        for _ in 0..4 {
+            s.moved(Action::MoveForward, false);
+            s.observe(|| true);
+        }
+        let (sigma, yaw) = s.uncertainty();
+        assert!((sigma - 4.0 * cfg.edge_sigma_per_m * FORWARD_STEP_M).abs() < 1e-9);
+        assert!((yaw - 2.0 * cfg.yaw_sigma_per_action_rad).abs() < 1e-9);
+        // The matcher says the agent is 0.9 m ahead and turned by 0.1 rad.
+        let fixed = Se2::new(0.0, -0.9, 0.1);
+        s.correct(fixed, 0.05, 0.02);
+        assert_eq!(s.pose(), fixed);
+        // Three more steps: 1.15 and 1.4 m from node 0 are fused, 1.65 m opens node 1.
+        for _ in 0..3 {
+            s.moved(Action::MoveForward, false);
+            s.observe(|| true);
+        }
+        s.moved(Action::Stop, false);
+        let (sel, _) = s.finish();
+        assert_eq!(sel.node_frames, vec![0, 7]);
+        let e = sel.edges[0];
+        assert!(e.from_to.distance_to(&fixed.advanced(0.75, 0.0)) < 1e-9, "{:?}", e.from_to);
+        assert!((e.sigma_m - (0.05 + 3.0 * cfg.edge_sigma_per_m * FORWARD_STEP_M)).abs() < 1e-9);
+        let yaw_var = 0.02f64.powi(2) + 3.0 * cfg.yaw_sigma_per_action_rad.powi(2);
+        assert!((e.yaw_sigma_rad - yaw_var.sqrt()).abs() < 1e-9);
+        assert_eq!(e.actions, 7);
+    }
 
     #[test]
     fn dead_reckoning_follows_the_nominal_actions() {
@@ -352,6 +421,10 @@ mod tests {
         // Edge 1→2 spans 11 steps: its sigma grows with the distance walked.
         assert!((s.edges[1].sigma_m - 0.1 * 11.0 * FORWARD_STEP_M).abs() < 1e-9);
         assert!((s.edges[1].from_to.z + 11.0 * FORWARD_STEP_M).abs() < 1e-9);
+        // … and its heading's with the square root of the actions.
+        assert_eq!(s.edges[1].actions, 11);
+        let per_action = SelectionConfig::default().yaw_sigma_per_action_rad;
+        assert!((s.edges[1].yaw_sigma_rad - per_action * 11f64.sqrt()).abs() < 1e-9);
         // A rule that never fires still leaves a node every max_gap (3 m = 12 steps).
         let never = select_nodes_with(&actions, &bumped, &cfg, |_| false);
         assert_eq!(never.node_frames, vec![0, 12, 20]);

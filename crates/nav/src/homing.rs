@@ -41,8 +41,15 @@ use tlo2m_sequence::Observation;
 /// Bumps in a row after which the agent turns away instead of following its plan.
 const ESCAPE_AFTER_BUMPS: usize = 2;
 
-/// Radius factor of the second planning attempt when the first finds no path.
-const TIGHT_RADIUS_FACTOR: f64 = 0.6;
+/// Radius factors of the later planning attempts when the first finds no path: the agent
+/// pressed against an obstacle after a bump starts inside the inflated obstacle, and a door can
+/// be narrowed by noisy cells or bump marks; a plan through a gap too narrow ends in a bump that
+/// marks it, which beats heading straight for the goal through a wall.
+const TIGHT_RADIUS_FACTORS: [f64; 2] = [0.6, 0.3];
+
+/// Bumps whose marks are kept (the oldest go first): marks are placed at the belief of their
+/// time, and old ones, placed by an older and worse belief, can close a door.
+const MAX_BUMP_MARKS: usize = 12;
 
 /// Settings of the homing agent.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -75,6 +82,15 @@ pub struct HomingConfig {
     pub sigma_fix_m: f64,
     /// Growth of the standard deviation per forward step walked blind, metres.
     pub sigma_per_step_m: f64,
+    /// A match is accepted only within `yaw_gate_rad + gate_sigmas · σ_yaw` of the believed
+    /// heading (each tier above): dead reckoning's heading is good to a few degrees over a few
+    /// actions, while a symmetric room or corridor matches just as well turned by 180°.
+    pub yaw_gate_rad: f64,
+    /// Standard deviation of the heading after an accepted match, radians.
+    pub yaw_sigma_fix_rad: f64,
+    /// Growth of the heading's standard deviation per action (forward or turn), radians; it
+    /// adds in quadrature.
+    pub yaw_sigma_per_action_rad: f64,
     /// Radius of the ring searched around a node that was not found, metres (0: no search).
     pub search_radius_m: f64,
     /// Plan cycles spent on one node before it is given up.
@@ -114,6 +130,9 @@ impl Default for HomingConfig {
             strong_gate_m: 1.5,
             sigma_fix_m: 0.1,
             sigma_per_step_m: 0.05,
+            yaw_gate_rad: 10f64.to_radians(),
+            yaw_sigma_fix_rad: 2f64.to_radians(),
+            yaw_sigma_per_action_rad: 3f64.to_radians(),
             search_radius_m: 0.5,
             max_cycles_per_node: 12,
             budget_actions: 0,
@@ -295,9 +314,11 @@ pub struct NodeHoming<'m> {
     /// The node heading for, and the one reached last (the fallback for matching).
     target: TargetMap,
     previous: Option<TargetMap>,
-    /// Pose of the agent in the target's frame, and its standard deviation (metres).
+    /// Pose of the agent in the target's frame, the standard deviation of its position (metres)
+    /// and the variance of its heading (radians²).
     belief: Se2,
     sigma_m: f64,
+    yaw_var: f64,
     localized_on_target: bool,
     cycles_on_target: usize,
     /// The start was searched for and not found: the agent stops at its believed centre.
@@ -351,6 +372,7 @@ impl<'m> NodeHoming<'m> {
             previous: None,
             belief,
             sigma_m: config.sigma_fix_m,
+            yaw_var: config.yaw_sigma_fix_rad.powi(2),
             localized_on_target: false,
             cycles_on_target: 0,
             searched_home: false,
@@ -401,8 +423,9 @@ impl<'m> NodeHoming<'m> {
             .unwrap_or_else(|| nodes[from - 1].pose.inverse().compose(&nodes[from].pose))
     }
 
-    fn edge_sigma(&self, from: usize) -> f64 {
-        self.memory.edges.iter().find(|e| e.to == from).map_or(0.0, |e| e.sigma_m)
+    /// The standard deviations (translation, heading) of the edge into `from`.
+    fn edge_sigma(&self, from: usize) -> (f64, f64) {
+        self.memory.edges.iter().find(|e| e.to == from).map_or((0.0, 0.0), |e| (e.sigma_m, e.yaw_sigma_rad))
     }
 
     fn stop(&mut self, reason: &str) -> Action {
@@ -424,9 +447,12 @@ impl<'m> NodeHoming<'m> {
         let m = self.matcher.match_prepared(&slices, &map.prepared).map_err(NavError::mapping)?;
         let pose_in_target = to_target.compose(&m.reference_from_query);
         let innovation = pose_in_target.distance_to(&self.belief);
+        let yaw_innovation = wrap_angle(pose_in_target.yaw - self.belief.yaw).abs();
         let gate = self.config.gate_m + self.config.gate_sigmas * self.sigma_m;
         let strong_gate = self.config.strong_gate_m + self.config.gate_sigmas * self.sigma_m;
+        let yaw_gate = self.config.yaw_gate_rad + self.config.gate_sigmas * self.yaw_var.sqrt();
         let accepted = m.score > 0.0
+            && yaw_innovation <= yaw_gate
             && ((m.confidence >= self.config.weak_confidence && innovation <= self.config.weak_gate_m)
                 || (m.confidence >= self.config.min_confidence && innovation <= gate)
                 || (m.confidence >= self.config.strong_confidence && innovation <= strong_gate));
@@ -444,16 +470,26 @@ impl<'m> NodeHoming<'m> {
     }
 
     fn localize_any(&mut self, query: &[Vec<f32>]) -> Result<bool> {
-        let fix = match self.localize(query, false)? {
-            Some(p) => {
-                self.localized_on_target = true;
-                Some(p)
-            }
-            None => self.localize(query, true)?,
-        };
-        let Some(p) = fix else { return Ok(false) };
+        let (sigma_fix, yaw_var_fix) = (self.config.sigma_fix_m, self.config.yaw_sigma_fix_rad.powi(2));
+        if let Some(p) = self.localize(query, false)? {
+            self.localized_on_target = true;
+            self.belief = p;
+            self.sigma_m = sigma_fix;
+            self.yaw_var = yaw_var_fix;
+            return Ok(true);
+        }
+        let Some(p) = self.localize(query, true)? else { return Ok(false) };
+        // A fix on the node last reached reaches the target through their edge, and keeps its
+        // uncertainty (the heading's swinging the belief about that node's centre).
+        let (edge_sigma, edge_yaw_sigma) =
+            self.previous.as_ref().map_or((0.0, 0.0), |prev| self.edge_sigma(prev.node));
+        let in_previous = self
+            .previous
+            .as_ref()
+            .map_or(Se2::IDENTITY, |prev| self.edge_to_prev(prev.node).inverse().compose(&p));
         self.belief = p;
-        self.sigma_m = self.config.sigma_fix_m;
+        self.sigma_m = sigma_fix + edge_sigma + in_previous.x.hypot(in_previous.z) * edge_yaw_sigma;
+        self.yaw_var = yaw_var_fix + edge_yaw_sigma.powi(2);
         Ok(true)
     }
 
@@ -463,9 +499,12 @@ impl<'m> NodeHoming<'m> {
         let to = from - 1;
         let t_from = self.edge_to_prev(from);
         let next = Self::load_target(self.memory, to, self.features, &mut self.matcher)?;
+        // The edge's heading error swings the belief about the node just reached.
+        let (edge_sigma, edge_yaw_sigma) = self.edge_sigma(from);
+        self.sigma_m += edge_sigma + self.belief.x.hypot(self.belief.z) * edge_yaw_sigma;
+        self.yaw_var += edge_yaw_sigma.powi(2);
         self.belief = t_from.compose(&self.belief);
         self.last_free_yaw = wrap_angle(self.last_free_yaw + t_from.yaw);
-        self.sigma_m += self.edge_sigma(from);
         self.bumps = self
             .bumps
             .iter()
@@ -574,6 +613,10 @@ impl<'m> NodeHoming<'m> {
     /// Marks what the bumper hit: an arc of cells ahead (±40°) just beyond the agent's radius,
     /// in the target's frame, kept while the target is.
     fn mark_bump(&mut self) {
+        const PER_BUMP: usize = 9;
+        if self.bumps.len() >= MAX_BUMP_MARKS * PER_BUMP {
+            self.bumps.drain(..PER_BUMP);
+        }
         let r = self.config.planner.agent_radius_m + 0.05;
         for k in -4..=4 {
             let a = self.belief.yaw + (k as f64) * 10f64.to_radians();
@@ -643,7 +686,10 @@ impl<'m> NodeHoming<'m> {
         self.cycles_on_target += 1;
         if self.cycles_on_target > self.config.max_cycles_per_node {
             if self.target.node == 0 && self.searched_home {
-                return Ok(self.stop("home_not_reached"));
+                // The start, searched for already: keep trying from a clean slate until the
+                // budget says stop (stopping here would fail just the same).
+                self.cycles_on_target = 0;
+                self.bumps.clear();
             }
             self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
             self.search = None;
@@ -655,11 +701,13 @@ impl<'m> NodeHoming<'m> {
         // No path with the agent's radius (pressed against an obstacle after a bump, or a door
         // narrowed by noisy cells): try again with a smaller disc before heading straight.
         let path = plan(&self.grid, &cells, start, goal, &self.config.planner).or_else(|| {
-            let tight = PlannerConfig {
-                agent_radius_m: self.config.planner.agent_radius_m * TIGHT_RADIUS_FACTOR,
-                ..self.config.planner
-            };
-            plan(&self.grid, &cells, start, goal, &tight)
+            TIGHT_RADIUS_FACTORS.iter().find_map(|f| {
+                let tight = PlannerConfig {
+                    agent_radius_m: self.config.planner.agent_radius_m * f,
+                    ..self.config.planner
+                };
+                plan(&self.grid, &cells, start, goal, &tight)
+            })
         });
         let actions = if self.bumps_in_row >= ESCAPE_AFTER_BUMPS {
             // Stuck against something the map does not explain (the belief is off by a few cm
@@ -726,6 +774,7 @@ impl Homer for NodeHoming<'_> {
             let (fwd, dyaw) = a.nominal();
             let moved = if bumped { 0.0 } else { fwd };
             self.belief = self.belief.advanced(moved, dyaw);
+            self.yaw_var += self.config.yaw_sigma_per_action_rad.powi(2);
             if moved > 0.0 {
                 self.sigma_m += self.config.sigma_per_step_m;
                 self.bumps_in_row = 0;

@@ -32,6 +32,9 @@ pub use graph::{
 };
 pub use homing::{Homer, HomingConfig, HomingEvent, NodeHoming, ReverseReplay, homer_for};
 pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
-pub use memory::{MAP_FORMAT_VERSION, Memory, MemoryBuilder, MemoryConfig, ModelsIdentity, Node, PlaceJudge};
+pub use memory::{
+    MAP_FORMAT_VERSION, Memory, MemoryBuilder, MemoryConfig, ModelsIdentity, Node, PlaceJudge,
+    RegistrationConfig,
+};
 pub use method::Method;
 pub use planner::{CellState, Path, PlannerConfig, dijkstra_reference, inflate, plan};

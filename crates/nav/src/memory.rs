@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tlo2m_core::{Action, Se2};
 use tlo2m_mapping::{O2m, O2mBuilder, O2mConfig, PanoramaView, QuantizedO2m};
+use tlo2m_matching::{MatchConfig, Matcher};
 use tlo2m_sequence::{CameraInfo, Observation};
 
 /// Format version of `.tlo2m` files written by this build.
@@ -42,7 +43,7 @@ pub trait PlaceJudge {
     fn identity(&self) -> ModelsIdentity;
 }
 
-/// Settings of a memory: node selection and the maps.
+/// Settings of a memory: node selection, the maps, and the registration of observations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct MemoryConfig {
@@ -50,6 +51,69 @@ pub struct MemoryConfig {
     pub selection: SelectionConfig,
     /// The node maps.
     pub o2m: O2mConfig,
+    /// Registration of each observation against the node being grown.
+    pub registration: RegistrationConfig,
+}
+
+/// Registration of observations on the way out (not in the paper, which integrates each
+/// observation at its dead-reckoned pose): each observation's O2M is matched against the map of
+/// the node being grown before it is used, and a confident match that agrees with dead reckoning
+/// within its uncertainty replaces the dead-reckoned pose. Why: dead reckoning's heading drifts
+/// by several degrees per action (PROTOCOL.md's `rpf`: 3° per forward step), so the ten or so
+/// observations fused into a node land up to 10–20° apart (a double image that lowers every later
+/// match against it), and an edge of 15 actions is often 10–30° off — a metre of error at the
+/// next node's centre for a homing agent that stands at the node it just reached. Registering
+/// against the node's own map keeps both to the matcher's accuracy (about 2°; the localization
+/// evaluation's heading p90 is 2.3°). Registering an edge's two node maps against each other
+/// afterwards does not work: the earlier node's map already holds, at their dead-reckoned poses,
+/// the observations taken next to the later node, so the match reproduces dead reckoning.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RegistrationConfig {
+    /// Register observations (`false`: dead reckoning only, as in the paper).
+    pub enabled: bool,
+    /// A match is accepted from this confidence when within `near_gate_m` of dead reckoning …
+    pub near_confidence: f32,
+    /// … see `near_confidence`, metres.
+    pub near_gate_m: f64,
+    /// … and from this confidence within `gate_m + gate_sigmas · σ` (σ: the position's
+    /// standard deviation since the last fix or node).
+    pub min_confidence: f32,
+    /// See `min_confidence`.
+    pub gate_m: f64,
+    /// See `min_confidence`; the same number of σ bounds the heading.
+    pub gate_sigmas: f64,
+    /// Either way, within `yaw_gate_rad + gate_sigmas · σ_yaw` of the dead-reckoned heading.
+    pub yaw_gate_rad: f64,
+    /// Standard deviation of the position after a fix, metres.
+    pub sigma_fix_m: f64,
+    /// Standard deviation of the heading after a fix, radians.
+    pub yaw_sigma_fix_rad: f64,
+    /// Added to the previous observation's standard deviation of position by a fix against its
+    /// map (one step apart), metres.
+    pub step_sigma_m: f64,
+    /// Added in quadrature to the previous observation's heading deviation by such a fix, radians.
+    pub step_yaw_sigma_rad: f64,
+}
+
+impl Default for RegistrationConfig {
+    /// The confidence tiers are the homing agent's ([`crate::HomingConfig`]), which were chosen
+    /// on training houses from 4 300 matches scored against the truth.
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            near_confidence: 0.03,
+            near_gate_m: 0.25,
+            min_confidence: 0.1,
+            gate_m: 0.3,
+            gate_sigmas: 2.0,
+            yaw_gate_rad: 5f64.to_radians(),
+            sigma_fix_m: 0.05,
+            yaw_sigma_fix_rad: 2f64.to_radians(),
+            step_sigma_m: 0.02,
+            step_yaw_sigma_rad: 1f64.to_radians(),
+        }
+    }
 }
 
 /// One node: a representative place and its local map.
@@ -89,6 +153,8 @@ pub struct Memory {
     pub end_pose: Se2,
     /// The networks that chose the nodes.
     pub models: ModelsIdentity,
+    /// Observations whose dead-reckoned pose was corrected by registration.
+    pub registered: usize,
 }
 
 impl Memory {
@@ -179,6 +245,8 @@ struct StoredMemory {
     bumped: Vec<bool>,
     end_pose: Se2,
     models: ModelsIdentity,
+    #[serde(default)]
+    registered: usize,
 }
 
 /// Deflate level of stored node maps (6: zlib's default; 9 saves under 5 % more here).
@@ -211,6 +279,7 @@ impl StoredMemory {
             bumped: m.bumped.clone(),
             end_pose: m.end_pose,
             models: m.models.clone(),
+            registered: m.registered,
         }
     }
 
@@ -240,8 +309,46 @@ impl StoredMemory {
             bumped: self.bumped,
             end_pose: self.end_pose,
             models: self.models,
+            registered: self.registered,
         })
     }
+}
+
+/// Matches `query` against `reference` and returns the pose found when the registration accepts
+/// it: confident, and within the gates around `prior` (the dead-reckoned pose in the reference's
+/// frame) of `sigma` (the prior's standard deviations of position, metres, and heading, radians).
+fn try_register(
+    matcher: &mut Matcher,
+    reference: &O2m,
+    query: &O2m,
+    features: tlo2m_mapping::FeatureMode,
+    prior: Se2,
+    (sigma, yaw_sigma): (f64, f64),
+    cfg: &RegistrationConfig,
+) -> Result<Option<Se2>> {
+    let r = reference.matching_channels(features);
+    let q = query.matching_channels(features);
+    let rs: Vec<&[f32]> = r.channels.iter().map(Vec::as_slice).collect();
+    let qs: Vec<&[f32]> = q.channels.iter().map(Vec::as_slice).collect();
+    let m = matcher.match_maps(&rs, &qs, &r.weights).map_err(NavError::mapping)?;
+    let found = m.reference_from_query;
+    let innovation = found.distance_to(&prior);
+    let yaw_ok =
+        tlo2m_core::wrap_angle(found.yaw - prior.yaw).abs() <= cfg.yaw_gate_rad + cfg.gate_sigmas * yaw_sigma;
+    let accepted = m.score > 0.0
+        && yaw_ok
+        && ((m.confidence >= cfg.near_confidence && innovation <= cfg.near_gate_m)
+            || (m.confidence >= cfg.min_confidence && innovation <= cfg.gate_m + cfg.gate_sigmas * sigma));
+    Ok(accepted.then_some(found))
+}
+
+/// The previous observation, for registering the next one when the node map does not reach.
+struct PreviousObservation {
+    /// Its (registered) pose, walk frame.
+    pose: Se2,
+    /// Its uncertainty relative to the node then grown (metres, radians).
+    uncertainty: (f64, f64),
+    map: O2m,
 }
 
 /// Algorithm 1 online: feed it each observation ([`MemoryBuilder::observe`]) and the action
@@ -260,6 +367,10 @@ pub struct MemoryBuilder<'j> {
     last_node_embedding: Option<Vec<f32>>,
     actions: Vec<Action>,
     bumped: Vec<bool>,
+    /// The registration's matcher (made on first use).
+    matcher: Option<Matcher>,
+    previous: Option<PreviousObservation>,
+    registered: usize,
 }
 
 impl<'j> MemoryBuilder<'j> {
@@ -289,7 +400,51 @@ impl<'j> MemoryBuilder<'j> {
             last_node_embedding: None,
             actions: Vec::new(),
             bumped: Vec::new(),
+            matcher: None,
+            previous: None,
+            registered: 0,
         })
+    }
+
+    /// Registers `query` (the current observation's O2M) against the node being grown, else
+    /// against the previous observation's map, and, when a match is accepted (see
+    /// [`RegistrationConfig`]), corrects dead reckoning.
+    fn register(&mut self, query: &O2m) -> Result<()> {
+        let cfg = self.config.registration;
+        let Some((node, map)) = self.nodes.last() else { return Ok(()) };
+        let grid = *map.grid();
+        let matcher = match &mut self.matcher {
+            Some(m) => m,
+            None => {
+                let reach = 0.5 * (grid.width.min(grid.height) as f64) * grid.cell_m();
+                let config = MatchConfig { max_translation_m: Some(reach), ..MatchConfig::default() };
+                self.matcher.insert(Matcher::new(grid, config).map_err(NavError::mapping)?)
+            }
+        };
+        let features = self.method.features();
+        let pose = self.selector.pose();
+        let (sigma, yaw_sigma) = self.selector.uncertainty();
+        let in_node = node.pose.inverse().compose(&pose);
+        if let Some(found) = try_register(matcher, map, query, features, in_node, (sigma, yaw_sigma), &cfg)? {
+            self.selector.correct(node.pose.compose(&found), cfg.sigma_fix_m, cfg.yaw_sigma_fix_rad);
+            self.registered += 1;
+            return Ok(());
+        }
+        // Out of the node map's reach (another room, or behind the agent's own earlier view):
+        // one step from the previous observation, whose map sees nearly the same.
+        let Some(prev) = &self.previous else { return Ok(()) };
+        let step = (
+            self.config.selection.edge_sigma_per_m * tlo2m_core::FORWARD_STEP_M,
+            self.config.selection.yaw_sigma_per_action_rad,
+        );
+        let in_prev = prev.pose.inverse().compose(&pose);
+        if let Some(found) = try_register(matcher, &prev.map, query, features, in_prev, step, &cfg)? {
+            let (s0, y0) = prev.uncertainty;
+            let yaw = (y0 * y0 + cfg.step_yaw_sigma_rad.powi(2)).sqrt();
+            self.selector.correct(prev.pose.compose(&found), s0 + cfg.step_sigma_m, yaw);
+            self.registered += 1;
+        }
+        Ok(())
     }
 
     /// The believed pose now (frame of the first observation).
@@ -309,6 +464,13 @@ impl<'j> MemoryBuilder<'j> {
             return Ok(Assignment::Dropped);
         }
         let view = PanoramaView::from_observation(obs, &self.camera).map_err(NavError::mapping)?;
+        // This observation's own map: registered first (when on), then a node's or dropped.
+        let mut own = None;
+        if self.config.registration.enabled {
+            let map = self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?;
+            self.register(&map)?;
+            own = Some(map);
+        }
         let rule = self.selector.config().rule;
         let th_sim = self.selector.config().th_sim;
         // φ and ψ are asked only beyond th_dist (inside the selector's closure); their errors
@@ -344,9 +506,15 @@ impl<'j> MemoryBuilder<'j> {
         }
         let pose = self.selector.pose();
         self.last_dropped = None;
+        if let Some(map) = &own {
+            self.previous = Some(PreviousObservation { pose, uncertainty: (0.0, 0.0), map: map.clone() });
+        }
         match assignment {
             Assignment::Opens(id) => {
-                let map = self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?;
+                let map = match own {
+                    Some(m) => m,
+                    None => self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?,
+                };
                 self.open_node(id, pose, map, obs, embedding)?;
             }
             Assignment::FusedInto(id) => {
@@ -356,9 +524,15 @@ impl<'j> MemoryBuilder<'j> {
                 node.observations += 1;
             }
             Assignment::Dropped => {
-                self.last_dropped =
-                    Some(self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?);
+                self.last_dropped = Some(match own {
+                    Some(m) => m,
+                    None => self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?,
+                });
             }
+        }
+        let uncertainty = self.selector.uncertainty();
+        if let Some(p) = self.previous.as_mut().filter(|_| self.config.registration.enabled) {
+            p.uncertainty = uncertainty;
         }
         Ok(assignment)
     }
@@ -426,6 +600,7 @@ impl<'j> MemoryBuilder<'j> {
             bumped: self.bumped,
             end_pose,
             models,
+            registered: self.registered,
         })
     }
 }

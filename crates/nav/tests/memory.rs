@@ -65,9 +65,17 @@ impl PlaceJudge for Scripted {
     }
 }
 
+/// Algorithm 1 at dead-reckoned poses: the scripted panoramas are all alike, so registering them
+/// would (rightly) say the agent never moved.
+fn dead_reckoning_only() -> MemoryConfig {
+    let mut c = MemoryConfig::default();
+    c.registration.enabled = false;
+    c
+}
+
 /// 20 forward steps then `Stop`, one observation before each action.
 fn walk(method: Method, judge: Option<&mut dyn PlaceJudge>) -> Memory {
-    let mut b = MemoryBuilder::new(method, MemoryConfig::default(), camera(), judge).unwrap();
+    let mut b = MemoryBuilder::new(method, dead_reckoning_only(), camera(), judge).unwrap();
     for k in 0..=20u8 {
         b.observe(&observation(k)).unwrap();
         b.moved(if k < 20 { Action::MoveForward } else { Action::Stop }, false);
@@ -125,8 +133,7 @@ fn node_maps_grow_with_fused_observations() {
     let m = walk(Method::DistanceOnly, None);
     let known = |i: usize| m.nodes[i].map.to_o2m().unwrap().known_cells();
     let single = {
-        let mut b =
-            MemoryBuilder::new(Method::DistanceOnly, MemoryConfig::default(), camera(), None).unwrap();
+        let mut b = MemoryBuilder::new(Method::DistanceOnly, dead_reckoning_only(), camera(), None).unwrap();
         b.observe(&observation(0)).unwrap();
         b.moved(Action::Stop, false);
         b.finish().unwrap().nodes[0].map.to_o2m().unwrap().known_cells()

@@ -84,12 +84,16 @@ struct RunArgs {
     /// `th_sim`: ψ opens a node where the similarity to the last node falls below this.
     #[arg(long)]
     th_sim: Option<f32>,
+    /// Integrate observations at their dead-reckoned poses, as the paper does, instead of
+    /// registering each against the node being grown first (see the README).
+    #[arg(long)]
+    no_registration: bool,
     /// Run only shard I of N (`I/N`, 0-based): jobs (scene, episode) whose index is I mod N.
     #[arg(long)]
     shard: Option<String>,
     /// Sweep beyond the paper: `length` (outbound walks of 20–200 actions) or `noise`
-    /// (actuation-noise multiplier 0–2); a table, and with --out sweep.json, episodes.jsonl
-    /// (each line tagged with its `sweep_value`) and a plot.
+    /// (actuation-noise multiplier 0–2), or chosen points (`length=160,200`); a table, and with
+    /// --out sweep.json, episodes.jsonl (each line tagged with its `sweep_value`) and a plot.
     #[arg(long, conflicts_with = "shard")]
     sweep: Option<String>,
     /// Worker threads (default: every core).
@@ -117,7 +121,7 @@ pub fn run(a: Args) -> Result<()> {
             let a = a.run;
             match a.sweep.as_deref() {
                 None => run_one(&a),
-                Some(kind) => run_sweep(&a, kind),
+                Some(spec) => run_sweep(&a, spec),
             }
         }
     }
@@ -159,6 +163,9 @@ fn config_from(a: &RunArgs, default_episodes: usize) -> Result<BenchConfig> {
             bail!("--th-sim {t}: expected a similarity in [0, 1]");
         }
         sel.th_sim = t;
+    }
+    if a.no_registration {
+        config.run.memory.registration.enabled = false;
     }
     Ok(config)
 }
@@ -362,13 +369,38 @@ fn run_merge(dirs: &[PathBuf], out: Option<&Path>, json: Option<&Path>) -> Resul
     Ok(())
 }
 
-/// A sweep's points: outbound lengths (actions) or noise multipliers.
-fn sweep_points(kind: &str) -> Result<Vec<f64>> {
-    match kind {
-        "length" => Ok(vec![20.0, 40.0, 80.0, 120.0, 160.0, 200.0]),
-        "noise" => Ok(vec![0.0, 0.5, 1.0, 1.5, 2.0]),
-        _ => bail!("--sweep {kind:?}: expected `length` or `noise`"),
+/// A sweep's kind and points: `length` (outbound actions 20–200), `noise` (multipliers 0–2), or
+/// either with its own points (`length=120,200`, `noise=0.5`).
+fn sweep_points(spec: &str) -> Result<(&str, Vec<f64>)> {
+    let (kind, values) = match spec.split_once('=') {
+        Some((k, v)) => (k, Some(v)),
+        None => (spec, None),
+    };
+    let default = match kind {
+        "length" => vec![20.0, 40.0, 80.0, 120.0, 160.0, 200.0],
+        "noise" => vec![0.0, 0.5, 1.0, 1.5, 2.0],
+        _ => {
+            bail!("--sweep {spec:?}: expected `length` or `noise`, optionally with points (`length=120,200`)")
+        }
+    };
+    let Some(values) = values else { return Ok((kind, default)) };
+    let mut points = Vec::new();
+    for v in values.split(',') {
+        let x: f64 =
+            v.trim().parse().map_err(|_| anyhow::anyhow!("--sweep {spec:?}: {v:?} is not a number"))?;
+        let ok = match kind {
+            "length" => x.fract() == 0.0 && (10.0..=2000.0).contains(&x),
+            _ => (0.0..=10.0).contains(&x),
+        };
+        if !ok {
+            bail!(
+                "--sweep {spec:?}: {v} is out of range ({})",
+                if kind == "length" { "whole actions, 10–2000" } else { "multipliers 0–10" }
+            );
+        }
+        points.push(x);
     }
+    Ok((kind, points))
 }
 
 /// The configuration of one sweep point.
@@ -390,8 +422,8 @@ fn at_point(base: &BenchConfig, kind: &str, value: f64) -> BenchConfig {
     c
 }
 
-fn run_sweep(a: &RunArgs, kind: &str) -> Result<()> {
-    let points = sweep_points(kind)?;
+fn run_sweep(a: &RunArgs, spec: &str) -> Result<()> {
+    let (kind, points) = sweep_points(spec)?;
     let base = config_from(a, 2)?;
     let pool = pool(a.threads)?;
     let per_point = base.scenes.len() * base.episodes_per_scene;

@@ -30,6 +30,10 @@ pub enum Command {
         /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
         #[arg(long)]
         no_models: bool,
+        /// Integrate frames at their dead-reckoned poses (the paper) instead of registering
+        /// each against the node being grown first.
+        #[arg(long)]
+        no_registration: bool,
     },
     /// Draw a map file like the paper's Fig. 1: the fused O2M of the path coloured by the most
     /// likely class, the nodes (cyan), the edges (blue) and the start (dark blue).
@@ -49,7 +53,7 @@ pub enum Command {
 
 pub fn run(c: Command) -> Result<()> {
     match c {
-        Command::Build { seq, method, th_dist, out, no_models } => {
+        Command::Build { seq, method, th_dist, out, no_models, no_registration } => {
             let method = parse_method(&method)?;
             let reader = SequenceReader::open(&seq)?;
             if reader.is_empty() {
@@ -62,6 +66,7 @@ pub fn run(c: Command) -> Result<()> {
                 }
                 config.selection.th_dist_m = t;
             }
+            config.registration.enabled = !no_registration;
             let mut judge = if no_models || method.rule() == tlo2m_nav::NodeRule::DistanceOnly {
                 None
             } else {
@@ -80,13 +85,15 @@ pub fn run(c: Command) -> Result<()> {
             memory.write_file(&out)?;
             let bytes = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
             println!(
-                "{}: {} ({} rule), {} nodes for {} actions (sparsity {:.3}), {} bytes",
+                "{}: {} ({} rule), {} nodes for {} actions (sparsity {:.3}), {} of {} frames registered, {} bytes",
                 out.display(),
                 memory.method,
                 serde_json::to_value(memory.config.selection.rule)?.as_str().unwrap_or("?"),
                 memory.nodes.len(),
                 memory.outbound_actions(),
                 memory.nodes.len() as f64 / memory.outbound_actions().max(1) as f64,
+                memory.registered,
+                memory.assignments.len(),
                 bytes
             );
         }
