@@ -8,7 +8,7 @@ use crate::io::{
 use crate::observation::{Observation, depth_m_from_mm, depth_mm_from_m};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use tlo2m_core::{Action, Equirect};
+use tlo2m_core::{Action, Equirect, Se2};
 
 /// Name in the `format` field of `sequence.json`.
 pub const FORMAT_NAME: &str = "tlo2m-sequence";
@@ -230,6 +230,22 @@ impl SequenceReader {
         &self.steps
     }
 
+    /// The agent's odometry: its dead-reckoned pose at every frame, in the frame of the first
+    /// (the identity), composed from the nominal motion of the commanded actions; a step whose
+    /// bumper fired (recorded with the frame it led to) does not move. This is what the agent
+    /// believes (the rule of `tlo2m_nav`'s dead reckoning), never the true pose.
+    pub fn dead_reckoned_poses(&self) -> Vec<Se2> {
+        let mut pose = Se2::IDENTITY;
+        let mut out = Vec::with_capacity(self.steps.len());
+        for (k, step) in self.steps.iter().enumerate() {
+            out.push(pose);
+            let (fwd, dyaw) = step.action.nominal();
+            let blocked = self.steps.get(k + 1).is_some_and(|s| s.bumped);
+            pose = pose.advanced(if blocked { 0.0 } else { fwd }, dyaw);
+        }
+        out
+    }
+
     /// Reads frame `k`.
     pub fn frame(&self, k: usize) -> Result<Observation> {
         if k >= self.len() {
@@ -352,6 +368,11 @@ mod tests {
             }
         }
         assert!(r.frame(3).is_err());
+        // Turn left, turn left (blocked: a turn has no translation to drop), stop.
+        let poses = r.dead_reckoned_poses();
+        assert_eq!(poses.len(), 3);
+        assert_eq!(poses[0], Se2::IDENTITY);
+        assert!((poses[2].yaw - 2.0 * tlo2m_core::TURN_STEP_RAD).abs() < 1e-12);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -396,6 +417,32 @@ mod tests {
         assert_eq!(SequenceReader::open(&dir).unwrap().len(), 1);
         assert!(!dir.join("rgb").join("000002.png").exists());
         assert!(dir.join("rgb").join("notes.txt").exists(), "other files are left alone");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn dead_reckoning_drops_blocked_steps() {
+        let dir = tmp("dr");
+        let mut w = SequenceWriter::create(&dir, camera()).unwrap();
+        // Forward; forward, blocked (the bumper is recorded with frame 2); left; forward; stop.
+        let plan = [
+            (Action::MoveForward, false),
+            (Action::MoveForward, false),
+            (Action::TurnLeft, true),
+            (Action::MoveForward, false),
+            (Action::Stop, false),
+        ];
+        for (k, (a, b)) in plan.iter().enumerate() {
+            w.push(&obs(k as u8), *a, *b).unwrap();
+        }
+        w.finish(1.0, serde_json::Value::Null).unwrap();
+        let p = SequenceReader::open(&dir).unwrap().dead_reckoned_poses();
+        let want = [(0.0, 0.0, 0.0), (0.0, -0.25, 0.0), (0.0, -0.25, 0.0), (0.0, -0.25, 30.0)];
+        for (got, (x, z, yaw)) in p.iter().zip(want) {
+            assert!((got.x - x).abs() < 1e-12 && (got.z - z).abs() < 1e-12, "{got:?}");
+            assert!((got.yaw - f64::to_radians(yaw)).abs() < 1e-12, "{got:?}");
+        }
+        assert!((p[4].x + 0.125).abs() < 1e-12 && (p[4].z + 0.25 + 0.25 * 0.75f64.sqrt()).abs() < 1e-12);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
