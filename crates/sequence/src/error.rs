@@ -30,6 +30,28 @@ pub enum SequenceError {
         /// What is wrong.
         message: String,
     },
+    /// A line of a text file (a TUM `rgb.txt`, `depth.txt` or trajectory) is malformed or out of
+    /// order, or names a file that is missing.
+    #[error("{path}:{line}: {message}")]
+    Line {
+        /// The text file.
+        path: PathBuf,
+        /// The line, counted from 1.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file listed at a line of a text file cannot be used (the source names the file).
+    #[error("{list}:{line}: {source}")]
+    Listed {
+        /// The list (`rgb.txt`, `depth.txt`).
+        list: PathBuf,
+        /// The line of the list, counted from 1.
+        line: usize,
+        /// What is wrong with the listed file.
+        #[source]
+        source: Box<SequenceError>,
+    },
 }
 
 /// Result alias of this crate.

@@ -11,6 +11,13 @@
 //! DIR/semantic/000000.png 8-bit class id (0 none, 1..14 in the paper's order)
 //! ```
 //!
+//! - [`TumSequence`]: TUM RGB-D folders (`rgb.txt`, `depth.txt`, 16-bit depth PNGs) read as
+//!   [`PinholeObservation`]s, with optional masks and odometry from a poses file the caller names
+//!   (see its docs: association, depth factor, intrinsics presets, pose conventions).
+//! - [`TumWriter`], [`export_tum`]: TUM layout folders written frame by frame, and native sequences
+//!   exported as pinhole views cut from their panoramas ([`pinhole_from_panorama`]).
+//! - [`AnySequence`]: a folder of either kind, detected by its files ([`SequenceKind::detect`]).
+//!
 //! Ground truth (the simulator writes a TUM-style `groundtruth.txt` beside these) is deliberately
 //! not read by this crate: the homing agent sees only what is here. Every file is written to a
 //! temporary name and renamed, and `sequence.json` is written last, so a folder without it is an
@@ -25,10 +32,16 @@
 //! ```
 #![deny(missing_docs)]
 
+mod any;
 mod error;
 mod io;
 mod observation;
+mod pinhole;
 mod sequence;
+mod tum;
+mod tum_export;
+
+pub use any::{AnySequence, FrameImage, SequenceFrame, SequenceKind};
 
 pub use error::SequenceError;
 pub use io::{
@@ -36,6 +49,14 @@ pub use io::{
     write_png_u16,
 };
 pub use observation::{Observation, depth_m_from_mm, depth_mm_from_m};
+pub use pinhole::{PinholeCameraInfo, PinholeObservation, pinhole_from_panorama};
 pub use sequence::{
     CameraInfo, FORMAT_NAME, FORMAT_VERSION, SequenceInfo, SequenceReader, SequenceWriter, StepRecord,
 };
+pub use tum::{
+    Axis, CAMERA_FILE, CAMERA_FILE_FORMAT, CameraAxes, DEFAULT_CAMERA_HEIGHT_M, PoseConvention,
+    TUM_DEPTH_FACTOR, TUM_MAX_DIFFERENCE_S, TumCameraFile, TumEntry, TumFrame, TumIntrinsics, TumOptions,
+    TumPose, TumPreset, TumSequence, associate, is_tum_dir, nearest_within, parse_tum_list,
+    parse_tum_trajectory, read_camera_file, read_tum_list, read_tum_trajectory, tum_trajectory_text,
+};
+pub use tum_export::{ExportViews, TumExport, TumExportOptions, TumWriter, depth_units_from_m, export_tum};
