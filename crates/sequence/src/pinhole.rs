@@ -54,10 +54,12 @@ impl PinholeObservation {
 /// Cuts a level pinhole view out of a panorama: the view of `camera` looking `yaw_rad` to the left
 /// of the panorama's straight ahead (0: the front view; `k · 30°` for the ring of twelve), from
 /// the panorama's centre. Each pinhole pixel takes the panorama pixel nearest to its ray (nearest
-/// neighbour: depth edges stay edges): its colour, its class and its range, turned into z-depth
-/// along the pinhole's own ray (`range · cos` of the ray's angle to the optical axis). Pixels
-/// whose ray leaves the panorama's vertical field of view, or that see no return, get depth 0,
-/// black and class 0. The result always has masks (`semantic` is `Some`).
+/// neighbour: depth edges stay edges): its colour, its class, and as depth the z-depth of that
+/// panorama pixel's point (its range along its own ray) along the view's optical axis. For a
+/// level view this keeps every point's horizontal distance to within the azimuth offset between
+/// the two rays (under a cell for 5-cm cells), however coarse the panorama's rows. Pixels whose
+/// ray leaves the panorama's vertical field of view, or that see no return in front of the view,
+/// get depth 0, black and class 0. The result always has masks (`semantic` is `Some`).
 ///
 /// The panorama's buffers must match `pano`'s size; pixels beyond a short buffer read as empty.
 pub fn pinhole_from_panorama(
@@ -81,7 +83,10 @@ pub fn pinhole_from_panorama(
             let k = j * w + i;
             let range = obs.depth_m.get(src).copied().unwrap_or(0.0);
             if range > 0.0 && range.is_finite() {
-                out.depth_m[k] = range * -ray.z;
+                // The panorama point, in the view's frame: the inverse turn of `in_pano`.
+                let p = pano.ray_at_pixel(u, v) * range;
+                let z = -(p.x * s + p.z * c);
+                out.depth_m[k] = if z > 0.0 { z } else { 0.0 };
             }
             if let Some(rgb) = obs.rgb.get(3 * src..3 * src + 3) {
                 out.rgb[3 * k..3 * k + 3].copy_from_slice(rgb);
@@ -119,10 +124,12 @@ mod tests {
         let front = pinhole_from_panorama(&obs, &pano, &cam, 0.0);
         let centre = 4 * 9 + 4;
         assert_eq!(front.semantic.as_ref().unwrap()[centre], 1);
-        assert!((front.depth_m[centre] - 1.0).abs() < 1e-3, "{}", front.depth_m[centre]);
+        // The nearest panorama row to the axis is 2.8125° below it: z = range · cos.
+        let cos = 2.8125f32.to_radians().cos();
+        assert!((front.depth_m[centre] - cos).abs() < 1e-5, "{}", front.depth_m[centre]);
         let left = pinhole_from_panorama(&obs, &pano, &cam, 90f32.to_radians());
         assert_eq!(left.semantic.as_ref().unwrap()[centre], 2);
-        assert!((left.depth_m[centre] - 17.0 * -cam.ray_at_pixel(4, 4).z).abs() < 1e-3);
+        assert!((left.depth_m[centre] - 17.0 * cos).abs() < 1e-4, "{}", left.depth_m[centre]);
         // The left edge of the front view looks left: larger columns.
         assert!(front.depth_m[4 * 9] > 1.0 && front.depth_m[4 * 9] < 8.0);
         assert!(front.depth_m[4 * 9 + 8] > 50.0);
