@@ -4,13 +4,13 @@
 #![allow(clippy::expect_used)] // a benchmark without its scene has nothing to measure
 
 use divan::{Bencher, black_box};
-use tlo2m_core::{Rng, Se2};
+use tlo2m_core::{Pinhole, Rng, Se2, Vec3};
 use tlo2m_mapping::{
-    FeatureMode, O2m, O2mBuilder, O2mConfig, PanoramaView, QuantizedO2m, Resampling, o2m_image,
-    points_from_panorama,
+    FeatureMode, O2m, O2mBuilder, O2mConfig, PanoramaView, PinholeMount, PinholeView, QuantizedO2m,
+    Resampling, o2m_image, points_from_panorama, points_from_pinhole,
 };
 use tlo2m_sequence::{CameraInfo, Observation};
-use tlo2m_sim::{Detector, Observer, RenderConfig, World};
+use tlo2m_sim::{CAMERA_HEIGHT_M, Detector, Observer, Ray, RenderConfig, World};
 
 /// The workload scene.
 const SCENE: &str = "house:train/0";
@@ -29,6 +29,66 @@ fn observation() -> (Observation, CameraInfo) {
     let (x, z) = world.nav.random_navigable_point(&mut rng);
     let (obs, _) = observer.observe(&Se2::new(x, z, rng.uniform(-3.1, 3.1)), SEED);
     (obs, observer.camera_info())
+}
+
+/// A ray-cast 640 × 480 depth frame (TUM's ROS-default intrinsics, level at the protocol's
+/// height) with its classes, at the seeded pose of [`observation`].
+fn pinhole_frame() -> (Vec<f32>, Vec<u8>, Pinhole, PinholeMount) {
+    let world = World::load(SCENE).expect("the benchmark scene loads");
+    let mut rng = Rng::new(SEED);
+    let (x, z) = world.nav.random_navigable_point(&mut rng);
+    let pose = Se2::new(x, z, rng.uniform(-3.1, 3.1));
+    let cam = Pinhole { width: 640, height: 480, fx: 525.0, fy: 525.0, cx: 319.5, cy: 239.5 };
+    let mount = PinholeMount::level(CAMERA_HEIGHT_M);
+    let (mut depth, mut semantic) = (Vec::new(), Vec::new());
+    let (s, c) = (pose.yaw as f32).sin_cos();
+    let origin = Vec3::new(pose.x as f32, CAMERA_HEIGHT_M, pose.z as f32);
+    for j in 0..cam.height {
+        for i in 0..cam.width {
+            let p = cam.point_from_depth(i, j, 1.0); // the ray per metre of z-depth
+            let dir = Vec3::new(p.x * c + p.z * s, p.y, -p.x * s + p.z * c);
+            let hit = world.bvh.cast(&Ray { origin, dir }, 1e-4, 100.0);
+            depth.push(hit.map_or(0.0, |h| if h.t <= 10.0 { h.t } else { 0.0 }));
+            let class = hit.and_then(|h| {
+                world.scene.objects[world.scene.triangle_object[h.triangle as usize] as usize].class
+            });
+            semantic.push(class.map_or(0, |c| c.id()));
+        }
+    }
+    (depth, semantic, cam, mount)
+}
+
+/// One 640 × 480 depth frame into a fresh O2M (the fast pinhole path, warm tables).
+#[divan::bench(sample_count = 100)]
+fn o2m_from_pinhole_640x480(b: Bencher) {
+    let (depth, semantic, cam, mount) = pinhole_frame();
+    let view = PinholeView::new(&depth, &semantic, cam, mount).expect("sizes match");
+    b.bench(|| O2m::from_pinhole(O2mConfig::default(), black_box(&view)).expect("valid config"));
+}
+
+/// One 640 × 480 frame fused into a map at a new pose every time (the cell geometry rebuilt, as
+/// for every frame of a walk).
+#[divan::bench(sample_count = 100)]
+fn o2m_integrate_pinhole_640x480_new_pose(b: Bencher) {
+    let (depth, semantic, cam, mount) = pinhole_frame();
+    let view = PinholeView::new(&depth, &semantic, cam, mount).expect("sizes match");
+    let mut map = O2m::new(O2mConfig::default()).expect("valid config");
+    let mut k = 0u32;
+    b.bench_local(|| {
+        k += 1;
+        let pose = Se2::new(0.01 * (k % 7) as f64, -0.01 * (k % 5) as f64, 0.01 * (k % 11) as f64);
+        map.integrate_pinhole(black_box(&view), pose).expect("finite pose");
+    });
+}
+
+/// The general path on the same frame: back-project every pixel, trace each ray on its own.
+#[divan::bench(sample_count = 5)]
+fn o2m_from_pinhole_points_640x480(b: Bencher) {
+    let (depth, semantic, cam, mount) = pinhole_frame();
+    b.bench(|| {
+        let cloud = points_from_pinhole(black_box(&depth), &semantic, &cam, mount).expect("sizes match");
+        O2m::from_points(O2mConfig::default(), &cloud).expect("valid config")
+    });
 }
 
 #[divan::bench(sample_count = 200)]

@@ -3,12 +3,12 @@
 use crate::config::O2mConfig;
 use crate::error::{MappingError, Result};
 use crate::o2m::O2m;
-use crate::points::PanoramaView;
-use crate::sensor_model::PanoramaScratch;
+use crate::points::{PanoramaView, PinholeView};
+use crate::sensor_model::{PanoramaScratch, PinholeScratch};
 use std::cell::RefCell;
 use tlo2m_core::Se2;
 
-/// Builds O2Ms from panoramas, keeping what one call can leave for the next (the executor
+/// Builds O2Ms from panoramas (and pinhole images, [`O2mBuilder::from_pinhole`]), keeping what one call can leave for the next (the executor
 /// pattern): the per-cell marks, the interval buffers, the camera's `sin_cos` tables and, per grid,
 /// camera width and pose, every cell's column and distance from the sensor. A warm builder
 /// allocates nothing but the map it returns, and evaluates no `atan2` or `sqrt` per cell.
@@ -29,6 +29,7 @@ use tlo2m_core::Se2;
 /// ```
 pub struct O2mBuilder {
     scratch: PanoramaScratch,
+    pinhole: PinholeScratch,
 }
 
 impl Default for O2mBuilder {
@@ -46,7 +47,7 @@ impl std::fmt::Debug for O2mBuilder {
 impl O2mBuilder {
     /// A builder with nothing cached yet (the first call fills its tables).
     pub fn new() -> Self {
-        Self { scratch: PanoramaScratch::new() }
+        Self { scratch: PanoramaScratch::new(), pinhole: PinholeScratch::new() }
     }
 
     /// The map of one panorama, in the body frame of the pose it was taken from: as
@@ -72,6 +73,27 @@ impl O2mBuilder {
         let config = *map.config();
         self.scratch.mark_panorama(&config, view, &map_from_body);
         self.scratch.marks.apply(map);
+        Ok(())
+    }
+
+    /// The map of one pinhole image, in the body frame of the pose it was taken from: as
+    /// [`O2m::from_pinhole`].
+    pub fn from_pinhole(&mut self, config: O2mConfig, view: &PinholeView) -> Result<O2m> {
+        config.validate()?;
+        self.pinhole.mark_pinhole(&config, view, &Se2::IDENTITY);
+        Ok(O2m::from_valid_parts(config, self.pinhole.marks.fresh_planes(&config)))
+    }
+
+    /// Inserts a pinhole image taken at `map_from_body` into `map`: as [`O2m::integrate_pinhole`].
+    /// The camera's tables are cached for the last camera and mount, the cell geometry for the
+    /// last pose.
+    pub fn integrate_pinhole(&mut self, map: &mut O2m, view: &PinholeView, map_from_body: Se2) -> Result<()> {
+        if !map_from_body.is_finite() {
+            return Err(MappingError::NotFinite { what: "the relative pose" });
+        }
+        let config = *map.config();
+        self.pinhole.mark_pinhole(&config, view, &map_from_body);
+        self.pinhole.marks.apply(map);
         Ok(())
     }
 }

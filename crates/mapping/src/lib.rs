@@ -9,6 +9,9 @@
 //!   [`LocalGrid`](tlo2m_core::LocalGrid); built by the inverse sensor model of [`O2mConfig`]
 //!   from panoramas ([`O2m::from_panorama`], fast) or any point cloud ([`O2m::from_points`]), and
 //!   grown with [`O2m::integrate_points`], [`O2m::integrate_panorama`] and [`O2m::integrate_map`].
+//! - [`PinholeView`], [`O2m::from_pinhole`], [`O2m::integrate_pinhole`]: the same for pinhole
+//!   images (narrow field of view, z-depth: TUM RGB-D frames, views cut from panoramas), fused
+//!   into one local map at their relative SE(2) poses.
 //! - [`O2mBuilder`]: the fast panorama path with its scratch and per-cell geometry kept between
 //!   calls (what [`O2m::from_panorama`] uses, one per thread).
 //! - [`QuantizedO2m`]: one byte per channel and cell, unknown kept exact.
@@ -62,6 +65,7 @@ pub use fuse::Resampling;
 pub use image::{MapImage, MapPoint, Overlay, o2m_image, o2m_image_with};
 pub use o2m::{Channel, NUM_CHANNELS, O2m, probability_from_log_odds};
 pub use points::{
-    LabelledPoint, PanoramaView, PinholeMount, PointCloud, points_from_panorama, points_from_pinhole,
+    LabelledPoint, PanoramaView, PinholeMount, PinholeView, PointCloud, points_from_panorama,
+    points_from_pinhole,
 };
 pub use quantize::{QuantizedO2m, UNKNOWN_CODE};

@@ -3,7 +3,7 @@
 use crate::builder::with_thread_builder;
 use crate::config::O2mConfig;
 use crate::error::{MappingError, Result};
-use crate::points::{PanoramaView, PointCloud};
+use crate::points::{PanoramaView, PinholeView, PointCloud};
 use crate::sensor_model;
 use tlo2m_core::{LocalGrid, NUM_CLASSES, ObjectClass, Se2};
 
@@ -157,6 +157,35 @@ impl O2m {
     /// last pose it saw.
     pub fn integrate_panorama(&mut self, view: &PanoramaView, map_from_body: Se2) -> Result<()> {
         with_thread_builder(|b| b.integrate_panorama(self, view, map_from_body))
+    }
+
+    /// The map of one pinhole image (narrow field of view, z-depth), in the body frame of the pose
+    /// it was taken from: see [`O2m::integrate_pinhole`].
+    pub fn from_pinhole(config: O2mConfig, view: &PinholeView) -> Result<Self> {
+        with_thread_builder(|b| b.from_pinhole(config, view))
+    }
+
+    /// Inserts a pinhole image taken at `map_from_body` (the agent's pose relative to this map's
+    /// reference pose, e.g. from odometry): the fast pinhole path. The camera's azimuth is cut into
+    /// sectors about one pixel wide, and each sector is one beam of the panorama path's model:
+    /// a cell is free when its centre lies in a sector inside the union of the free intervals of
+    /// that sector's pixels; hits are splatted per pixel (see the sensor model's docs). So frames
+    /// of a narrow camera fused at their relative poses cover what a panorama would, without the
+    /// unknown stripes that [`O2m::integrate_points`]' per-ray lines leave far away. Its oracle is
+    /// [`O2m::integrate_pinhole_reference`], which it equals exactly.
+    ///
+    /// Uses this thread's [`O2mBuilder`](crate::O2mBuilder).
+    pub fn integrate_pinhole(&mut self, view: &PinholeView, map_from_body: Se2) -> Result<()> {
+        with_thread_builder(|b| b.integrate_pinhole(self, view, map_from_body))
+    }
+
+    /// The slow, obvious reference of [`O2m::integrate_pinhole`], for tests: every pixel's free
+    /// interval tested against every cell on its own.
+    pub fn integrate_pinhole_reference(&mut self, view: &PinholeView, map_from_body: Se2) -> Result<()> {
+        check_finite(&map_from_body)?;
+        let mut marks = sensor_model::marks_from_pinhole_reference(&self.config, view, &map_from_body);
+        marks.apply(self);
+        Ok(())
     }
 
     /// The slow, obvious reference of [`O2m::integrate_panorama`], for tests and benchmarks:

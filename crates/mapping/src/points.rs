@@ -9,7 +9,7 @@
 use crate::error::{MappingError, Result};
 use glam::Vec3;
 use tlo2m_core::{Equirect, ObjectClass, Pinhole};
-use tlo2m_sequence::{CameraInfo, Observation};
+use tlo2m_sequence::{CameraInfo, Observation, PinholeCameraInfo, PinholeObservation};
 
 /// One back-projected return: where it is and which class the detector gave its pixel.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -176,6 +176,89 @@ impl PinholeMount {
     }
 }
 
+/// A borrowed pinhole image ready to map: z-depth and class ids, row-major
+/// `camera.height × camera.width`, and how the camera sits on the agent.
+#[derive(Clone, Copy, Debug)]
+pub struct PinholeView<'a> {
+    depth_m: &'a [f32],
+    semantic: &'a [u8],
+    camera: Pinhole,
+    mount: PinholeMount,
+}
+
+impl<'a> PinholeView<'a> {
+    /// A view of `depth_m` (z-depth, metres) and `semantic` (class ids; an empty slice means "no
+    /// classes"), checked against the camera's size; the intrinsics and the mount must be finite,
+    /// the focal lengths positive.
+    pub fn new(depth_m: &'a [f32], semantic: &'a [u8], camera: Pinhole, mount: PinholeMount) -> Result<Self> {
+        let n = camera.width * camera.height;
+        if depth_m.len() != n {
+            return Err(MappingError::SizeMismatch {
+                what: "pinhole depth",
+                expected: n,
+                found: depth_m.len(),
+            });
+        }
+        if !semantic.is_empty() && semantic.len() != n {
+            return Err(MappingError::SizeMismatch {
+                what: "pinhole semantics",
+                expected: n,
+                found: semantic.len(),
+            });
+        }
+        let params = [camera.fx, camera.fy, camera.cx, camera.cy, mount.height_m, mount.pitch_rad];
+        if params.iter().any(|v| !v.is_finite()) || camera.fx <= 0.0 || camera.fy <= 0.0 {
+            return Err(MappingError::NotFinite { what: "pinhole intrinsics or mount" });
+        }
+        Ok(Self { depth_m, semantic, camera, mount })
+    }
+
+    /// A view of a pinhole observation taken with `camera` (a TUM sequence's, or a cut view's);
+    /// an observation without masks has no classes.
+    pub fn from_observation(obs: &'a PinholeObservation, camera: &PinholeCameraInfo) -> Result<Self> {
+        let cam = camera.pinhole;
+        if (obs.width, obs.height) != (cam.width, cam.height) {
+            return Err(MappingError::SizeMismatch {
+                what: "pinhole observation pixels (its width × height against the camera's)",
+                expected: cam.width * cam.height,
+                found: obs.width * obs.height,
+            });
+        }
+        let mount = PinholeMount { height_m: camera.height_m, pitch_rad: camera.pitch_rad };
+        Self::new(&obs.depth_m, obs.semantic.as_deref().unwrap_or(&[]), cam, mount)
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Pinhole {
+        &self.camera
+    }
+
+    /// The mount.
+    pub fn mount(&self) -> PinholeMount {
+        self.mount
+    }
+
+    /// z-depth, row-major.
+    pub fn depth_m(&self) -> &'a [f32] {
+        self.depth_m
+    }
+
+    /// Class ids, row-major; empty for "no classes".
+    pub fn semantic(&self) -> &'a [u8] {
+        self.semantic
+    }
+
+    /// The camera centre in the body frame.
+    pub fn sensor_in_body(&self) -> Vec3 {
+        Vec3::new(0.0, self.mount.height_m, 0.0)
+    }
+
+    /// Back-projects the view: as [`points_from_pinhole`].
+    pub fn points(&self) -> PointCloud {
+        back_project_pinhole(self.depth_m, self.semantic, &self.camera, self.mount)
+    }
+}
+
 /// Back-projects a pinhole depth image (z-depth in metres, row-major `height × width`) with its
 /// class ids (an empty slice means "no classes") through a camera mounted as `mount`.
 pub fn points_from_pinhole(
@@ -199,6 +282,16 @@ pub fn points_from_pinhole(
     if params.iter().any(|v| !v.is_finite()) || camera.fx == 0.0 || camera.fy == 0.0 {
         return Err(MappingError::NotFinite { what: "pinhole intrinsics or mount" });
     }
+    Ok(back_project_pinhole(depth_m, semantic, camera, mount))
+}
+
+fn back_project_pinhole(
+    depth_m: &[f32],
+    semantic: &[u8],
+    camera: &Pinhole,
+    mount: PinholeMount,
+) -> PointCloud {
+    let n = camera.width * camera.height;
     let mut points = Vec::with_capacity(n);
     for j in 0..camera.height {
         for i in 0..camera.width {
@@ -214,7 +307,7 @@ pub fn points_from_pinhole(
             });
         }
     }
-    Ok(PointCloud { sensor_in_body: Vec3::new(0.0, mount.height_m, 0.0), points })
+    PointCloud { sensor_in_body: Vec3::new(0.0, mount.height_m, 0.0), points }
 }
 
 #[cfg(test)]

@@ -27,6 +27,10 @@
 //! only an obstacle return of the same observation in the cell (the top's edge, a leg) wins.
 //! Under-table cells can therefore read free where the agent cannot go.
 
+mod pinhole;
+
+pub(crate) use pinhole::{PinholeScratch, marks_from_pinhole_reference};
+
 use crate::config::O2mConfig;
 use crate::o2m::{NUM_CHANNELS, O2m, accumulated};
 use crate::points::{PanoramaView, PointCloud, is_return};
@@ -458,12 +462,14 @@ struct PolarFrame {
 }
 
 impl PolarFrame {
-    fn new(cam: &tlo2m_core::Equirect, sensor: Vec3, map_from_body: &Se2) -> Self {
+    /// The frame of a sensor whose azimuth is cut into `width` equal sectors (a panorama's
+    /// columns, or the sectors of a pinhole camera).
+    fn new(width: usize, sensor: Vec3, map_from_body: &Se2) -> Self {
         Self {
             body_from_map: Rigid2::new(&map_from_body.inverse()),
             sensor: [sensor.x as f64, sensor.z as f64],
-            cols_per_rad: cam.width as f64 / std::f64::consts::TAU,
-            width: cam.width as i64,
+            cols_per_rad: width as f64 / std::f64::consts::TAU,
+            width: width as i64,
         }
     }
 
@@ -578,47 +584,86 @@ struct PolarKey {
     width: usize,
     sensor: [u64; 2],
     pose: [u64; 3],
+    wedge: Option<[u64; 2]>,
 }
 
 impl PolarKey {
-    fn of(grid: &LocalGrid, cam: &tlo2m_core::Equirect, sensor: Vec3, pose: &Se2) -> Self {
+    fn of(grid: &LocalGrid, width: usize, sensor: Vec3, pose: &Se2, wedge: Option<Wedge>) -> Self {
         Self {
             grid: *grid,
-            width: cam.width,
+            width,
             sensor: [(sensor.x as f64).to_bits(), (sensor.z as f64).to_bits()],
             pose: [pose.x.to_bits(), pose.z.to_bits(), pose.yaw.to_bits()],
+            wedge: wedge.map(|w| [w.mid_rad.to_bits(), w.cos_sq.to_bits()]),
         }
     }
 }
 
+/// A sector of the sensor's azimuth, narrower than a half turn, that holds all its rays (a
+/// pinhole camera's field of view with a margin): a [`PolarCache`] then keeps only the cells whose
+/// centre lies in it, which spares the others their `atan2` and `sqrt`.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub(crate) struct Wedge {
+    /// The middle azimuth, radians (to the left of ahead, as columns count).
+    mid_rad: f64,
+    /// Its direction in the body frame, `(−sin, −cos)` of the middle azimuth.
+    mid_dir: [f64; 2],
+    /// `cos²` of half its width (below a quarter turn).
+    cos_sq: f64,
+}
+
+impl Wedge {
+    /// The wedge `[lo, hi]` (radians, `hi − lo < π`); `None` when it is a half turn or wider.
+    pub(crate) fn new(lo_rad: f64, hi_rad: f64) -> Option<Self> {
+        let half = (hi_rad - lo_rad) / 2.0;
+        (half.is_finite() && (0.0..std::f64::consts::FRAC_PI_2).contains(&half)).then(|| {
+            let mid_rad = (lo_rad + hi_rad) / 2.0;
+            let (s, c) = mid_rad.sin_cos();
+            Self { mid_rad, mid_dir: [-s, -c], cos_sq: half.cos().powi(2) }
+        })
+    }
+
+    /// Whether the body-frame offset `d` (squared length `s_sq`) points into the wedge.
+    #[inline]
+    fn holds(&self, d: [f64; 2], s_sq: f64) -> bool {
+        // The direction of azimuth `a` is (−sin a, −cos a) (see `PolarFrame::column`).
+        let dot = d[0] * self.mid_dir[0] + d[1] * self.mid_dir[1];
+        dot >= 0.0 && dot * dot >= s_sq * self.cos_sq
+    }
+}
+
 impl PolarCache {
-    fn new(grid: &LocalGrid, cam: &tlo2m_core::Equirect, sensor: Vec3, map_from_body: &Se2) -> Self {
-        let polar = PolarFrame::new(cam, sensor, map_from_body);
+    /// The cells of `grid` bucketed into `width` sectors; only those in `wedge`, when given.
+    fn new(grid: &LocalGrid, width: usize, sensor: Vec3, map_from_body: &Se2, wedge: Option<Wedge>) -> Self {
+        let polar = PolarFrame::new(width, sensor, map_from_body);
         let n = grid.len();
-        let polar_cells: Vec<(usize, f64)> = (0..n)
-            .map(|i| {
+        let polar_cells: Vec<(u32, usize, f64)> = (0..n)
+            .filter_map(|i| {
                 let (s_sq, d) = polar.distance_sq(grid.center(i % grid.width, i / grid.width));
-                (polar.column(d), s_sq.sqrt())
+                if wedge.is_some_and(|w| !w.holds(d, s_sq)) {
+                    return None;
+                }
+                Some((i as u32, polar.column(d), s_sq.sqrt()))
             })
             .collect();
         // A counting sort by column; cells keep their index order within a column.
-        let mut starts = vec![0u32; cam.width + 1];
-        for &(u, _) in &polar_cells {
+        let mut starts = vec![0u32; width + 1];
+        for &(_, u, _) in &polar_cells {
             starts[u + 1] += 1;
         }
-        for u in 0..cam.width {
+        for u in 0..width {
             starts[u + 1] += starts[u];
         }
         let mut next = starts.clone();
-        let mut cells = vec![0u32; n];
-        let mut dist = vec![0f64; n];
-        for (i, &(u, s)) in polar_cells.iter().enumerate() {
+        let mut cells = vec![0u32; polar_cells.len()];
+        let mut dist = vec![0f64; polar_cells.len()];
+        for &(i, u, s) in &polar_cells {
             let k = next[u] as usize;
             next[u] += 1;
-            cells[k] = i as u32;
+            cells[k] = i;
             dist[k] = s;
         }
-        Self { key: PolarKey::of(grid, cam, sensor, map_from_body), starts, cells, dist }
+        Self { key: PolarKey::of(grid, width, sensor, map_from_body, wedge), starts, cells, dist }
     }
 
     /// Column `u`'s cells and their distances.
@@ -714,9 +759,9 @@ impl PanoramaScratch {
             return;
         }
         let sensor = view.sensor_in_body();
-        let key = PolarKey::of(&grid, &cam, sensor, map_from_body);
+        let key = PolarKey::of(&grid, cam.width, sensor, map_from_body, None);
         if self.polar.as_ref().is_none_or(|p| p.key != key) {
-            self.polar = Some(PolarCache::new(&grid, &cam, sensor, map_from_body));
+            self.polar = Some(PolarCache::new(&grid, cam.width, sensor, map_from_body, None));
         }
         let Some(polar) = self.polar.as_ref() else { return };
         let words = &mut self.marks.cells;
@@ -753,7 +798,7 @@ pub(crate) fn marks_from_panorama_reference(
     let cam = *view.camera();
     let mut marks = Marks::new(grid.len());
     let tables = CameraTables::new(&cam);
-    let polar = PolarFrame::new(&cam, view.sensor_in_body(), map_from_body);
+    let polar = PolarFrame::new(cam.width, view.sensor_in_body(), map_from_body);
     let cells: Vec<(usize, f64)> = (0..grid.len())
         .map(|i| {
             let (s_sq, d) = polar.distance_sq(grid.center(i % grid.width, i / grid.width));

@@ -97,3 +97,32 @@ impl House {
         (obs, frame, observer.camera_info())
     }
 }
+
+/// Agreement of two maps over the cells of `a` whose centre `inside` accepts: (known IoU,
+/// occupancy sign agreement on cells both know, share of the cells with a likely class in `a`
+/// whose class is likely within one cell in `b`).
+pub fn agreement(a: &O2m, b: &O2m, inside: impl Fn(usize, usize) -> bool) -> (f64, f64, f64) {
+    let g = *a.grid();
+    let (mut both, mut either, mut same, mut cls, mut cls_near) = (0, 0, 0, 0, 0);
+    for r in 0..g.height {
+        for c in 0..g.width {
+            if !inside(c, r) {
+                continue;
+            }
+            let (ka, kb) = (a.is_known(c, r), b.is_known(c, r));
+            either += (ka || kb) as usize;
+            if ka && kb {
+                both += 1;
+                same += (a.is_occupied(c, r) == b.is_occupied(c, r)) as usize;
+            }
+            if let Some(class) = a.most_likely_class(c, r) {
+                cls += 1;
+                let near = (r.saturating_sub(1)..=r + 1).any(|rr| {
+                    (c.saturating_sub(1)..=c + 1).any(|cc| b.class_probability(class, cc, rr) > 0.5)
+                });
+                cls_near += near as usize;
+            }
+        }
+    }
+    (both as f64 / either as f64, same as f64 / both as f64, cls_near as f64 / cls.max(1) as f64)
+}

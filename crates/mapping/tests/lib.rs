@@ -4,4 +4,6 @@
 mod common;
 mod fusion;
 mod house;
+mod pinhole;
 mod synthetic;
+mod tum;
