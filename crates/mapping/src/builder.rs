@@ -8,9 +8,10 @@ use crate::sensor_model::{PanoramaScratch, PinholeScratch};
 use std::cell::RefCell;
 use tlo2m_core::Se2;
 
-/// Builds O2Ms from panoramas (and pinhole images, [`O2mBuilder::from_pinhole`]), keeping what one call can leave for the next (the executor
-/// pattern): the per-cell marks, the interval buffers, the camera's `sin_cos` tables and, per grid,
-/// camera width and pose, every cell's column and distance from the sensor. A warm builder
+/// Builds O2Ms from panoramas (and pinhole images, [`O2mBuilder::from_pinhole`]), keeping what one
+/// call can leave for the next (the executor pattern): the per-cell marks, the interval buffers,
+/// the camera's `sin_cos` tables (for pinholes: every pixel's sector and horizontal scale) and, per
+/// grid, camera width and pose, every cell's column and distance from the sensor. A warm builder
 /// allocates nothing but the map it returns, and evaluates no `atan2` or `sqrt` per cell.
 ///
 /// [`O2m::from_panorama`] and [`O2m::integrate_panorama`] use one builder per thread, so holding

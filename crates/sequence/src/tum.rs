@@ -986,7 +986,11 @@ mod folder_tests {
     fn bad_folders_name_the_file_and_line() {
         let dir = folder("bad");
         let opts = TumOptions::default();
-        // A listed file that is missing.
+        // Listed files that are missing.
+        std::fs::rename(dir.join("rgb/2.000000.png"), dir.join("moved.png")).unwrap();
+        let e = open_err(&dir, &opts);
+        assert!(e.contains("rgb.txt:5") && e.contains("2.000000.png: listed file is missing"), "{e}");
+        std::fs::rename(dir.join("moved.png"), dir.join("rgb/2.000000.png")).unwrap();
         std::fs::remove_file(dir.join("depth/1.000000.png")).unwrap();
         let e = open_err(&dir, &opts);
         assert!(e.contains("depth.txt:4") && e.contains("1.000000.png: listed file is missing"), "{e}");

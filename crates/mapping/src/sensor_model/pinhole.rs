@@ -9,14 +9,17 @@
 //! its centre lies in a sector and at a horizontal distance inside the union of the free intervals
 //! of that sector's pixels. The outer pixels of a row also give their interval to the sector of
 //! the image's edge (their beams reach half a pixel beyond their centres), so that views side by
-//! side leave no seam of unknown cells between them. Hits are splatted per pixel at the return, as for panoramas, and the
-//! per-return rules (obstacle band, floor, range clip, the margin before an obstacle) are the same.
+//! side leave no seam of unknown cells between them. Hits are splatted per pixel at the return,
+//! as for panoramas, and the per-return rules (obstacle band, floor, range clip, the margin before
+//! an obstacle) are the same.
 //!
 //! Per pixel the fast path ([`PinholeScratch::mark_pinhole`]) reads one depth, one sector and one
-//! horizontal scale from tables built once per camera and mount ([`PinholeTables`]), and merges
-//! the pixel's free interval into the running interval of its image column while both stay in one
-//! sector and overlap; only where a run breaks is an interval handed to the sector's cells (from
-//! the [`PolarCache`], built once per grid, sector count and pose). Its oracle is
+//! horizontal scale from tables built once per camera and mount ([`PinholeTables`]), computes its
+//! hit cell and free interval in a branch-free pass over the row (`PixelModel::row_pass`, `f32`,
+//! which the compiler vectorises), then merges the interval into the running interval of its
+//! image column while both stay in one sector and overlap; only where a run breaks is an interval
+//! handed to the sector's cells (from the [`PolarCache`], built once per grid, sector count and
+//! pose, and only for the cells inside the camera's field of view). Its oracle is
 //! [`marks_from_pinhole_reference`], which tests every pixel's interval against every cell and
 //! which it equals exactly (both use `PixelModel::row_pass` for the per-pixel arithmetic).
 
