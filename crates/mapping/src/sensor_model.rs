@@ -637,15 +637,17 @@ impl PolarCache {
     fn new(grid: &LocalGrid, width: usize, sensor: Vec3, map_from_body: &Se2, wedge: Option<Wedge>) -> Self {
         let polar = PolarFrame::new(width, sensor, map_from_body);
         let n = grid.len();
-        let polar_cells: Vec<(u32, usize, f64)> = (0..n)
-            .filter_map(|i| {
-                let (s_sq, d) = polar.distance_sq(grid.center(i % grid.width, i / grid.width));
+        let mut polar_cells: Vec<(u32, usize, f64)> = Vec::with_capacity(n);
+        // Row by row (no division per cell), in index order.
+        for r in 0..grid.height {
+            for c in 0..grid.width {
+                let (s_sq, d) = polar.distance_sq(grid.center(c, r));
                 if wedge.is_some_and(|w| !w.holds(d, s_sq)) {
-                    return None;
+                    continue;
                 }
-                Some((i as u32, polar.column(d), s_sq.sqrt()))
-            })
-            .collect();
+                polar_cells.push(((r * grid.width + c) as u32, polar.column(d), s_sq.sqrt()));
+            }
+        }
         // A counting sort by column; cells keep their index order within a column.
         let mut starts = vec![0u32; width + 1];
         for &(_, u, _) in &polar_cells {
