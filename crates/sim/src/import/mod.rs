@@ -19,6 +19,7 @@
 
 mod gltf;
 mod obj;
+mod polygon;
 pub mod sh3d;
 mod zipfile;
 

@@ -7,6 +7,7 @@
 //! defined, or an `.mtl` file that is missing or malformed gives the default grey
 //! ([`DEFAULT_COLOR`]): a scene with wrong colours is still a usable scene.
 
+use super::polygon::triangulate_face;
 use super::{DEFAULT_COLOR, kind_from_name, solid_material};
 use crate::error::{Result, SimError};
 use crate::scene::{MaterialId, ObjectId, Scene, SceneBuilder};
@@ -101,8 +102,10 @@ pub(crate) fn obj_parts(
     // `..Default::default()` is not needless: `tobj` adds fields under cargo features that
     // another crate of the build may switch on.
     #[allow(clippy::needless_update)]
+    // Faces are triangulated below (`triangulate_face`): `tobj` fans every polygon, which covers
+    // the notches of concave ones.
     let options = tobj::LoadOptions {
-        triangulate: true,
+        triangulate: false,
         ignore_points: true,
         ignore_lines: true,
         single_index: false,
@@ -124,7 +127,21 @@ pub(crate) fn obj_parts(
     let mut parts = Vec::with_capacity(models.len());
     for model in models {
         let mesh = model.mesh;
-        if mesh.indices.len() < 3 {
+        let positions: Vec<Vec3> =
+            mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+        let triangles: Vec<[u32; 3]> = if mesh.face_arities.is_empty() {
+            mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()
+        } else {
+            let mut out = Vec::with_capacity(mesh.indices.len());
+            let mut start = 0usize;
+            for &arity in &mesh.face_arities {
+                let end = (start + arity as usize).min(mesh.indices.len());
+                out.extend(triangulate_face(&positions, &mesh.indices[start..end]));
+                start = end;
+            }
+            out
+        };
+        if triangles.is_empty() {
             continue;
         }
         let material_index = mesh.material_id.filter(|&m| m < materials.len());
@@ -134,8 +151,8 @@ pub(crate) fn obj_parts(
             material_index,
             material_name: material.map(|m| m.name.clone()),
             color: material.and_then(|m| m.diffuse),
-            positions: mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect(),
-            triangles: mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+            positions,
+            triangles,
         });
     }
     if parts.is_empty() {

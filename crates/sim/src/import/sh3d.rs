@@ -42,6 +42,7 @@
 //! dimension lines, cameras, the compass and the ground are ignored.
 
 use super::obj::{ObjPart, obj_parts};
+use super::polygon::{polygon_area, triangulate};
 use super::zipfile::ZipArchive;
 use super::{DEFAULT_COLOR, solid_material};
 use crate::error::{Result, SimError};
@@ -561,53 +562,6 @@ fn room_points(attrs: &Attrs, room: Node) -> Result<Vec<Vec2>> {
         .filter(|n| n.has_tag_name("point"))
         .map(|p| Ok(Vec2::new(attrs.f32(p, "x")?, attrs.f32(p, "y")?)))
         .collect()
-}
-
-/// Signed area (shoelace; positive counter-clockwise in x-right, y-up axes).
-fn polygon_area(points: &[Vec2]) -> f32 {
-    let n = points.len();
-    (0..n).map(|i| points[i].perp_dot(points[(i + 1) % n])).sum::<f32>() / 2.0
-}
-
-/// Ear-clipping triangulation of a simple polygon (either orientation); returns index triples,
-/// counter-clockwise in the polygon's axes. A polygon that is not simple gets a fan over what no
-/// ear could be clipped from, rather than an error: a slightly wrong floor is still a floor.
-fn triangulate(points: &[Vec2]) -> Vec<[usize; 3]> {
-    let mut idx: Vec<usize> = (0..points.len()).collect();
-    if polygon_area(points) < 0.0 {
-        idx.reverse();
-    }
-    let mut out = Vec::new();
-    while idx.len() > 3 {
-        let n = idx.len();
-        let ear = (0..n).find(|&i| {
-            let (a, b, c) = (points[idx[(i + n - 1) % n]], points[idx[i]], points[idx[(i + 1) % n]]);
-            if (b - a).perp_dot(c - b) <= 0.0 {
-                return false;
-            }
-            idx.iter().all(|&j| {
-                let p = points[j];
-                if p == a || p == b || p == c {
-                    return true;
-                }
-                // Outside (or on the edge of) triangle abc.
-                (b - a).perp_dot(p - a) <= 0.0
-                    || (c - b).perp_dot(p - b) <= 0.0
-                    || (a - c).perp_dot(p - c) <= 0.0
-            })
-        });
-        match ear {
-            Some(i) => {
-                out.push([idx[(i + n - 1) % n], idx[i], idx[(i + 1) % n]]);
-                idx.remove(i);
-            }
-            None => break,
-        }
-    }
-    for k in 1..idx.len().saturating_sub(1) {
-        out.push([idx[0], idx[k], idx[k + 1]]);
-    }
-    out
 }
 
 /// World point (metres) of a plan point and an elevation (cm).
