@@ -18,10 +18,15 @@
 //!   the outer corner that Sweet Home 3D mitres. Every door or window standing in a wall (its
 //!   footprint overlaps the wall's and its width runs along it) cuts an opening from its
 //!   elevation to its top; the wall's colour is its `leftSideColor`, else `rightSideColor`.
-//! - **Doors** (`<doorOrWindow>` whose sill is below [`DOOR_SILL_MAX_CM`]) get a floor patch in
-//!   their opening and no model: the models are closed doors, which would wall every room off,
-//!   while the simulator's homes, like the procedural ones, have open doorways. **Windows** keep
-//!   their models. Both are structure.
+//! - **Doors** (`<doorOrWindow>` whose sill is below [`DOOR_SILL_MAX_CM`]) are open, as a robot
+//!   finds the doors it passes: they get a floor patch in their opening, and their model without
+//!   the parts that open, which Sweet Home 3D's models name `sweethome3d_opening_on_…` (leaves,
+//!   sliding panels, with their handles) or `sweethome3d_window_pane_on_…` (glass leaves), so the
+//!   frame stands in the wall and the doorway is clear; a door frame without leaves (`Door
+//!   frame`) is kept whole. A door model without such parts is kept only if nothing of it stands
+//!   in the middle of its opening (else it is a closed door whose leaf cannot be told from its
+//!   frame, and is left out). **Windows** (higher sills: French windows and sliding windows
+//!   standing on an upstand too) keep their whole models. All are structure.
 //! - **Rooms** (`<room>` polygons of `<point x y>`) become floor triangles at y = 0 (unless
 //!   `floorVisible='false'`) and ceilings at the level's height (unless `ceilingVisible='false'`),
 //!   coloured by `floorColor`/`ceilingColor`.
@@ -179,9 +184,57 @@ pub struct Sh3dImport {
     pub openings: usize,
     /// Pieces placed (furniture, lights, windows).
     pub pieces: usize,
+    /// The level's rooms (every `<room>` with 3 points or more, floor shown or not), in file
+    /// order.
+    pub room_plans: Vec<Sh3dRoom>,
+    /// Doorways: one per wall cut by a door (a sill below [`DOOR_SILL_MAX_CM`]).
+    pub doorways: Vec<Sh3dDoorway>,
     /// One line per thing skipped (a piece whose model is missing, a degenerate room, …).
     pub warnings: Vec<String>,
 }
+
+/// A room of the home as drawn on the plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sh3dRoom {
+    /// Its `name`, else `room N` (N: its index among the level's rooms).
+    pub name: String,
+    /// Its polygon in world (x, z), metres.
+    pub polygon: Vec<[f32; 2]>,
+    /// Whether its floor was added (`floorVisible` is not `false`).
+    pub floor: bool,
+}
+
+impl Sh3dRoom {
+    /// Whether world (x, z) lies inside the polygon (even-odd rule).
+    pub fn contains(&self, x: f32, z: f32) -> bool {
+        let n = self.polygon.len();
+        let mut inside = false;
+        for i in 0..n {
+            let ([xa, za], [xb, zb]) = (self.polygon[i], self.polygon[(i + 1) % n]);
+            if (za > z) != (zb > z) && x < xa + (z - za) * (xb - xa) / (zb - za) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+}
+
+/// A door's opening in one wall.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sh3dDoorway {
+    /// The door's name and index among the level's pieces (`Door #12`).
+    pub door: String,
+    /// Middle of the opening on the wall's centre line, world (x, z), metres.
+    pub center: [f32; 2],
+    /// Width of the opening along the wall, metres.
+    pub width_m: f32,
+    /// The two points [`DOORWAY_SIDE_M`] beyond the wall's faces, straight out of the middle of
+    /// the opening: what the door leads between.
+    pub sides: [[f32; 2]; 2],
+}
+
+/// How far beyond a wall's faces [`Sh3dDoorway::sides`] lie, metres.
+pub const DOORWAY_SIDE_M: f32 = 0.3;
 
 /// Loads a Sweet Home 3D home (`.sh3d` archive or `Home.xml`) with the default options; the
 /// scene is named by the path.
@@ -316,6 +369,26 @@ fn line_of(doc: &Document, node: Node) -> u32 {
     doc.text_pos_at(node.range().start).row
 }
 
+/// Whether an OBJ group is a part of a door or window that opens: Sweet Home 3D names leaves,
+/// panes and sliding panels `sweethome3d_opening_on_hinge_N…`, `sweethome3d_window_pane_on_hinge_N…`,
+/// `sweethome3d_opening_on_slide_N…` or `sweethome3d_window_pane_on_slide_N…` (the frame, hinges
+/// and rails keep other names).
+fn is_moving_part(group: &str) -> bool {
+    let g = group.to_ascii_lowercase();
+    g.starts_with("sweethome3d_opening_on_") || g.starts_with("sweethome3d_window_pane_on_")
+}
+
+/// Whether a world point (metres) lies in the middle of a door's opening: within a quarter of
+/// its width of its centre along it, within half its depth across, and between a quarter and
+/// three quarters of its height; where a frame has nothing and a closed leaf has everything.
+fn in_door_middle(p: Vec3, center: Vec2, angle: f32, size: Vec3, elevation: f32) -> bool {
+    let rel = Vec2::new(p.x, p.z) * CM_PER_M - center;
+    let along = Vec2::from_angle(angle);
+    let (s, d) = (rel.dot(along), rel.dot(along.perp()));
+    let h = p.y * CM_PER_M - elevation;
+    s.abs() <= size.x / 4.0 && d.abs() <= size.z / 2.0 && h >= size.y / 4.0 && h <= 0.75 * size.y
+}
+
 /// Attribute readers that name the file, line and element of a missing or malformed value.
 struct Attrs<'a, 'input> {
     doc: &'a Document<'input>,
@@ -380,6 +453,8 @@ struct WallSegment {
 
 /// A door or window footprint in the plan, cm.
 struct Opening {
+    /// `Name #index` of the piece.
+    label: String,
     center: Vec2,
     angle: f32,
     width: f32,
@@ -397,6 +472,7 @@ struct Importer<'a, 'input> {
     model_cache: HashMap<String, std::result::Result<Model, String>>,
     warnings: Vec<String>,
     pieces: usize,
+    doorways: Vec<Sh3dDoorway>,
 }
 
 fn import_xml(
@@ -472,16 +548,18 @@ fn import_xml(
         model_cache: HashMap::new(),
         warnings: Vec::new(),
         pieces: 0,
+        doorways: Vec::new(),
     };
 
     // Openings first: walls need them.
     let mut openings = Vec::new();
     let mut pieces = Vec::new();
     collect_pieces(home, None, &on_level, &mut pieces);
-    for &(node, _) in &pieces {
+    for (i, &(node, _)) in pieces.iter().enumerate() {
         if node.has_tag_name("doorOrWindow") {
             let (center, angle, size, bottom) = imp.placement(node)?;
             openings.push(Opening {
+                label: format!("{} #{i}", node.attribute("name").unwrap_or("piece")),
                 center,
                 angle,
                 width: size.x,
@@ -510,11 +588,26 @@ fn import_xml(
         }
     }
 
+    for o in openings.iter().filter(|o| o.bottom < DOOR_SILL_MAX_CM) {
+        if !imp.doorways.iter().any(|d| d.door == o.label) {
+            imp.warnings.push(format!("door {:?} cuts no wall: it leads nowhere", o.label));
+        }
+    }
+
     // Rooms.
     let mut rooms = 0;
+    let mut room_plans = Vec::new();
     for (i, room) in home.children().filter(|n| n.has_tag_name("room") && on_level(*n, None)).enumerate() {
         if imp.add_room(room, i, ceiling_cm)? {
             rooms += 1;
+        }
+        let points = room_points(&imp.attrs, room)?;
+        if points.len() >= 3 {
+            room_plans.push(Sh3dRoom {
+                name: room.attribute("name").map_or_else(|| format!("room {i}"), str::to_string),
+                polygon: points.iter().map(|p| [p.x / CM_PER_M, p.y / CM_PER_M]).collect(),
+                floor: Attrs::flag(room, "floorVisible", true),
+            });
         }
     }
 
@@ -523,7 +616,7 @@ fn import_xml(
         imp.add_piece(node, i)?;
     }
 
-    let Importer { builder, warnings, pieces, .. } = imp;
+    let Importer { builder, warnings, pieces, doorways, .. } = imp;
     Ok(Sh3dImport {
         scene: builder.build()?,
         level: chosen.map(|l| l.name.clone()),
@@ -532,6 +625,8 @@ fn import_xml(
         rooms,
         openings: openings_cut,
         pieces,
+        room_plans,
+        doorways,
         warnings,
     })
 }
@@ -672,6 +767,7 @@ impl Importer<'_, '_> {
 
         // Openings along the wall: [s0, s1] × [bottom, top].
         let mut cuts: Vec<[f32; 4]> = Vec::new();
+        let mut doorways = Vec::new();
         for o in openings {
             let along = Vec2::from_angle(o.angle);
             let across = along.perp();
@@ -690,6 +786,19 @@ impl Importer<'_, '_> {
             let (y0, y1) = (o.bottom.max(0.0), o.top);
             if s1 - s0 > EPS_CM && y1 - y0 > EPS_CM && y0 < top_at(s) {
                 cuts.push([s0, s1, y0, y1]);
+                if y0 < DOOR_SILL_MAX_CM {
+                    let mid = seg.start + u * (s0 + s1) / 2.0;
+                    let side = |k: f32| {
+                        let p = mid + n * k * (ht + DOORWAY_SIDE_M * CM_PER_M);
+                        [p.x / CM_PER_M, p.y / CM_PER_M]
+                    };
+                    doorways.push(Sh3dDoorway {
+                        door: o.label.clone(),
+                        center: [mid.x / CM_PER_M, mid.y / CM_PER_M],
+                        width_m: (s1 - s0) / CM_PER_M,
+                        sides: [side(-1.0), side(1.0)],
+                    });
+                }
             }
         }
 
@@ -740,6 +849,7 @@ impl Importer<'_, '_> {
                 self.add_upward_quad(object, floor, q);
             }
         }
+        self.doorways.extend(doorways);
         (blocks, cuts.len())
     }
 
@@ -836,9 +946,7 @@ impl Importer<'_, '_> {
     fn add_piece(&mut self, node: Node, index: usize) -> Result<()> {
         let (center, angle, size, elevation) = self.placement(node)?;
         let is_opening = node.has_tag_name("doorOrWindow");
-        if is_opening && elevation < DOOR_SILL_MAX_CM {
-            return Ok(()); // a door: its opening stays open (module docs)
-        }
+        let is_door = is_opening && elevation < DOOR_SILL_MAX_CM;
         let name = node.attribute("name").unwrap_or("piece").to_string();
         let line = line_of(self.attrs.doc, node);
         let Some(model_attr) = node.attribute("model") else {
@@ -907,8 +1015,29 @@ impl Importer<'_, '_> {
             let class = class_from_sh3d(&name, catalog, node.attribute("category"));
             (class, if class.is_some() { ObjectKind::Furniture } else { ObjectKind::Clutter })
         };
+        // A door is open: its leaves are left out, its frame stays (module docs).
+        let parts: Vec<&ObjPart> = if is_door {
+            let fixed: Vec<&ObjPart> = model.iter().filter(|p| !is_moving_part(&p.name)).collect();
+            let has_leaves = fixed.len() < model.len();
+            let stands_in_opening = || {
+                model.iter().any(|part| {
+                    part.triangles.iter().any(|t| {
+                        let c =
+                            t.iter().map(|&i| world_from_model.transform_point3(part.positions[i as usize]));
+                        let c = c.fold(Vec3::ZERO, |a, b| a + b) / 3.0;
+                        in_door_middle(c, center, angle, size, elevation)
+                    })
+                })
+            };
+            if !has_leaves && stands_in_opening() {
+                return Ok(()); // a closed door whose leaf cannot be told from its frame
+            }
+            fixed
+        } else {
+            model.iter().collect()
+        };
         let object = self.builder.object(format!("{name} #{index}"), class, kind);
-        for part in model.iter() {
+        for part in parts {
             let color = piece_color
                 .or_else(|| part.material_name.as_deref().and_then(|m| overrides.get(m).copied()))
                 .or(part.color)
@@ -956,6 +1085,30 @@ mod tests {
     const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
 g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf 1 4 8 5\nf 2 3 7 6\n";
 
+    /// A door in the unit cube (width X, height Y, depth Z), as Sweet Home 3D's models are: a
+    /// frame of two jambs and a head, and a leaf named as a part that opens.
+    fn door_obj() -> String {
+        let boxes = [
+            ("frame", [0.0, 0.0, 0.0], [0.05, 1.0, 1.0]),
+            ("frame", [0.95, 0.0, 0.0], [1.0, 1.0, 1.0]),
+            ("frame", [0.05, 0.95, 0.0], [0.95, 1.0, 1.0]),
+            ("sweethome3d_opening_on_hinge_1_door", [0.05, 0.0, 0.4], [0.95, 0.95, 0.6]),
+        ];
+        let mut out = String::new();
+        for (k, (group, lo, hi)) in boxes.iter().enumerate() {
+            out.push_str(&format!("g {group}\n"));
+            for i in 0..8 {
+                let c = |a: usize| if i >> a & 1 == 0 { lo[a] } else { hi[a] };
+                out.push_str(&format!("v {} {} {}\n", c(0), c(1), c(2)));
+            }
+            let o = 8 * k + 1;
+            for f in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]] {
+                out.push_str(&format!("f {} {} {} {}\n", o + f[0], o + f[1], o + f[2], o + f[3]));
+            }
+        }
+        out
+    }
+
     fn write_home(stem: &str, entries: &[(&str, &[u8], bool)]) -> PathBuf {
         let path = temp_path(stem, "sh3d");
         std::fs::write(&path, write_zip(entries)).unwrap();
@@ -969,6 +1122,7 @@ g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf
                 ("Home.xml", HOME_XML.as_bytes(), true),
                 ("models/cube.obj", CUBE_OBJ.as_bytes(), false),
                 ("cube.obj", CUBE_OBJ.as_bytes(), true),
+                ("door.obj", door_obj().as_bytes(), true),
             ],
         )
     }
@@ -988,7 +1142,7 @@ g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf
         // north wall (2 beside, 1 below, 1 above); the other three walls are one block each.
         assert_eq!(import.openings, 2);
         assert_eq!(import.walls, 3 + 4 + 3);
-        assert_eq!(import.pieces, 3, "window, armchair, bookcase (the door has no model)");
+        assert_eq!(import.pieces, 4, "door (its frame), window, armchair, bookcase");
         assert!(import.warnings.is_empty(), "{:?}", import.warnings);
 
         let chairs = objects_of(scene, |o| o.class == Some(ObjectClass::Chair));
@@ -999,6 +1153,19 @@ g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf
         assert_eq!(scene.objects[bookcase[0]].class, None);
         let window = objects_of(scene, |o| o.name.starts_with("Window"));
         assert_eq!(scene.objects[window[0]].kind, ObjectKind::Structure);
+        // The door keeps its frame (3 boxes), not its leaf.
+        let door = objects_of(scene, |o| o.name.starts_with("Door"));
+        assert_eq!(scene.objects[door[0]].kind, ObjectKind::Structure);
+        let door_tris = (0..scene.triangles.len()).filter(|&t| scene.triangle_object[t] as usize == door[0]);
+        assert_eq!(door_tris.count(), 3 * 12);
+        assert_eq!(import.doorways.len(), 1);
+        let d = &import.doorways[0];
+        assert!((d.center[0] - 3.0).abs() < 1e-4 && (d.center[1] - 1.5).abs() < 1e-4, "{d:?}");
+        assert!((d.width_m - 0.9).abs() < 1e-4, "{d:?}");
+        for room in &import.room_plans {
+            assert_eq!(d.sides.iter().filter(|p| room.contains(p[0], p[1])).count(), 1, "{d:?}");
+        }
+        assert!(!import.room_plans[0].contains(4.0, 1.0) && import.room_plans[1].contains(4.0, 1.0));
 
         // Metres, Y up, floor at 0; the plan's 600 × 300 cm (plus half-walls) spans X and Z,
         // and the 12 cm deep window model sticks out of the 10 cm north wall by 1 cm.
@@ -1035,8 +1202,9 @@ g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf
         // but not at z = 0.5.
         let bvh = crate::Bvh::build(scene);
         let hit = |z: f32| bvh.cast(&crate::Ray { origin: Vec3::new(1.0, 1.0, z), dir: Vec3::X }, 0.0, 10.0);
-        assert!(hit(1.5).is_none_or(|h| h.t > 3.0), "the door is cut");
+        assert!(hit(1.5).is_none_or(|h| h.t > 3.0), "the door is cut and open");
         assert!(hit(0.5).is_some_and(|h| (h.t - 1.95).abs() < 1e-3), "the wall stands beside it");
+        assert!(hit(1.07).is_some_and(|h| (h.t - 1.94).abs() < 1e-3), "the frame's jamb (12 cm deep)");
 
         // The two rooms are one navigable region through the door.
         let grid = crate::NavGrid::build(scene, &bvh, crate::NavGridConfig::default()).unwrap();
@@ -1103,10 +1271,14 @@ g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf
         // No jar is consulted for names it does not hold; `models/cube.obj` is absent.
         let path = write_home(
             "nomodel",
-            &[("Home.xml", HOME_XML.as_bytes(), true), ("cube.obj", CUBE_OBJ.as_bytes(), true)],
+            &[
+                ("Home.xml", HOME_XML.as_bytes(), true),
+                ("cube.obj", CUBE_OBJ.as_bytes(), true),
+                ("door.obj", door_obj().as_bytes(), true),
+            ],
         );
         let import = import_sh3d(&path, &Sh3dOptions::default()).unwrap();
-        assert_eq!(import.pieces, 1, "only the window");
+        assert_eq!(import.pieces, 2, "only the door and the window");
         assert_eq!(import.warnings.len(), 2, "{:?}", import.warnings);
         assert!(
             import.warnings[0].contains("models/cube.obj not found")
@@ -1117,6 +1289,7 @@ g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf
             &[
                 ("Home.xml", HOME_XML.as_bytes(), true),
                 ("cube.obj", CUBE_OBJ.as_bytes(), true),
+                ("door.obj", door_obj().as_bytes(), true),
                 ("models/cube.obj", b"v 0 0 0\nf 1 2 3\n", true),
             ],
         );
