@@ -56,7 +56,12 @@ pub struct NavGrid {
     clearance_m: Vec<f32>,
     navigable: Vec<bool>,
     navigable_cells: Vec<u32>,
-    free_components: usize,
+    /// Free region of each cell (1-based; 0: the agent's centre cannot be there).
+    component: Vec<u32>,
+    /// Cells per free region (index = label − 1).
+    component_sizes: Vec<usize>,
+    /// Label of the navigable region.
+    main_component: u32,
 }
 
 /// Geodesic distances (metres) from one source over the navigable region; `f32::INFINITY` where
@@ -169,7 +174,9 @@ impl NavGrid {
             clearance_m,
             navigable,
             navigable_cells,
-            free_components: sizes.len(),
+            component: labels,
+            component_sizes: sizes,
+            main_component: main as u32 + 1,
         })
     }
 
@@ -191,7 +198,25 @@ impl NavGrid {
     /// Number of separate regions where the agent could stand (1 for a connected scene; the extra
     /// ones are pockets such as the inside of a closed wardrobe, or rooms without a door).
     pub fn free_component_count(&self) -> usize {
-        self.free_components
+        self.component_sizes.len()
+    }
+
+    /// The free region of cell `i` (flat index): `Some(k)` with `k` in
+    /// `0..free_component_count()`, in scan order (rows of growing Z, then X); `None` where the
+    /// agent's centre cannot be.
+    pub fn component_at_index(&self, i: usize) -> Option<usize> {
+        self.component.get(i).and_then(|&l| l.checked_sub(1)).map(|l| l as usize)
+    }
+
+    /// The navigable region's index among the free regions (see [`NavGrid::component_at_index`]).
+    pub fn main_component(&self) -> usize {
+        self.main_component as usize - 1
+    }
+
+    /// Area of each free region, m², indexed as by [`NavGrid::component_at_index`].
+    pub fn component_areas_m2(&self) -> Vec<f64> {
+        let a = self.spec.cell_m * self.spec.cell_m;
+        self.component_sizes.iter().map(|&n| n as f64 * a).collect()
     }
 
     /// Whether cell `i` (flat index) is navigable.

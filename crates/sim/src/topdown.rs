@@ -1,6 +1,7 @@
 //! Plan views: the floor seen from above, objects coloured by class.
 
 use crate::bvh::Ray;
+use crate::nav_grid::NavGrid;
 use crate::render::texture_color;
 use crate::scene::{ObjectKind, linear_to_srgb};
 use crate::world::World;
@@ -62,6 +63,39 @@ impl TopDown {
             })
             .collect();
         Self { spec, rgb }
+    }
+
+    /// Tints the plan with the navigability grid: cells blocked by an obstacle in the agent's
+    /// height band or without floor dark red, the navigable region green, every other free region
+    /// (where the agent's centre fits but which the navigable region does not reach) in a colour
+    /// of its own; cells too close to an obstacle for the agent's centre keep the plan's colour.
+    pub fn draw_nav(&mut self, nav: &NavGrid) {
+        const OTHERS: [[u8; 3]; 6] =
+            [[240, 140, 0], [200, 0, 200], [0, 170, 230], [230, 210, 0], [120, 60, 220], [0, 120, 120]];
+        let main = nav.main_component();
+        let nspec = *nav.spec();
+        for i in 0..self.spec.len() {
+            let (c, r) = self.spec.cell_from_index(i);
+            let (x, z) = self.spec.center(c, r);
+            let Some((nc, nr)) = nspec.cell_of(x, z) else { continue };
+            let j = nspec.index(nc, nr);
+            let (tint, alpha) = if nav.is_blocked_index(j) {
+                ([150, 20, 20], 0.6)
+            } else {
+                match nav.component_at_index(j) {
+                    None => continue,
+                    Some(k) if k == main => ([40, 190, 70], 0.45),
+                    Some(k) => {
+                        let o = if k < main { k } else { k - 1 };
+                        (OTHERS[o % OTHERS.len()], 0.75)
+                    }
+                }
+            };
+            let px = &mut self.rgb[3 * i..3 * i + 3];
+            for (p, t) in px.iter_mut().zip(tint) {
+                *p = (*p as f32 * (1.0 - alpha) + t as f32 * alpha) as u8;
+            }
+        }
     }
 
     /// Draws a polyline of poses (e.g. an episode) with a dot at each end.

@@ -42,6 +42,9 @@ pub struct SceneInfo {
     pub navigable_area_m2: f64,
     /// Separate regions where the agent could stand (1 = connected).
     pub free_components: usize,
+    /// Areas of the free regions other than the navigable one (pockets the agent cannot reach:
+    /// the inside of a closet, a balcony behind a window), largest first, m².
+    pub other_free_regions_m2: Vec<f64>,
     /// Cell of the navigability grid, metres.
     pub nav_cell_m: f64,
 }
@@ -88,6 +91,15 @@ impl World {
             rooms,
             navigable_area_m2: self.nav.navigable_area_m2(),
             free_components: self.nav.free_component_count(),
+            other_free_regions_m2: {
+                let main = self.nav.main_component();
+                let mut other: Vec<f64> = (self.nav.component_areas_m2().into_iter().enumerate())
+                    .filter(|&(k, _)| k != main)
+                    .map(|(_, a)| (a * 1e4).round() / 1e4)
+                    .collect();
+                other.sort_by(|a, b| b.total_cmp(a));
+                other
+            },
             nav_cell_m: self.nav.spec().cell_m,
         }
     }

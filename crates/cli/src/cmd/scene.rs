@@ -30,6 +30,10 @@ pub enum Command {
         /// Also draw the outbound episode of this seed (start green, end red).
         #[arg(long)]
         episode: Option<u64>,
+        /// Tint the navigability grid: blocked cells dark red, the navigable region green, other
+        /// free regions (unreachable pockets) in colours of their own; their areas are printed.
+        #[arg(long)]
+        nav: bool,
     },
 }
 
@@ -39,12 +43,23 @@ pub fn run(c: Command) -> Result<()> {
             let world = World::load(&scene)?;
             println!("{}", serde_json::to_string_pretty(&world.info())?);
         }
-        Command::Topdown { scene, out, m_per_px, episode } => {
+        Command::Topdown { scene, out, m_per_px, episode, nav } => {
             if !(0.002..=1.0).contains(&m_per_px) {
                 bail!("--m-per-px {m_per_px}: expected a value in [0.002, 1]");
             }
             let world = World::load(&scene)?;
             let mut img = TopDown::render(&world, m_per_px);
+            if nav {
+                img.draw_nav(&world.nav);
+                let areas = world.nav.component_areas_m2();
+                let main = world.nav.main_component();
+                let list: Vec<String> = areas
+                    .iter()
+                    .enumerate()
+                    .map(|(k, a)| format!("{a:.2}{}", if k == main { " (navigable)" } else { "" }))
+                    .collect();
+                eprintln!("free regions, m²: {}", list.join(", "));
+            }
             if let Some(seed) = episode {
                 let ep = generate_episode(&world.nav, &world.scene.name, &EpisodeConfig::default(), seed)?;
                 img.draw_path(&ep.poses, [20, 60, 230]);
