@@ -286,6 +286,40 @@ impl Selector {
         }
     }
 
+    /// Advances dead reckoning by an odometry increment `delta` (the new pose in the frame of the
+    /// previous one) instead of a commanded action, with the standard deviations it adds: of the
+    /// position (metres, added like the actions' per-metre deviation) and of the heading (radians,
+    /// added in quadrature). See [`Selector::odometry_sigma`] for the deviations the actions'
+    /// model gives.
+    pub fn moved_by(&mut self, delta: Se2, sigma_m: f64, yaw_sigma_rad: f64) {
+        self.dr.pose = self.dr.pose.compose(&delta);
+        self.dr.walked_m += delta.x.hypot(delta.z);
+        self.since_node.0 += sigma_m;
+        self.since_node.1 += yaw_sigma_rad * yaw_sigma_rad;
+    }
+
+    /// The standard deviations (position, metres; heading, radians) the actions' noise model
+    /// assigns to an odometry increment: `edge_sigma_per_m` per metre, and the heading variance of
+    /// one action per forward step's length or turn step's angle moved (so that an increment equal
+    /// to an action's nominal motion gets that action's deviation, and many small increments add
+    /// up to the same as the actions they make up).
+    pub fn odometry_sigma(&self, delta: &Se2) -> (f64, f64) {
+        let d = delta.x.hypot(delta.z);
+        let steps = d / tlo2m_core::FORWARD_STEP_M
+            + tlo2m_core::wrap_angle(delta.yaw).abs() / tlo2m_core::TURN_STEP_RAD;
+        (self.config.edge_sigma_per_m * d, self.config.yaw_sigma_per_action_rad * steps.sqrt())
+    }
+
+    /// Switches to the distance rule before the first observation (for frames the learned rules
+    /// cannot judge); returns `false`, changing nothing, once an observation has been made.
+    pub fn use_distance_rule(&mut self) -> bool {
+        if !self.sel.assignments.is_empty() {
+            return false;
+        }
+        self.config.rule = NodeRule::DistanceOnly;
+        true
+    }
+
     /// Ends the walk. The end must be a place the homing agent can start from (within `th_dist`
     /// of the last node): a last observation that was dropped opens a node. Returns the selection
     /// and whether that happened.

@@ -6,6 +6,25 @@
 //! map's origin). Every observation assigned to the node is integrated into it at the pose dead
 //! reckoning gives relative to the node (paper: "Integrate(o_c, o(t_k)) represents the addition of
 //! two O2M … with reference to the relative expected location of t_k on o_c").
+//!
+//! Besides the simulator's panoramas and commanded actions ([`MemoryBuilder::observe`],
+//! [`MemoryBuilder::moved`]), the builder takes frames of other cameras and odometry increments
+//! (a recorded RGB-D walk): [`MemoryBuilder::observe_pinhole`] (a pinhole RGB-D frame),
+//! [`MemoryBuilder::observe_map`] (any prebuilt local O2M of a frame, fused with
+//! [`O2m::integrate_map`]) and [`MemoryBuilder::moved_by`]. For such frames:
+//! - *Node rule.* φ and ψ were trained on 64 × 256 panoramas, so they are asked only of panoramas;
+//!   a walk whose first frame is not one falls back to the distance rule, recorded in the memory's
+//!   config (as when no judge is given). A learned rule already in use refuses such a frame.
+//! - *Odometry is required.* Dead reckoning comes from the increments given to `moved_by` (their
+//!   deviations from the caller, or [`MemoryBuilder::odometry_sigma`]). Without odometry the pose
+//!   stays where it is, and the registration alone would have to carry it: not supported.
+//! - *Registration* runs as for panoramas when enabled, but narrow views are not registered
+//!   reliably: each frame's known wedge matches the node map's own wedge best at no motion
+//!   (`tests/frames.rs`: with exact odometry a 4 m walk ends up near its start). Callers should
+//!   disable it for pinhole frames (the CLI does unless asked).
+//! - *Actions.* Such a walk commands none: [`Memory::actions`] and [`Memory::bumped`] stay empty,
+//!   [`Memory::odometry_moves`] counts the increments, and [`Memory::outbound_actions`] (the
+//!   sparsity's denominator) counts both; an edge's `actions` counts the frames between its nodes.
 
 use crate::envelope;
 use crate::error::{NavError, Result};
@@ -13,10 +32,11 @@ use crate::graph::{Assignment, Edge, NodeRule, SelectionConfig, Selector};
 use crate::method::Method;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use tlo2m_core::Equirect;
 use tlo2m_core::{Action, Se2};
-use tlo2m_mapping::{O2m, O2mBuilder, O2mConfig, PanoramaView, QuantizedO2m};
+use tlo2m_mapping::{O2m, O2mBuilder, O2mConfig, PanoramaView, PinholeView, QuantizedO2m};
 use tlo2m_matching::{MatchConfig, Matcher};
-use tlo2m_sequence::{CameraInfo, Observation};
+use tlo2m_sequence::{CameraInfo, Observation, PinholeCameraInfo, PinholeObservation};
 
 /// Format version of `.tlo2m` files written by this build.
 pub const MAP_FORMAT_VERSION: u32 = 1;
@@ -137,8 +157,11 @@ pub struct Memory {
     /// The settings, with the node rule actually used (`distance_only` when a learned rule was
     /// asked for without the networks).
     pub config: MemoryConfig,
-    /// The camera its observations came from.
+    /// The panoramic camera its observations came from (for a walk of pinhole frames a
+    /// placeholder of 0 × 0 pixels: such a memory is drawn and inspected, not homed on panoramas).
     pub camera: CameraInfo,
+    /// The pinhole camera, for a walk of pinhole frames ([`MemoryBuilder::for_pinhole`]).
+    pub pinhole: Option<PinholeCameraInfo>,
     /// Nodes in walk order (node 0 is the start).
     pub nodes: Vec<Node>,
     /// Edges between consecutive nodes.
@@ -149,6 +172,8 @@ pub struct Memory {
     pub actions: Vec<Action>,
     /// Whether each commanded action was blocked (the bumper).
     pub bumped: Vec<bool>,
+    /// Odometry increments the walk moved by instead of actions ([`MemoryBuilder::moved_by`]).
+    pub odometry_moves: usize,
     /// Dead-reckoned pose at the end of the walk (frame of the first pose).
     pub end_pose: Se2,
     /// The networks that chose the nodes.
@@ -158,9 +183,10 @@ pub struct Memory {
 }
 
 impl Memory {
-    /// Outbound actions, `Stop` excluded (the denominator of the paper's sparsity).
+    /// Outbound actions, `Stop` excluded, plus the odometry increments of a walk without actions
+    /// (the denominator of the paper's sparsity).
     pub fn outbound_actions(&self) -> usize {
-        self.actions.iter().filter(|a| **a != Action::Stop).count()
+        self.actions.iter().filter(|a| **a != Action::Stop).count() + self.odometry_moves
     }
 
     /// The node maps fused into one O2M of the whole path (the paper's Fig. 1, left), on a grid
@@ -238,11 +264,15 @@ struct StoredMemory {
     method: Method,
     config: MemoryConfig,
     camera: CameraInfo,
+    #[serde(default)]
+    pinhole: Option<PinholeCameraInfo>,
     nodes: Vec<StoredNode>,
     edges: Vec<Edge>,
     assignments: Vec<Assignment>,
     actions: Vec<Action>,
     bumped: Vec<bool>,
+    #[serde(default)]
+    odometry_moves: usize,
     end_pose: Se2,
     models: ModelsIdentity,
     #[serde(default)]
@@ -272,11 +302,13 @@ impl StoredMemory {
             method: m.method,
             config: m.config,
             camera: m.camera,
+            pinhole: m.pinhole,
             nodes,
             edges: m.edges.clone(),
             assignments: m.assignments.clone(),
             actions: m.actions.clone(),
             bumped: m.bumped.clone(),
+            odometry_moves: m.odometry_moves,
             end_pose: m.end_pose,
             models: m.models.clone(),
             registered: m.registered,
@@ -302,11 +334,13 @@ impl StoredMemory {
             method: self.method,
             config: self.config,
             camera: self.camera,
+            pinhole: self.pinhole,
             nodes,
             edges: self.edges,
             assignments: self.assignments,
             actions: self.actions,
             bumped: self.bumped,
+            odometry_moves: self.odometry_moves,
             end_pose: self.end_pose,
             models: self.models,
             registered: self.registered,
@@ -351,12 +385,53 @@ struct PreviousObservation {
     map: O2m,
 }
 
+/// One frame as the builder maps it.
+enum Frame<'a> {
+    /// A panorama: mapped with the panorama path, judged by φ/ψ.
+    Panorama { view: PanoramaView<'a>, obs: &'a Observation },
+    /// A pinhole RGB-D frame: mapped with the pinhole path.
+    Pinhole(PinholeView<'a>),
+    /// A prebuilt local O2M of a frame: fused with [`O2m::integrate_map`].
+    Map(O2m),
+}
+
+impl Frame<'_> {
+    /// The frame's own map (its body frame).
+    fn own_map(&self, builder: &mut O2mBuilder, config: O2mConfig) -> Result<O2m> {
+        match self {
+            Frame::Panorama { view, .. } => builder.from_panorama(config, view).map_err(NavError::mapping),
+            Frame::Pinhole(view) => builder.from_pinhole(config, view).map_err(NavError::mapping),
+            Frame::Map(m) => Ok(m.clone()),
+        }
+    }
+
+    /// Integrates the frame into `map` at `map_from_body`.
+    fn integrate_into(&self, builder: &mut O2mBuilder, map: &mut O2m, map_from_body: Se2) -> Result<()> {
+        match self {
+            Frame::Panorama { view, .. } => builder.integrate_panorama(map, view, map_from_body),
+            Frame::Pinhole(view) => builder.integrate_pinhole(map, view, map_from_body),
+            Frame::Map(m) => map.integrate_map(m, map_from_body),
+        }
+        .map_err(NavError::mapping)
+    }
+
+    /// What φ and ψ may be asked of (panoramas only).
+    fn judge_input(&self) -> Option<&Observation> {
+        match self {
+            Frame::Panorama { obs, .. } => Some(obs),
+            _ => None,
+        }
+    }
+}
+
 /// Algorithm 1 online: feed it each observation ([`MemoryBuilder::observe`]) and the action
 /// commanded after it ([`MemoryBuilder::moved`]); [`MemoryBuilder::finish`] gives the memory.
+/// Frames of other cameras and odometry increments: see the module docs.
 pub struct MemoryBuilder<'j> {
     method: Method,
     config: MemoryConfig,
     camera: CameraInfo,
+    pinhole: Option<PinholeCameraInfo>,
     selector: Selector,
     judge: Option<&'j mut dyn PlaceJudge>,
     builder: O2mBuilder,
@@ -367,6 +442,10 @@ pub struct MemoryBuilder<'j> {
     last_node_embedding: Option<Vec<f32>>,
     actions: Vec<Action>,
     bumped: Vec<bool>,
+    odometry_moves: usize,
+    /// The deviations of the last odometry increment (`None` after an action): the step the
+    /// registration against the previous observation allows.
+    last_step_sigma: Option<(f64, f64)>,
     /// The registration's matcher (made on first use).
     matcher: Option<Matcher>,
     previous: Option<PreviousObservation>,
@@ -392,6 +471,7 @@ impl<'j> MemoryBuilder<'j> {
             method,
             config,
             camera,
+            pinhole: None,
             selector: Selector::new(selection),
             judge,
             builder: O2mBuilder::new(),
@@ -400,10 +480,29 @@ impl<'j> MemoryBuilder<'j> {
             last_node_embedding: None,
             actions: Vec::new(),
             bumped: Vec::new(),
+            odometry_moves: 0,
+            last_step_sigma: None,
             matcher: None,
             previous: None,
             registered: 0,
         })
+    }
+
+    /// A builder for a walk of pinhole RGB-D frames taken with `camera`
+    /// ([`MemoryBuilder::observe_pinhole`], [`MemoryBuilder::moved_by`]): no judge, so the
+    /// distance rule (recorded in the memory's config); the memory's panoramic camera is a
+    /// placeholder and its [`Memory::pinhole`] is `camera`.
+    pub fn for_pinhole(method: Method, config: MemoryConfig, camera: PinholeCameraInfo) -> Result<Self> {
+        let placeholder = CameraInfo {
+            equirect: Equirect { width: 0, height: 0, elev_top_rad: 0.0, elev_bottom_rad: 0.0 },
+            height_m: camera.height_m,
+            depth_units_per_m: camera.depth_units_per_m,
+            min_depth_m: 0.0,
+            max_depth_m: 0.0,
+        };
+        let mut b = Self::new(method, config, placeholder, None)?;
+        b.pinhole = Some(camera);
+        Ok(b)
     }
 
     /// Registers `query` (the current observation's O2M) against the node being grown, else
@@ -433,10 +532,10 @@ impl<'j> MemoryBuilder<'j> {
         // Out of the node map's reach (another room, or behind the agent's own earlier view):
         // one step from the previous observation, whose map sees nearly the same.
         let Some(prev) = &self.previous else { return Ok(()) };
-        let step = (
+        let step = self.last_step_sigma.unwrap_or((
             self.config.selection.edge_sigma_per_m * tlo2m_core::FORWARD_STEP_M,
             self.config.selection.yaw_sigma_per_action_rad,
-        );
+        ));
         let in_prev = prev.pose.inverse().compose(&pose);
         if let Some(found) = try_register(matcher, &prev.map, query, features, in_prev, step, &cfg)? {
             let (s0, y0) = prev.uncertainty;
@@ -464,10 +563,65 @@ impl<'j> MemoryBuilder<'j> {
             return Ok(Assignment::Dropped);
         }
         let view = PanoramaView::from_observation(obs, &self.camera).map_err(NavError::mapping)?;
+        self.observe_any(Frame::Panorama { view, obs })
+    }
+
+    /// Takes a pinhole RGB-D frame made at the current pose (camera: the builder's, see
+    /// [`MemoryBuilder::for_pinhole`]) and decides its fate; it is mapped and fused with the
+    /// pinhole path. φ and ψ are not asked (see the module docs).
+    pub fn observe_pinhole(&mut self, obs: &PinholeObservation) -> Result<Assignment> {
+        let Some(camera) = self.pinhole else {
+            return Err(NavError::Config(
+                "a pinhole frame given to a memory without a pinhole camera (use MemoryBuilder::for_pinhole)"
+                    .into(),
+            ));
+        };
+        if !self.method.uses_maps() {
+            return Ok(Assignment::Dropped);
+        }
+        self.without_judge()?;
+        let view = PinholeView::from_observation(obs, &camera).map_err(NavError::mapping)?;
+        self.observe_any(Frame::Pinhole(view))
+    }
+
+    /// Takes a prebuilt local O2M of a frame made at the current pose (its body frame; the
+    /// memory's map settings) and decides its fate; a fused frame is integrated with
+    /// [`O2m::integrate_map`]. φ and ψ are not asked (see the module docs).
+    pub fn observe_map(&mut self, frame_map: O2m) -> Result<Assignment> {
+        if *frame_map.config() != self.config.o2m {
+            return Err(NavError::Config(
+                "the frame's map has other settings (grid, classes, sensor model) than the memory's".into(),
+            ));
+        }
+        if !self.method.uses_maps() {
+            return Ok(Assignment::Dropped);
+        }
+        self.without_judge()?;
+        self.observe_any(Frame::Map(frame_map))
+    }
+
+    /// Before a frame φ and ψ cannot judge: falls back to the distance rule if the walk has not
+    /// started, else refuses.
+    fn without_judge(&mut self) -> Result<()> {
+        if self.selector.config().rule == NodeRule::DistanceOnly {
+            return Ok(());
+        }
+        if !self.selector.use_distance_rule() {
+            return Err(NavError::Config(
+                "φ and ψ judge panoramas only: a walk whose node rule is learned takes no other frames"
+                    .into(),
+            ));
+        }
+        self.config.selection.rule = NodeRule::DistanceOnly;
+        self.judge = None;
+        Ok(())
+    }
+
+    fn observe_any(&mut self, frame: Frame<'_>) -> Result<Assignment> {
         // This observation's own map: registered first (when on), then a node's or dropped.
         let mut own = None;
         if self.config.registration.enabled {
-            let map = self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?;
+            let map = frame.own_map(&mut self.builder, self.config.o2m)?;
             self.register(&map)?;
             own = Some(map);
         }
@@ -479,8 +633,9 @@ impl<'j> MemoryBuilder<'j> {
         let mut embedding = None;
         let judge = &mut self.judge;
         let last_emb = &self.last_node_embedding;
+        let judge_input = frame.judge_input();
         let assignment = self.selector.observe(|| {
-            let Some(j) = judge.as_deref_mut() else { return true };
+            let (Some(j), Some(obs)) = (judge.as_deref_mut(), judge_input) else { return true };
             let mut open = false;
             if rule.uses_phi() {
                 match j.localizable(obs) {
@@ -513,20 +668,20 @@ impl<'j> MemoryBuilder<'j> {
             Assignment::Opens(id) => {
                 let map = match own {
                     Some(m) => m,
-                    None => self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?,
+                    None => frame.own_map(&mut self.builder, self.config.o2m)?,
                 };
-                self.open_node(id, pose, map, obs, embedding)?;
+                self.open_node(id, pose, map, judge_input, embedding)?;
             }
             Assignment::FusedInto(id) => {
                 let (node, map) = &mut self.nodes[id];
                 let node_from_body = node.pose.inverse().compose(&pose);
-                self.builder.integrate_panorama(map, &view, node_from_body).map_err(NavError::mapping)?;
+                frame.integrate_into(&mut self.builder, map, node_from_body)?;
                 node.observations += 1;
             }
             Assignment::Dropped => {
                 self.last_dropped = Some(match own {
                     Some(m) => m,
-                    None => self.builder.from_panorama(self.config.o2m, &view).map_err(NavError::mapping)?,
+                    None => frame.own_map(&mut self.builder, self.config.o2m)?,
                 });
             }
         }
@@ -542,16 +697,16 @@ impl<'j> MemoryBuilder<'j> {
         id: usize,
         pose: Se2,
         map: O2m,
-        obs: &Observation,
+        obs: Option<&Observation>,
         embedding: Option<Vec<f32>>,
     ) -> Result<()> {
         debug_assert_eq!(id, self.nodes.len());
         let frame = self.selector.selection().assignments.len().saturating_sub(1);
         if self.config.selection.rule.uses_psi() {
-            self.last_node_embedding = match (embedding, self.judge.as_deref_mut()) {
-                (Some(e), _) => Some(e),
-                (None, Some(j)) => Some(j.embed(obs)?),
-                (None, None) => None,
+            self.last_node_embedding = match (embedding, self.judge.as_deref_mut(), obs) {
+                (Some(e), _, _) => Some(e),
+                (None, Some(j), Some(obs)) => Some(j.embed(obs)?),
+                _ => None,
             };
         }
         let node = Node { pose, frame, observations: 1, map: QuantizedO2m::from_o2m(&map) };
@@ -564,6 +719,30 @@ impl<'j> MemoryBuilder<'j> {
         self.selector.moved(action, bumped);
         self.actions.push(action);
         self.bumped.push(bumped);
+        self.last_step_sigma = None;
+    }
+
+    /// Moves by an odometry increment instead of an action: `delta` is the pose of the next
+    /// frame in the frame of the last one (e.g. `odo[k].inverse().compose(&odo[k + 1])`),
+    /// `sigma` its standard deviations (position, metres; heading, radians), e.g.
+    /// [`MemoryBuilder::odometry_sigma`]. A non-finite or negative value is refused.
+    pub fn moved_by(&mut self, delta: Se2, sigma: (f64, f64)) -> Result<()> {
+        let (s, y) = sigma;
+        if !(delta.is_finite() && s.is_finite() && y.is_finite() && s >= 0.0 && y >= 0.0) {
+            return Err(NavError::Config(format!(
+                "odometry increment {delta:?} ± ({s}, {y}): expected finite values and deviations ≥ 0"
+            )));
+        }
+        self.selector.moved_by(delta, s, y);
+        self.odometry_moves += 1;
+        self.last_step_sigma = Some(sigma);
+        Ok(())
+    }
+
+    /// The deviations the actions' noise model gives an odometry increment (see
+    /// [`Selector::odometry_sigma`]).
+    pub fn odometry_sigma(&self, delta: &Se2) -> (f64, f64) {
+        self.selector.odometry_sigma(delta)
     }
 
     /// Ends the walk (see [`Selector::finish`] for the end rule).
@@ -593,11 +772,13 @@ impl<'j> MemoryBuilder<'j> {
             method: self.method,
             config: self.config,
             camera: self.camera,
+            pinhole: self.pinhole,
             nodes,
             edges: selection.edges,
             assignments: selection.assignments,
             actions: self.actions,
             bumped: self.bumped,
+            odometry_moves: self.odometry_moves,
             end_pose,
             models,
             registered: self.registered,
