@@ -24,6 +24,8 @@ enum Command {
     Scene(cmd::scene::Command),
     /// Record an outbound episode as a sequence.
     Record(cmd::record::Args),
+    /// Export a recorded sequence as a TUM RGB-D folder (pinhole views, odometry).
+    ExportTum(cmd::export_tum::Args),
     /// Evaluate against the simulator's ground truth.
     #[command(subcommand)]
     Eval(cmd::eval::Command),
@@ -52,6 +54,7 @@ fn main() -> std::process::ExitCode {
         Command::Render(a) => cmd::render::run(a),
         Command::Scene(c) => cmd::scene::run(c),
         Command::Record(a) => cmd::record::run(a),
+        Command::ExportTum(a) => cmd::export_tum::run(a),
         Command::Eval(c) => cmd::eval::run(c),
         Command::O2m(a) => cmd::o2m::run(a),
         Command::Perf(a) => cmd::perf::run(a),

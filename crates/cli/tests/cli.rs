@@ -306,3 +306,77 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
     assert_clean_failure(&["bench", "--sweep", "length=2.5"], &["--sweep", "out of range"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_walk_exported_to_tum_is_mapped_from_the_tum_folder_and_drawn() {
+    let dir = tmp("tum");
+    let seq = dir.join("seq");
+    let (code, _, err) =
+        tlo2m(&["record", "--scene", "house:train/1", "--seed", "3", "--out", seq.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let tum = dir.join("tum");
+    let (code, out, err) = tlo2m(&[
+        "export-tum",
+        "--seq",
+        seq.to_str().unwrap(),
+        "--out",
+        tum.to_str().unwrap(),
+        "--views",
+        "front",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("frames of 640 × 480"), "{out}");
+    let odometry = tum.join("odometry.txt");
+    assert!(odometry.is_file() && tum.join("rgb.txt").is_file() && tum.join("camera.json").is_file());
+    let map = dir.join("tum.tlo2m");
+    let (code, out, err) = tlo2m(&[
+        "map",
+        "build",
+        "--seq",
+        tum.to_str().unwrap(),
+        "--poses",
+        odometry.to_str().unwrap(),
+        "--method",
+        "tlo2m",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("(distance_only rule)") && out.contains("odometry steps"), "{out}");
+    assert!(out.contains("all with a pose") && out.contains("camera.json"), "{out}");
+    let png = dir.join("tum.png");
+    let (code, out, err) = tlo2m(&["map", "show", map.to_str().unwrap(), "--out", png.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("nodes") && png.is_file(), "{out}");
+    let o2m = dir.join("frame.png");
+    let (code, out, err) =
+        tlo2m(&["o2m", "--seq", tum.to_str().unwrap(), "--frame", "3", "--out", o2m.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("known") && o2m.is_file(), "{out}");
+    // Without odometry, with TUM flags on a native folder, and with a listed file missing.
+    let t = tum.to_str().unwrap();
+    let m = map.to_str().unwrap();
+    assert_clean_failure(&["map", "build", "--seq", t, "--out", m], &["--poses", t]);
+    assert_clean_failure(
+        &["map", "build", "--seq", seq.to_str().unwrap(), "--camera", "fr1", "--out", m],
+        &["--camera", "TUM"],
+    );
+    assert_clean_failure(
+        &["map", "build", "--seq", t, "--camera", "fr9", "--poses", odometry.to_str().unwrap(), "--out", m],
+        &["--camera", "fr9"],
+    );
+    let rgb_list = std::fs::read_to_string(tum.join("rgb.txt")).unwrap();
+    let (line, name) = rgb_list
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.starts_with('#'))
+        .nth(4)
+        .map(|(n, l)| (n + 1, l.split_whitespace().nth(1).unwrap().to_string()))
+        .unwrap();
+    std::fs::remove_file(tum.join(&name)).unwrap();
+    assert_clean_failure(
+        &["map", "build", "--seq", t, "--poses", odometry.to_str().unwrap(), "--out", m],
+        &[&format!("rgb.txt:{line}"), &name, "missing"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -2,10 +2,102 @@
 
 use crate::cmd::home::parse_method;
 use anyhow::{Context, Result, bail};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use tlo2m_mapping::{MapImage, Overlay, o2m_image_with};
-use tlo2m_nav::{Memory, MemoryBuilder, MemoryConfig};
-use tlo2m_sequence::{SequenceReader, write_png_rgb8};
+use tlo2m_nav::{Memory, MemoryBuilder, MemoryConfig, Method};
+use tlo2m_sequence::{
+    AnySequence, SequenceKind, TumCameraFile, TumIntrinsics, TumOptions, TumPreset, TumSequence,
+    write_png_rgb8,
+};
+
+/// How to read a TUM RGB-D folder (ignored flags are refused for native sequences).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct TumArgs {
+    /// TUM folders: intrinsics `fr1`, `fr2`, `fr3`, `ros`, or a JSON file (a `camera.json` as
+    /// `export-tum` writes, or `{"width":…,"height":…,"fx":…,"fy":…,"cx":…,"cy":…}`). Default:
+    /// the folder's camera.json, else the preset its name implies (freiburg1 → fr1), else ros.
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// TUM folders: depth PNG units per metre (default: camera.json's, else 5000).
+    #[arg(long)]
+    pub depth_factor: Option<f64>,
+    /// TUM folders: a TUM trajectory (`timestamp tx ty tz qx qy qz qw`, z up) used as the
+    /// odometry. Naming groundtruth.txt maps with the motion-capture poses (an oracle).
+    #[arg(long)]
+    pub poses: Option<PathBuf>,
+    /// TUM folders: per-frame class masks (8-bit PNGs named like the RGB images, 0..=14).
+    #[arg(long)]
+    pub masks: Option<PathBuf>,
+    /// TUM folders: camera height above the floor, metres (default: camera.json's, else 0.88).
+    #[arg(long)]
+    pub camera_height: Option<f32>,
+}
+
+impl TumArgs {
+    fn given(&self) -> Option<&'static str> {
+        [
+            (self.camera.is_some(), "--camera"),
+            (self.depth_factor.is_some(), "--depth-factor"),
+            (self.poses.is_some(), "--poses"),
+            (self.masks.is_some(), "--masks"),
+            (self.camera_height.is_some(), "--camera-height"),
+        ]
+        .into_iter()
+        .find_map(|(g, n)| g.then_some(n))
+    }
+
+    /// The reader's options.
+    pub fn options(&self) -> Result<TumOptions> {
+        let mut o = TumOptions {
+            depth_factor: self.depth_factor,
+            poses: self.poses.clone(),
+            masks: self.masks.clone(),
+            camera_height_m: self.camera_height,
+            ..TumOptions::default()
+        };
+        if let Some(c) = &self.camera {
+            if let Some(p) = TumPreset::from_name(c) {
+                o.intrinsics = TumIntrinsics::Preset(p);
+            } else if c.ends_with(".json") {
+                let path = Path::new(c);
+                let bytes = std::fs::read(path).with_context(|| format!("--camera {c}"))?;
+                if let Ok(f) = serde_json::from_slice::<TumCameraFile>(&bytes) {
+                    o.intrinsics = TumIntrinsics::Explicit(f.camera.pinhole);
+                    o.camera_height_m = o.camera_height_m.or(Some(f.camera.height_m));
+                    o.pitch_rad = Some(f.camera.pitch_rad);
+                } else {
+                    let p = serde_json::from_slice::<tlo2m_core::Pinhole>(&bytes).map_err(|e| {
+                        anyhow::anyhow!("{c}: neither a camera.json nor width/height/fx/fy/cx/cy: {e}")
+                    })?;
+                    o.intrinsics = TumIntrinsics::Explicit(p);
+                }
+            } else {
+                bail!("--camera {c}: expected fr1, fr2, fr3, ros or a .json file");
+            }
+        }
+        if let Some(f) = self.depth_factor
+            && !(f.is_finite() && f > 0.0)
+        {
+            bail!("--depth-factor {f}: expected a positive number of units per metre");
+        }
+        if let Some(h) = self.camera_height
+            && !(h.is_finite() && h > 0.0)
+        {
+            bail!("--camera-height {h}: expected a positive height in metres");
+        }
+        Ok(o)
+    }
+
+    /// Opens `dir` as either kind; TUM flags with a native folder are refused.
+    pub fn open(&self, dir: &Path) -> Result<AnySequence> {
+        if SequenceKind::detect(dir)? == SequenceKind::Native
+            && let Some(flag) = self.given()
+        {
+            bail!("{flag}: applies to TUM RGB-D folders only; {} is a tlo2m sequence", dir.display());
+        }
+        Ok(AnySequence::open_with(dir, &self.options()?)?)
+    }
+}
 
 /// Map files.
 #[derive(clap::Subcommand)]
@@ -15,9 +107,16 @@ pub enum Command {
     ///
     /// Example: tlo2m map build --seq out/seq --method tlo2m --out out/seq.tlo2m
     Build {
-        /// Sequence folder (as written by `tlo2m record`).
+        /// Sequence folder: as written by `tlo2m record`, or a TUM RGB-D folder (rgb.txt,
+        /// depth.txt; needs --poses).
         #[arg(long)]
         seq: PathBuf,
+        /// How to read a TUM folder.
+        #[command(flatten)]
+        tum: TumArgs,
+        /// TUM folders: use every N-th frame (1: all).
+        #[arg(long, default_value_t = 1)]
+        stride: usize,
         /// Method: o2m_dense, tlo2m_no_class, tlo2m, distance_only, phi_only, psi_only, reverse_replay.
         #[arg(long, default_value = "tlo2m")]
         method: String,
@@ -34,6 +133,10 @@ pub enum Command {
         /// each against the node being grown first.
         #[arg(long)]
         no_registration: bool,
+        /// TUM folders: register each frame against the node being grown (off by default:
+        /// narrow views are biased to "no motion", see docs/real-data.md).
+        #[arg(long)]
+        register: bool,
     },
     /// Draw a map file like the paper's Fig. 1: the fused O2M of the path coloured by the most
     /// likely class, the nodes (cyan), the edges (blue) and the start (dark blue).
@@ -53,10 +156,10 @@ pub enum Command {
 
 pub fn run(c: Command) -> Result<()> {
     match c {
-        Command::Build { seq, method, th_dist, out, no_models, no_registration } => {
+        Command::Build { seq, tum, stride, method, th_dist, out, no_models, no_registration, register } => {
             let method = parse_method(&method)?;
-            let reader = SequenceReader::open(&seq)?;
-            if reader.is_empty() {
+            let any = tum.open(&seq)?;
+            if any.is_empty() {
                 bail!("{}: the sequence has no frames", seq.display());
             }
             let mut config = MemoryConfig::default();
@@ -67,6 +170,14 @@ pub fn run(c: Command) -> Result<()> {
                 config.selection.th_dist_m = t;
             }
             config.registration.enabled = !no_registration;
+            if let Some(t) = any.as_tum() {
+                config.registration.enabled = register && !no_registration;
+                return build_tum(t, &tum, stride, method, config, &out);
+            }
+            if stride != 1 || register {
+                bail!("--stride and --register: apply to TUM RGB-D folders only");
+            }
+            let Some(reader) = any.as_native() else { bail!("{}: not a tlo2m sequence", seq.display()) };
             let mut judge = if no_models || method.rule() == tlo2m_nav::NodeRule::DistanceOnly {
                 None
             } else {
@@ -82,20 +193,7 @@ pub fn run(c: Command) -> Result<()> {
                 builder.moved(step.action, steps.get(k + 1).is_some_and(|s| s.bumped));
             }
             let memory = builder.finish()?;
-            memory.write_file(&out)?;
-            let bytes = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
-            println!(
-                "{}: {} ({} rule), {} nodes for {} actions (sparsity {:.3}), {} of {} frames registered, {} bytes",
-                out.display(),
-                memory.method,
-                serde_json::to_value(memory.config.selection.rule)?.as_str().unwrap_or("?"),
-                memory.nodes.len(),
-                memory.outbound_actions(),
-                memory.nodes.len() as f64 / memory.outbound_actions().max(1) as f64,
-                memory.registered,
-                memory.assignments.len(),
-                bytes
-            );
+            write_and_report(&memory, &out, "actions")?;
         }
         Command::Show { map, out, px_per_cell } => {
             let memory = Memory::read_file(&map)?;
@@ -111,6 +209,97 @@ pub fn run(c: Command) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Writes the map file and prints its summary line (`unit`: what the sparsity divides by).
+fn write_and_report(memory: &Memory, out: &Path, unit: &str) -> Result<()> {
+    memory.write_file(out)?;
+    let bytes = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
+    println!(
+        "{}: {} ({} rule), {} nodes for {} {unit} (sparsity {:.3}), {} of {} frames registered, {} bytes",
+        out.display(),
+        memory.method,
+        serde_json::to_value(memory.config.selection.rule)?.as_str().unwrap_or("?"),
+        memory.nodes.len(),
+        memory.outbound_actions(),
+        memory.nodes.len() as f64 / memory.outbound_actions().max(1) as f64,
+        memory.registered,
+        memory.assignments.len(),
+        bytes
+    );
+    Ok(())
+}
+
+/// `map build` of a TUM folder: pinhole frames, the poses file as odometry, the distance rule.
+fn build_tum(
+    seq: &TumSequence,
+    tum: &TumArgs,
+    stride: usize,
+    method: Method,
+    config: MemoryConfig,
+    out: &Path,
+) -> Result<()> {
+    let dir = seq.dir();
+    if stride == 0 {
+        bail!("--stride 0: expected 1 or more");
+    }
+    if !method.uses_maps() {
+        bail!("--method {method}: remembers commanded actions only, and a TUM recording has none");
+    }
+    let Some(poses) = &tum.poses else {
+        bail!(
+            "{}: a TUM folder needs --poses FILE (the robot's odometry as a TUM trajectory): the \
+             registration alone does not carry the pose through narrow views",
+            dir.display()
+        );
+    };
+    if poses.file_name().is_some_and(|n| n == "groundtruth.txt") {
+        eprintln!(
+            "warning: {}: mapping with the motion-capture ground truth as odometry (an oracle: a robot \
+             would not have it)",
+            poses.display()
+        );
+    }
+    if method.rule() != tlo2m_nav::NodeRule::DistanceOnly {
+        eprintln!("note: φ and ψ judge 64 × 256 panoramas only: {method} selects nodes by distance here");
+    }
+    let frames: Vec<(usize, tlo2m_core::Se2)> = seq
+        .frames()
+        .iter()
+        .enumerate()
+        .step_by(stride)
+        .filter_map(|(k, f)| f.odometry().map(|o| (k, o)))
+        .collect();
+    let taken = seq.len().div_ceil(stride);
+    if frames.is_empty() {
+        bail!("{}: no frame has a pose in {} within 0.02 s", dir.display(), poses.display());
+    }
+    let mut builder = MemoryBuilder::for_pinhole(method, config, *seq.camera())?;
+    let mut last: Option<tlo2m_core::Se2> = None;
+    for &(k, odo) in &frames {
+        if let Some(prev) = last {
+            let delta = prev.inverse().compose(&odo);
+            let sigma = builder.odometry_sigma(&delta);
+            builder.moved_by(delta, sigma)?;
+        }
+        last = Some(odo);
+        let obs = seq.frame(k)?;
+        builder.observe_pinhole(&obs).with_context(|| format!("{}: frame {k}", dir.display()))?;
+    }
+    let memory = builder.finish()?;
+    println!(
+        "{}: {} frames ({}{}), intrinsics {}{}",
+        dir.display(),
+        frames.len(),
+        if stride > 1 { format!("every {stride}-th, ") } else { String::new() },
+        match taken - frames.len() {
+            0 => "all with a pose".to_string(),
+            n => format!("{n} without a pose skipped"),
+        },
+        seq.intrinsics_source(),
+        if seq.masks_dir().is_some() { ", with masks" } else { ", no masks (occupancy only)" },
+    );
+    write_and_report(&memory, out, "odometry steps")
 }
 
 /// The paper's Fig. 1 for a memory: the fused O2M of the path coloured by the most likely class,

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod dataset;
 pub mod eval;
+pub mod export_tum;
 pub mod home;
 pub mod map;
 pub mod o2m;

@@ -3,14 +3,14 @@
 use crate::util::{parse_detector, scene_pose};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
-use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, o2m_image};
-use tlo2m_sequence::{SequenceReader, write_png_rgb8};
+use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, PinholeView, o2m_image};
+use tlo2m_sequence::{FrameImage, write_png_rgb8};
 use tlo2m_sim::{Observer, RenderConfig, World};
 
 /// Build the O2M of one panorama and draw it: occupancy grey, free white, unknown pale, cells
 /// coloured by their most likely class, the agent at the centre, a legend of the classes present.
 /// The panorama comes from a scene (`--scene` with `--pose` or `--random`) or a recorded sequence
-/// (`--seq DIR --frame K`).
+/// (`--seq DIR --frame K`, native or TUM RGB-D).
 ///
 /// Example: tlo2m o2m --scene house:test/0 --random 15 --out o2m.png
 #[derive(clap::Args)]
@@ -24,9 +24,12 @@ pub struct Args {
     /// Draw a random navigable pose from this seed.
     #[arg(long)]
     random: Option<u64>,
-    /// A recorded sequence folder.
+    /// A recorded sequence folder (native, or TUM RGB-D: a pinhole frame's map).
     #[arg(long)]
     seq: Option<PathBuf>,
+    /// How to read a TUM folder.
+    #[command(flatten)]
+    tum: crate::cmd::map::TumArgs,
     /// Frame of the sequence.
     #[arg(long, default_value_t = 0)]
     frame: usize,
@@ -56,11 +59,19 @@ pub fn run(a: Args) -> Result<()> {
             O2m::from_panorama(config, &view)?
         }
         (None, Some(dir)) => {
-            let seq = SequenceReader::open(dir)?;
-            let obs = seq.frame(a.frame)?;
-            let view = PanoramaView::from_observation(&obs, &seq.info().camera)
-                .with_context(|| format!("{}: frame {}", dir.display(), a.frame))?;
-            O2m::from_panorama(config, &view)?
+            let seq = a.tum.open(dir)?;
+            let frame = seq.frame(a.frame)?;
+            let context = || format!("{}: frame {}", dir.display(), a.frame);
+            match &frame.image {
+                FrameImage::Panorama { obs, camera } => {
+                    let view = PanoramaView::from_observation(obs, camera).with_context(context)?;
+                    O2m::from_panorama(config, &view)?
+                }
+                FrameImage::Pinhole { obs, camera } => {
+                    let view = PinholeView::from_observation(obs, camera).with_context(context)?;
+                    O2m::from_pinhole(config, &view)?
+                }
+            }
         }
         (None, None) => bail!("give --scene or --seq"),
     };

@@ -1,0 +1,55 @@
+//! `tlo2m export-tum`: a recorded native sequence in TUM RGB-D layout.
+
+use anyhow::{Result, bail};
+use std::path::PathBuf;
+use tlo2m_sequence::{ExportViews, SequenceReader, TumExportOptions, TumPreset, export_tum};
+
+/// Export a recorded panoramic sequence as a TUM RGB-D folder: pinhole views cut from each
+/// panorama (rgb/, depth/ in TUM's units, masks/), rgb.txt, depth.txt, associations.txt,
+/// camera.json and odometry.txt (the agent's dead reckoning, never ground truth), so the
+/// real-data path (`map build --seq TUM_DIR --poses TUM_DIR/odometry.txt`) can be tried on it.
+///
+/// Example: tlo2m export-tum --seq out/seq --out out/seq-tum --views ring
+#[derive(clap::Args)]
+pub struct Args {
+    /// Native sequence folder (as written by `tlo2m record`).
+    #[arg(long)]
+    seq: PathBuf,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// `front`: one view per panorama; `ring`: twelve views at 30° steps.
+    #[arg(long, default_value = "front")]
+    views: String,
+    /// Intrinsics of the views (640 × 480): `ros`, `fr1`, `fr2` or `fr3`.
+    #[arg(long, default_value = "ros")]
+    camera: String,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let views = match a.views.as_str() {
+        "front" => ExportViews::Front,
+        "ring" => ExportViews::Ring,
+        v => bail!("--views {v}: expected front or ring"),
+    };
+    let Some(preset) = TumPreset::from_name(&a.camera) else {
+        bail!("--camera {}: expected ros, fr1, fr2 or fr3", a.camera);
+    };
+    let reader = SequenceReader::open(&a.seq)?;
+    if reader.is_empty() {
+        bail!("{}: the sequence has no frames", a.seq.display());
+    }
+    let options = TumExportOptions { camera: preset.pinhole(), views, ..TumExportOptions::default() };
+    let done = export_tum(&reader, &a.out, &options)?;
+    let p = done.camera.pinhole;
+    println!(
+        "{}: {} frames of {} × {} ({} intrinsics), camera {:.2} m high, odometry.txt from dead reckoning",
+        a.out.display(),
+        done.frames,
+        p.width,
+        p.height,
+        preset.name(),
+        done.camera.height_m
+    );
+    Ok(())
+}
