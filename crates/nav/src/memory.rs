@@ -264,19 +264,24 @@ struct StoredMemory {
     method: Method,
     config: MemoryConfig,
     camera: CameraInfo,
-    #[serde(default)]
+    // Left out when absent, so that panorama walks' files are as before these fields.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pinhole: Option<PinholeCameraInfo>,
     nodes: Vec<StoredNode>,
     edges: Vec<Edge>,
     assignments: Vec<Assignment>,
     actions: Vec<Action>,
     bumped: Vec<bool>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     odometry_moves: usize,
     end_pose: Se2,
     models: ModelsIdentity,
     #[serde(default)]
     registered: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Deflate level of stored node maps (6: zlib's default; 9 saves under 5 % more here).

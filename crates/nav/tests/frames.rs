@@ -200,3 +200,23 @@ fn odometry_sigma_of_a_nominal_step_is_one_actions_and_panorama_builders_refuse_
     let mut b = MemoryBuilder::new(Method::Tlo2m, MemoryConfig::default(), pano, None).unwrap();
     assert!(b.observe_pinhole(&frame(Se2::IDENTITY)).is_err());
 }
+
+#[test]
+fn panorama_map_files_do_not_carry_the_frame_fields() {
+    // A panorama walk's file is byte for byte what it was before pinhole frames existed (the
+    // benchmark reports map bytes): the new fields are left out when absent.
+    let pano = tlo2m_sequence::CameraInfo {
+        equirect: tlo2m_core::Equirect::default(),
+        height_m: 0.88,
+        depth_units_per_m: 1000.0,
+        min_depth_m: 0.1,
+        max_depth_m: 10.0,
+    };
+    let has = |bytes: &[u8], key: &[u8]| bytes.windows(key.len()).any(|w| w == key);
+    let b = MemoryBuilder::new(Method::DistanceOnly, MemoryConfig::default(), pano, None).unwrap();
+    let bytes = b.finish().unwrap().to_bytes().unwrap();
+    assert!(!has(&bytes, b"pinhole") && !has(&bytes, b"odometry_moves"));
+    let m = build(Method::DistanceOnly, dead_reckoning_only(), &truth());
+    let bytes = m.to_bytes().unwrap();
+    assert!(has(&bytes, b"pinhole") && has(&bytes, b"odometry_moves"));
+}
