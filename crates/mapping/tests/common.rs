@@ -126,3 +126,15 @@ pub fn agreement(a: &O2m, b: &O2m, inside: impl Fn(usize, usize) -> bool) -> (f6
     }
     (both as f64 / either as f64, same as f64 / both as f64, cls_near as f64 / cls.max(1) as f64)
 }
+
+/// Cells whose state (unknown / free / occupied, likely class) differs.
+pub fn differing_states(a: &O2m, b: &O2m) -> usize {
+    let g = *a.grid();
+    (0..g.len())
+        .filter(|&i| {
+            let (c, r) = (i % g.width, i / g.width);
+            (a.is_known(c, r), a.is_free(c, r), a.is_occupied(c, r), a.most_likely_class(c, r))
+                != (b.is_known(c, r), b.is_free(c, r), b.is_occupied(c, r), b.most_likely_class(c, r))
+        })
+        .count()
+}

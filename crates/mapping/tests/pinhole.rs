@@ -1,7 +1,7 @@
 //! Pinhole images into O2Ms: the fast path against its reference, twelve views cut from a
 //! panorama against the panorama, frames fused at known poses.
 
-use crate::common::{CAMERA_HEIGHT_M, House, agreement, camera_info, round_room};
+use crate::common::{CAMERA_HEIGHT_M, House, agreement, camera_info, differing_states, round_room};
 use glam::Vec3;
 use std::f64::consts::PI;
 use tlo2m_core::{Equirect, ObjectClass, Pinhole, Rng, Se2};
@@ -32,18 +32,6 @@ fn ring_map(obs: &Observation, info: &CameraInfo) -> O2m {
 
 fn pano_map(obs: &Observation, info: &CameraInfo) -> O2m {
     O2m::from_panorama(O2mConfig::default(), &PanoramaView::from_observation(obs, info).unwrap()).unwrap()
-}
-
-/// Cells whose state (unknown / free / occupied, likely class) differs.
-fn differing_states(a: &O2m, b: &O2m) -> usize {
-    let g = *a.grid();
-    (0..g.len())
-        .filter(|&i| {
-            let (c, r) = (i % g.width, i / g.width);
-            (a.is_known(c, r), a.is_free(c, r), a.is_occupied(c, r), a.most_likely_class(c, r))
-                != (b.is_known(c, r), b.is_free(c, r), b.is_occupied(c, r), b.most_likely_class(c, r))
-        })
-        .count()
 }
 
 #[test]

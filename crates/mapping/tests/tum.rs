@@ -1,7 +1,7 @@
 //! A native sequence exported in TUM layout and read back: the same frames, odometry and maps,
 //! up to the depth PNGs' quantisation.
 
-use crate::common::House;
+use crate::common::{House, differing_states};
 use std::path::{Path, PathBuf};
 use tlo2m_core::{Action, Pinhole, Se2, wrap_angle};
 use tlo2m_mapping::{O2m, O2mConfig, PinholeView};
@@ -36,18 +36,6 @@ fn record(dir: &Path) -> Vec<Se2> {
     }
     writer.unwrap().finish(1.0, serde_json::json!({"test": "tum round trip"})).unwrap();
     poses
-}
-
-/// States (known, free, occupied, likely class) that differ between two maps.
-fn differing(a: &O2m, b: &O2m) -> usize {
-    let g = *a.grid();
-    (0..g.len())
-        .filter(|&i| {
-            let (c, r) = (i % g.width, i / g.width);
-            (a.is_known(c, r), a.is_free(c, r), a.is_occupied(c, r), a.most_likely_class(c, r))
-                != (b.is_known(c, r), b.is_free(c, r), b.is_occupied(c, r), b.most_likely_class(c, r))
-        })
-        .count()
 }
 
 #[test]
@@ -98,7 +86,7 @@ fn an_exported_sequence_reads_back_as_its_cut_views() {
             let view_cut = PinholeView::from_observation(&cut, tum.camera()).unwrap();
             let (a, b) =
                 (O2m::from_pinhole(cfg, &view_back).unwrap(), O2m::from_pinhole(cfg, &view_cut).unwrap());
-            let d = differing(&a, &b);
+            let d = differing_states(&a, &b);
             worst = worst.max(d as f64 / a.known_cells().max(1) as f64);
             assert!(d <= 3 + a.known_cells() / 200, "frame {f}: {d} of {} cells differ", a.known_cells());
             // Every view fused into the first frame's local map at its odometry.
@@ -107,7 +95,7 @@ fn an_exported_sequence_reads_back_as_its_cut_views() {
             cut_local.integrate_pinhole(&view_cut, dr[0].inverse().compose(&want)).unwrap();
         }
     }
-    let d = differing(&read_local, &cut_local);
+    let d = differing_states(&read_local, &cut_local);
     eprintln!(
         "worst single frame: {:.3} % of known cells differ; local map of {} frames: {d} of {} known differ",
         100.0 * worst,

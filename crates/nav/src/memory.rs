@@ -353,23 +353,21 @@ impl StoredMemory {
     }
 }
 
-/// Matches `query` against `reference` and returns the pose found when the registration accepts
+/// Matches `query` (a map's matching features) against `reference` and returns the pose found when the registration accepts
 /// it: confident, and within the gates around `prior` (the dead-reckoned pose in the reference's
 /// frame) of `sigma` (the prior's standard deviations of position, metres, and heading, radians).
 fn try_register(
     matcher: &mut Matcher,
     reference: &O2m,
-    query: &O2m,
+    query: &[&[f32]],
     features: tlo2m_mapping::FeatureMode,
     prior: Se2,
     (sigma, yaw_sigma): (f64, f64),
     cfg: &RegistrationConfig,
 ) -> Result<Option<Se2>> {
     let r = reference.matching_channels(features);
-    let q = query.matching_channels(features);
     let rs: Vec<&[f32]> = r.channels.iter().map(Vec::as_slice).collect();
-    let qs: Vec<&[f32]> = q.channels.iter().map(Vec::as_slice).collect();
-    let m = matcher.match_maps(&rs, &qs, &r.weights).map_err(NavError::mapping)?;
+    let m = matcher.match_maps(&rs, query, &r.weights).map_err(NavError::mapping)?;
     let found = m.reference_from_query;
     let innovation = found.distance_to(&prior);
     let yaw_ok =
@@ -526,10 +524,13 @@ impl<'j> MemoryBuilder<'j> {
             }
         };
         let features = self.method.features();
+        // The query's features once, for both references.
+        let q = query.matching_channels(features);
+        let qs: Vec<&[f32]> = q.channels.iter().map(Vec::as_slice).collect();
         let pose = self.selector.pose();
         let (sigma, yaw_sigma) = self.selector.uncertainty();
         let in_node = node.pose.inverse().compose(&pose);
-        if let Some(found) = try_register(matcher, map, query, features, in_node, (sigma, yaw_sigma), &cfg)? {
+        if let Some(found) = try_register(matcher, map, &qs, features, in_node, (sigma, yaw_sigma), &cfg)? {
             self.selector.correct(node.pose.compose(&found), cfg.sigma_fix_m, cfg.yaw_sigma_fix_rad);
             self.registered += 1;
             return Ok(());
@@ -542,7 +543,7 @@ impl<'j> MemoryBuilder<'j> {
             self.config.selection.yaw_sigma_per_action_rad,
         ));
         let in_prev = prev.pose.inverse().compose(&pose);
-        if let Some(found) = try_register(matcher, &prev.map, query, features, in_prev, step, &cfg)? {
+        if let Some(found) = try_register(matcher, &prev.map, &qs, features, in_prev, step, &cfg)? {
             let (s0, y0) = prev.uncertainty;
             let yaw = (y0 * y0 + cfg.step_yaw_sigma_rad.powi(2)).sqrt();
             self.selector.correct(prev.pose.compose(&found), s0 + cfg.step_sigma_m, yaw);
