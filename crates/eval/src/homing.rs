@@ -20,6 +20,12 @@ use tlo2m_sim::{Agent, Detector, EpisodeConfig, Observer, RenderConfig, World, g
 const HOMING_MOTION_STREAM: u64 = 0x484F_4D45;
 const HOMING_VIEW_STREAM: u64 = 0x4849_4557;
 
+/// The detector seed of homing step `k`'s view in episode `episode_seed` (whether or not the
+/// agent looks at it).
+pub fn homing_view_seed(episode_seed: u64, k: usize) -> u64 {
+    Rng::derived(episode_seed ^ HOMING_VIEW_STREAM, k as u64).next_u64()
+}
+
 /// Settings of a homing episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HomingRunConfig {
@@ -99,6 +105,10 @@ pub struct EpisodeResult {
     pub homing_actions: usize,
     /// Homing actions the bumper stopped.
     pub collisions: usize,
+    /// Homing steps on which the agent looked (asked its sensor for the view); the simulator
+    /// rendered only those.
+    #[serde(default)]
+    pub frames: usize,
     /// Whether the agent called `Stop` (rather than running out of budget).
     pub stopped: bool,
     /// `Stop` within the success radius of the start.
@@ -174,6 +184,29 @@ pub fn outbound(world: &World, config: &HomingRunConfig, seed: u64) -> Result<Ou
     Ok(Outbound { episode, observations })
 }
 
+/// The simulated camera of one homing step: renders the agent's view when the agent asks for it,
+/// with the step's own detector seed (so which steps render does not change any frame).
+struct SimSensor<'a> {
+    observer: &'a Observer<'a>,
+    pose: Se2,
+    seed: u64,
+    frame: Option<Observation>,
+    /// Time spent rendering, which is the simulator's, not the agent's.
+    render_s: f64,
+}
+
+impl tlo2m_nav::Sensor for SimSensor<'_> {
+    fn observe(&mut self) -> tlo2m_nav::Result<&Observation> {
+        let (observer, pose, seed, render_s) = (self.observer, self.pose, self.seed, &mut self.render_s);
+        Ok(self.frame.get_or_insert_with(|| {
+            let t = Instant::now();
+            let frame = observer.observe(&pose, seed).0;
+            *render_s += t.elapsed().as_secs_f64();
+            frame
+        }))
+    }
+}
+
 /// Builds `method`'s memory from an outbound walk, as the agent would while walking: each
 /// observation, then the action commanded after it and its bumper.
 pub fn build_memory(
@@ -241,13 +274,20 @@ pub fn run_method(
     let mut agent_s = 0.0;
     let mut path_length_m = 0.0;
     let mut stopped = false;
+    let mut frames = 0;
     for k in 0..budget {
         let pose = agent.pose();
-        let (obs, _) =
-            observer.observe(&pose, Rng::derived(ep.seed ^ HOMING_VIEW_STREAM, k as u64).next_u64());
+        let mut sensor = SimSensor {
+            observer: &observer,
+            pose,
+            seed: homing_view_seed(ep.seed, k),
+            frame: None,
+            render_s: 0.0,
+        };
         let t = Instant::now();
-        let action = homer.act(&obs, bumped).map_err(|e| fail(e.to_string()))?;
-        agent_s += t.elapsed().as_secs_f64();
+        let action = homer.act_with(&mut sensor, bumped).map_err(|e| fail(e.to_string()))?;
+        agent_s += t.elapsed().as_secs_f64() - sensor.render_s;
+        frames += usize::from(sensor.frame.is_some());
         let believed = match homer.believed_in_node() {
             Some((node, p)) => ep.poses[memory.nodes[node].frame].compose(&p),
             None => world_from_walk(homer.believed_pose()),
@@ -285,6 +325,7 @@ pub fn run_method(
         map_bytes,
         homing_actions: steps.len(),
         collisions: steps.iter().filter(|s| s.bumped).count(),
+        frames,
         stopped,
         success,
         success_0_2m: stopped && final_distance_m <= 0.2,

@@ -1,8 +1,8 @@
 //! Homing episodes end to end in the two-room scene: outbound walk, memory, homing, metrics.
 
-use tlo2m_eval::homing::{EpisodeResult, HomingRunConfig, outbound, run_method};
-use tlo2m_nav::{HomingEvent, Memory, Method};
-use tlo2m_sim::{EpisodeConfig, NavGridConfig, NoiseModel, World, two_rooms};
+use tlo2m_eval::homing::{EpisodeResult, HomingRunConfig, homing_view_seed, outbound, run_method};
+use tlo2m_nav::{HomingEvent, Memory, Method, homer_for};
+use tlo2m_sim::{EpisodeConfig, NavGridConfig, NoiseModel, Observer, World, two_rooms};
 
 fn world() -> World {
     World::from_scene(two_rooms(0.9), NavGridConfig::default()).unwrap()
@@ -55,6 +55,27 @@ fn tlo2m_homes_through_the_door_and_a_seeded_episode_replays_identically() {
         }
     }
     assert!(successes >= 2, "{successes}/3 homed within 0.36 m");
+}
+
+#[test]
+fn the_agent_looks_only_between_plans_and_decides_as_if_handed_every_frame() {
+    let w = world();
+    let cfg = config(1.0);
+    let out = outbound(&w, &cfg, 2).unwrap();
+    let (r, memory) = run_method(&w, &out, Method::Tlo2m, &cfg, None).unwrap();
+    assert!(r.frames > 0 && r.frames < r.homing_actions, "{} frames in {} steps", r.frames, r.homing_actions);
+    // The same agent handed the rendered view at every step, along the logged true poses, with
+    // the bumper the simulator reported: the same actions.
+    let observer = Observer::new(&w, cfg.render, cfg.detector.clone());
+    let mut homer = homer_for(&memory, &cfg.homing).unwrap();
+    let mut bumped = false;
+    for (k, step) in r.steps.iter().enumerate() {
+        let (obs, _) = observer.observe(&step.true_pose, homing_view_seed(r.seed, k));
+        assert_eq!(homer.act(&obs, bumped).unwrap(), step.action, "step {k}");
+        bumped = step.bumped;
+    }
+    let (replay, _) = run_method(&w, &out, Method::ReverseReplay, &cfg, None).unwrap();
+    assert_eq!(replay.frames, 0, "reverse_replay is blind");
 }
 
 #[test]

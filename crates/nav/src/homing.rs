@@ -214,11 +214,32 @@ pub enum HomingEvent {
     },
 }
 
-/// A homing agent: each step it is given the new observation and whether the last action
-/// bumped, and answers with the next action.
+/// Where a homing agent's observations come from. The agent asks for one only on the steps it
+/// looks (a localise–plan cycle; while it follows a plan, or replays actions, it does not), at
+/// most once a step, so a robot's camera need grab a frame only then and a simulator render
+/// only then. What the agent decides is the same as if it were handed every frame.
+pub trait Sensor {
+    /// This step's observation.
+    fn observe(&mut self) -> Result<&Observation>;
+}
+
+/// A frame captured already.
+impl Sensor for &Observation {
+    fn observe(&mut self) -> Result<&Observation> {
+        Ok(*self)
+    }
+}
+
+/// A homing agent: each step it is told whether the last action bumped, may look through its
+/// sensor, and answers with the next action.
 pub trait Homer {
-    /// The next action (`Stop` ends the episode).
-    fn act(&mut self, obs: &Observation, bumped: bool) -> Result<Action>;
+    /// The next action (`Stop` ends the episode), asking `sensor` for this step's observation
+    /// only if it needs it.
+    fn act_with(&mut self, sensor: &mut dyn Sensor, bumped: bool) -> Result<Action>;
+    /// The next action given this step's observation, captured already.
+    fn act(&mut self, mut obs: &Observation, bumped: bool) -> Result<Action> {
+        self.act_with(&mut obs, bumped)
+    }
     /// Where the agent believes it is, in the frame of the outbound walk's first pose.
     fn believed_pose(&self) -> Se2;
     /// The node it is heading for and its believed pose in that node's frame, when it homes by
@@ -242,7 +263,7 @@ pub fn homer_for<'m>(memory: &'m Memory, config: &HomingConfig) -> Result<Box<dy
 
 /// `reverse_replay`: turn round (six 30° turns), replay the outbound actions backwards with the
 /// turns swapped (forward steps the bumper stopped are left out: they did not move the agent),
-/// then `Stop`. Blind: observations are ignored.
+/// then `Stop`. Blind: it never asks its sensor.
 pub struct ReverseReplay {
     queue: VecDeque<Action>,
     pose: Se2,
@@ -272,7 +293,7 @@ impl ReverseReplay {
 }
 
 impl Homer for ReverseReplay {
-    fn act(&mut self, _obs: &Observation, bumped: bool) -> Result<Action> {
+    fn act_with(&mut self, _sensor: &mut dyn Sensor, bumped: bool) -> Result<Action> {
         if let Some(a) = self.last {
             let (fwd, dyaw) = a.nominal();
             self.pose = self.pose.advanced(if bumped { 0.0 } else { fwd }, dyaw);
@@ -769,7 +790,7 @@ impl<'m> NodeHoming<'m> {
 }
 
 impl Homer for NodeHoming<'_> {
-    fn act(&mut self, obs: &Observation, bumped: bool) -> Result<Action> {
+    fn act_with(&mut self, sensor: &mut dyn Sensor, bumped: bool) -> Result<Action> {
         if let Some(a) = self.last {
             let (fwd, dyaw) = a.nominal();
             let moved = if bumped { 0.0 } else { fwd };
@@ -794,7 +815,7 @@ impl Homer for NodeHoming<'_> {
         }
         let action = match self.queue.pop_front() {
             Some(a) => a,
-            None => self.cycle(obs)?,
+            None => self.cycle(sensor.observe()?)?,
         };
         if action != Action::Stop {
             self.last = Some(action);

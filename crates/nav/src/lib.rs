@@ -30,7 +30,7 @@ pub use graph::{
     Assignment, DeadReckoning, Edge, NodeRule, Selection, SelectionConfig, Selector, select_nodes,
     select_nodes_with,
 };
-pub use homing::{Homer, HomingConfig, HomingEvent, NodeHoming, ReverseReplay, homer_for};
+pub use homing::{Homer, HomingConfig, HomingEvent, NodeHoming, ReverseReplay, Sensor, homer_for};
 pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
 pub use memory::{
     MAP_FORMAT_VERSION, Memory, MemoryBuilder, MemoryConfig, ModelsIdentity, Node, PlaceJudge,
