@@ -30,7 +30,7 @@ mod scenes;
 mod topdown;
 mod world;
 
-pub use bvh::{BinaryBvh, Bvh, CastRay, Hit, MAX_LEAF_TRIANGLES, Ray};
+pub use bvh::{BinaryBvh, Bvh, CastRay, FAN_PACKET, Hit, MAX_LEAF_TRIANGLES, Ray};
 pub use detector::{Detector, DetectorConfig, DetectorStats, GroundTruthFrame, clutter_flags};
 pub use episode::{Episode, EpisodeConfig, generate_episode};
 pub use error::{Result, SimError};

@@ -1,7 +1,7 @@
 //! The panoramic RGB-D-semantic renderer: one BVH ray per pixel, flat shading with a fixed sky
 //! light and a headlight, procedural textures, range depth, class and instance ids.
 
-use crate::bvh::{Bvh, CastRay, Ray};
+use crate::bvh::{Bvh, CastRay, FAN_PACKET, Hit, Ray};
 use crate::scene::{Scene, Texture, linear_to_srgb};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -139,10 +139,11 @@ impl<'a, B: CastRay> Renderer<'a, B> {
 
     fn render_impl(&self, pose: &Se2, seed: u64, parallel: bool) -> Frame {
         let (w, h) = (self.config.camera.width, self.config.camera.height);
+        let pairs = h.div_ceil(2);
         let rows: Vec<Vec<Pixel>> = if parallel {
-            (0..h).into_par_iter().map(|v| self.render_row(pose, v, seed)).collect()
+            (0..pairs).into_par_iter().flat_map_iter(|p| self.render_rows(pose, 2 * p, seed)).collect()
         } else {
-            (0..h).map(|v| self.render_row(pose, v, seed)).collect()
+            (0..pairs).flat_map(|p| self.render_rows(pose, 2 * p, seed)).collect()
         };
         let mut frame = Frame {
             width: w,
@@ -161,25 +162,46 @@ impl<'a, B: CastRay> Renderer<'a, B> {
         frame
     }
 
-    /// Row `v` of the panorama; its depth noise comes from its own stream of `seed`.
-    fn render_row(&self, pose: &Se2, v: usize, seed: u64) -> Vec<Pixel> {
-        let w = self.config.camera.width;
+    /// Rows `v` and `v + 1` (if there is one) of the panorama, cast together in tiles of two
+    /// rows by [`FAN_PACKET`]` / 2` columns (neighbouring rays in both directions make the
+    /// coherent packets [`CastRay::cast_fan`] is fastest with); each row's depth noise comes
+    /// from its own stream of `seed`.
+    fn render_rows(&self, pose: &Se2, v: usize, seed: u64) -> Vec<Vec<Pixel>> {
+        let (w, h) = (self.config.camera.width, self.config.camera.height);
+        let rows = (h - v).min(2);
         let origin = Vec3::new(pose.x as f32, self.config.camera_height_m, pose.z as f32);
         let (s, c) = (pose.yaw as f32).sin_cos();
-        let mut rng = Rng::derived(seed, v as u64);
-        self.rays[v * w..(v + 1) * w]
-            .iter()
-            .map(|d| {
-                // Yaw about +Y: x' = x cos + z sin, z' = −x sin + z cos.
-                let dir = Vec3::new(d.x * c + d.z * s, d.y, -d.x * s + d.z * c);
-                self.shade(&Ray { origin, dir }, &mut rng)
+        // Yaw about +Y: x' = x cos + z sin, z' = −x sin + z cos.
+        let turn = |d: &Vec3| Vec3::new(d.x * c + d.z * s, d.y, -d.x * s + d.z * c);
+        // Tile order: for each run of `tile` columns, row v's rays, then row v + 1's.
+        let tile = (FAN_PACKET / 2).max(1);
+        let mut order = Vec::with_capacity(rows * w);
+        for u0 in (0..w).step_by(tile) {
+            for r in 0..rows {
+                order.extend(((v + r) * w + u0..(v + r) * w + (u0 + tile).min(w)).map(|i| (r, i % w)));
+            }
+        }
+        let dirs: Vec<Vec3> = order.iter().map(|&(r, u)| turn(&self.rays[(v + r) * w + u])).collect();
+        let mut hits = vec![None; dirs.len()];
+        self.bvh.cast_fan(origin, &dirs, 1e-4, self.config.far_m, &mut hits);
+        let mut by_pixel = vec![(Vec3::ZERO, None); rows * w];
+        for (&(r, u), (dir, hit)) in order.iter().zip(dirs.into_iter().zip(hits)) {
+            by_pixel[r * w + u] = (dir, hit);
+        }
+        (0..rows)
+            .map(|r| {
+                let mut rng = Rng::derived(seed, (v + r) as u64);
+                by_pixel[r * w..(r + 1) * w]
+                    .iter()
+                    .map(|&(dir, hit)| self.shade(&Ray { origin, dir }, hit, &mut rng))
+                    .collect()
             })
             .collect()
     }
 
-    fn shade(&self, ray: &Ray, rng: &mut Rng) -> Pixel {
+    fn shade(&self, ray: &Ray, hit: Option<Hit>, rng: &mut Rng) -> Pixel {
         let cfg = &self.config;
-        let Some(hit) = self.bvh.cast_ray(ray, 1e-4, cfg.far_m) else {
+        let Some(hit) = hit else {
             return Pixel { rgb: linear_to_srgb(BACKGROUND_LINEAR), depth_m: 0.0, class_id: 0, instance: 0 };
         };
         let t = hit.triangle as usize;

@@ -23,11 +23,12 @@
 //! [`Bvh::cast_brute_force`] is the obvious reference that both are tested against.
 
 mod binary;
+mod packet;
 
 pub use binary::{BinaryBvh, MAX_LEAF_TRIANGLES};
 
 use crate::scene::Scene;
-use glam::{Vec3, Vec3A, Vec4, Vec4Swizzles};
+use glam::{BVec4A, Vec3, Vec3A, Vec4, Vec4Swizzles};
 
 /// A ray: origin and direction (not necessarily unit; hit distances are in units of it).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,12 +56,32 @@ pub struct Hit {
 pub trait CastRay: Sync {
     /// The nearest hit with `t_min < t < t_max`, if any.
     fn cast_ray(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit>;
+
+    /// The nearest hits of rays from `origin` along each of `dirs`, into `hits[k]` for `dirs[k]`
+    /// (a panorama's row); by default one [`CastRay::cast_ray`] each.
+    fn cast_fan(&self, origin: Vec3, dirs: &[Vec3], t_min: f32, t_max: f32, hits: &mut [Option<Hit>]) {
+        for (dir, hit) in dirs.iter().zip(hits) {
+            *hit = self.cast_ray(&Ray { origin, dir: *dir }, t_min, t_max);
+        }
+    }
 }
+
+/// Rays per packet of [`Bvh::cast_fan`]: 4 · [`FAN_GROUPS`].
+pub const FAN_PACKET: usize = 4 * FAN_GROUPS;
+const FAN_GROUPS: usize = 1;
 
 impl CastRay for Bvh {
     #[inline]
     fn cast_ray(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         self.cast(ray, t_min, t_max)
+    }
+
+    /// Packets of [`FAN_PACKET`] neighbouring rays through the binary tree (see
+    /// [`BinaryBvh::cast_packet`]).
+    fn cast_fan(&self, origin: Vec3, dirs: &[Vec3], t_min: f32, t_max: f32, hits: &mut [Option<Hit>]) {
+        for (dirs, hits) in dirs.chunks(FAN_PACKET).zip(hits.chunks_mut(FAN_PACKET)) {
+            self.binary.cast_packet::<FAN_GROUPS>(origin, dirs, t_min, t_max, hits);
+        }
     }
 }
 
@@ -128,6 +149,8 @@ pub struct Bvh {
     /// Scene triangle index of each pack lane; `u32::MAX` for unused lanes.
     original: Vec<[u32; WIDTH]>,
     triangles: usize,
+    /// The binary tree it was collapsed from, which fans of rays walk in packets.
+    binary: BinaryBvh,
 }
 
 /// The ray, splatted to all lanes.
@@ -170,6 +193,7 @@ impl Bvh {
             packs: packer.packs,
             original: packer.original,
             triangles: binary.triangle_count(),
+            binary: binary.clone(),
         }
     }
 
@@ -487,9 +511,20 @@ struct PackHits {
 /// with `t_min < t < t_max`; `None` when no lane hits.
 #[inline(always)]
 fn moller_trumbore_4(ray: &RayLanes, pack: &TrianglePack, t_min: f32, t_max: f32) -> Option<PackHits> {
-    let [ox, oy, oz] = ray.origin;
-    let [dx, dy, dz] = ray.dir;
-    let [v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z] = pack.lanes;
+    let (t, u, v, ok) = moller_trumbore_lanes(ray.origin, ray.dir, pack.lanes);
+    let mask = (ok & t.cmpgt(Vec4::splat(t_min)) & t.cmplt(Vec4::splat(t_max))).bitmask();
+    (mask != 0).then(|| PackHits { t: t.to_array(), u: u.to_array(), v: v.to_array(), mask })
+}
+
+/// [`moller_trumbore`] lane by lane — four triangles against one ray, or one triangle against
+/// four rays, splatting what is shared — with the same operations in the same order, so each
+/// lane's (t, u, v) is bit-identical to the scalar test's: (t, u, v, the lanes that hit at some t).
+/// `origin` and `dir` are x, y, z; `tri` is v0, e1, e2, each x, y, z.
+#[inline(always)]
+fn moller_trumbore_lanes(origin: [Vec4; 3], dir: [Vec4; 3], tri: [Vec4; 9]) -> (Vec4, Vec4, Vec4, BVec4A) {
+    let [ox, oy, oz] = origin;
+    let [dx, dy, dz] = dir;
+    let [v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z] = tri;
     // glam's SSE cross is (a.y b.z − a.z b.y, …) and its dot ((x x' + y y') + z z').
     let (px, py, pz) = (dy * e2z - dz * e2y, dz * e2x - dx * e2z, dx * e2y - dy * e2x);
     let det = (e1x * px + e1y * py) + e1z * pz;
@@ -502,8 +537,7 @@ fn moller_trumbore_4(ray: &RayLanes, pack: &TrianglePack, t_min: f32, t_max: f32
     let v = ((dx * qx + dy * qy) + dz * qz) * inv_det;
     let ok = ok & !v.cmplt(Vec4::ZERO) & !(u + v).cmpgt(Vec4::ONE);
     let t = ((e2x * qx + e2y * qy) + e2z * qz) * inv_det;
-    let mask = (ok & t.cmpgt(Vec4::splat(t_min)) & t.cmplt(Vec4::splat(t_max))).bitmask();
-    (mask != 0).then(|| PackHits { t: t.to_array(), u: u.to_array(), v: v.to_array(), mask })
+    (t, u, v, ok)
 }
 
 /// Möller–Trumbore ray/triangle test, both faces; (t, u, v).

@@ -165,3 +165,123 @@ fn rays_along_box_faces_agree_with_the_binary_traversal() {
     }
     assert!(checked > 10_000);
 }
+
+/// `a` is the binary traversal's hit or, at exactly the same distance, another triangle that the
+/// ray hits there too (the packet may visit equally near leaves in another order).
+fn same_or_tie(bvh: &BinaryBvh, ray: &Ray, a: Option<Hit>, b: Option<Hit>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(a), Some(b)) if a.t.to_bits() == b.t.to_bits() => {
+            a.triangle == b.triangle || {
+                let i = bvh.original.iter().position(|&t| t == a.triangle).unwrap();
+                let (o, d) = (Vec3A::from(ray.origin), Vec3A::from(ray.dir));
+                moller_trumbore(o, d, bvh.v0[i], bvh.e1[i], bvh.e2[i]).map(|h| h.0.to_bits())
+                    == Some(a.t.to_bits())
+            }
+        }
+        _ => false,
+    }
+}
+
+/// Fans of `n` rays from one seeded origin: a coherent bundle (neighbouring directions, as a
+/// panorama's tile) or scattered ones, every 7th along an axis.
+fn random_fans(seed: u64, fans: usize, n: usize) -> Vec<(Vec3, Vec<Vec3>)> {
+    let mut rng = Rng::new(seed);
+    (0..fans)
+        .map(|f| {
+            let origin = Vec3::new(
+                rng.uniform(-6.0, 6.0) as f32,
+                rng.uniform(-1.0, 4.0) as f32,
+                rng.uniform(-6.0, 6.0) as f32,
+            );
+            let centre = Vec3::new(
+                rng.uniform(-1.0, 1.0) as f32,
+                rng.uniform(-1.0, 1.0) as f32,
+                rng.uniform(-1.0, 1.0) as f32,
+            );
+            let spread = if f % 2 == 0 { 0.03 } else { 1.0 };
+            let dirs = (0..n)
+                .map(|k| {
+                    if (f + k) % 7 == 0 {
+                        return [Vec3::X, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_X][k % 4];
+                    }
+                    let jitter = Vec3::new(
+                        rng.uniform(-1.0, 1.0) as f32,
+                        rng.uniform(-1.0, 1.0) as f32,
+                        rng.uniform(-1.0, 1.0) as f32,
+                    );
+                    (centre + spread * jitter).normalize_or(Vec3::Y)
+                })
+                .collect();
+            (origin, dirs)
+        })
+        .collect()
+}
+
+#[test]
+fn seeded_packets_find_every_rays_own_hit() {
+    for seed in 0..4 {
+        let scene = random_scene(seed, 300 + 200 * seed as usize);
+        let binary = BinaryBvh::build(&scene);
+        let mut hits_seen = 0;
+        for n in [1, 3, 4] {
+            for (origin, dirs) in random_fans(300 + seed, 800, n) {
+                for (t_min, t_max) in [(0.0, 100.0), (1e-4, 100.0), (0.5, 3.0)] {
+                    let mut hits = vec![Some(Hit { t: -1.0, triangle: 0, u: 0.0, v: 0.0 }); n];
+                    binary.cast_packet::<1>(origin, &dirs, t_min, t_max, &mut hits);
+                    for (dir, hit) in dirs.iter().zip(&hits) {
+                        let ray = Ray { origin, dir: *dir };
+                        let reference = binary.cast(&ray, t_min, t_max);
+                        assert!(
+                            same_or_tie(&binary, &ray, *hit, reference),
+                            "seed {seed} {ray:?} in ({t_min}, {t_max}): packet {hit:?}, ray {reference:?}"
+                        );
+                        hits_seen += usize::from(hit.is_some());
+                    }
+                }
+            }
+        }
+        assert!(hits_seen > 1000, "too few hits to mean anything: {hits_seen}");
+    }
+}
+
+#[test]
+fn fans_through_the_tree_equal_its_rays_and_an_empty_fan_is_fine() {
+    let scene = random_scene(5, 600);
+    let bvh = Bvh::build(&scene);
+    for (origin, dirs) in random_fans(77, 50, 37) {
+        let mut hits = vec![None; dirs.len()];
+        bvh.cast_fan(origin, &dirs, 1e-4, 100.0, &mut hits);
+        for (dir, hit) in dirs.iter().zip(&hits) {
+            let ray = Ray { origin, dir: *dir };
+            assert!(same_or_tie(&bvh.binary, &ray, *hit, bvh.cast(&ray, 1e-4, 100.0)), "{ray:?}");
+        }
+    }
+    bvh.cast_fan(Vec3::ZERO, &[], 0.0, 1.0, &mut []);
+}
+
+/// Fans of axis-aligned rays from points on box faces: every lane's slab test meets 0 × ∞.
+#[test]
+fn packets_along_box_faces_agree_with_the_binary_traversal() {
+    let scene = crate::scenes::two_rooms(0.9);
+    let binary = BinaryBvh::build(&scene);
+    let dirs = [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z];
+    let mut checked = 0;
+    for i in -2..=14 {
+        for j in -2..=14 {
+            for y in [-0.1f32, 0.0, 0.5, 2.5, 2.6] {
+                let origin = Vec3::new(i as f32 * 0.5, y, j as f32 * 0.25);
+                for fan in [&dirs[..4], &dirs[2..]] {
+                    let mut hits = [None; 4];
+                    binary.cast_packet::<1>(origin, fan, 1e-4, 20.0, &mut hits);
+                    for (dir, hit) in fan.iter().zip(hits) {
+                        let ray = Ray { origin, dir: *dir };
+                        assert!(same_or_tie(&binary, &ray, hit, binary.cast(&ray, 1e-4, 20.0)), "{ray:?}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 10_000);
+}
