@@ -12,7 +12,7 @@ use tlo2m_sim::{BinaryBvh, Frame, RenderConfig, Renderer, World};
 const POSES: usize = 6;
 
 /// Compares `poses` panoramas of `name`; returns the pixels whose surface differs (equal-distance ties).
-fn assert_same_renders(name: &str, poses: usize) -> usize {
+fn assert_same_renders(name: &str, poses: usize, max_ties_per_frame: usize) -> usize {
     let mut ties = 0;
     let world = World::load(name).unwrap();
     let binary = BinaryBvh::build(&world.scene);
@@ -33,7 +33,7 @@ fn assert_same_renders(name: &str, poses: usize) -> usize {
                     || a.rgb[3 * i..3 * i + 3] != b.rgb[3 * i..3 * i + 3]
             })
             .count();
-        assert!(differing <= a.depth_m.len() / 2000, "{name} pose {k}: {differing} pixels differ");
+        assert!(differing <= max_ties_per_frame, "{name} pose {k}: {differing} pixels differ");
         ties += differing;
     }
     ties
@@ -55,7 +55,9 @@ fn packets_render_sh3d_homes_like_the_binary_traversal() {
         return;
     }
     for name in ["sh3d:2BedroomApartment", "sh3d:4BedroomHouse"] {
-        let ties = assert_same_renders(name, 3);
+        // Coincident faces are common in these meshes (`tlo2m perf --scene sh3d:…` counted 7 to
+        // 518 such pixels in 50 panoramas per home, under 0.1 %); allow 1 % of a frame.
+        let ties = assert_same_renders(name, 3, 64 * 256 / 100);
         eprintln!("{name}: {ties} pixels on equal-distance faces picked differently");
     }
 }
