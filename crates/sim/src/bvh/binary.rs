@@ -62,10 +62,8 @@ pub struct BinaryBvh {
     pub(super) bounds: Vec<[Vec4; 2]>,
     /// Per node: (first, count) — see [`Node`].
     pub(super) links: Vec<[u32; 2]>,
-    /// Triangle data in leaf order.
-    pub(super) v0: Vec<Vec3A>,
-    pub(super) e1: Vec<Vec3A>,
-    pub(super) e2: Vec<Vec3A>,
+    /// Triangle data in leaf order: (v0, e1, e2), together so that a test touches one line.
+    pub(super) tris: Vec<[Vec3A; 3]>,
     /// Scene triangle index of each leaf-order triangle.
     pub(super) original: Vec<u32>,
 }
@@ -93,22 +91,20 @@ impl BinaryBvh {
         let n = tris.len();
         build_recursive(&mut tris, 0, n, 0, &mut nodes);
         let original: Vec<u32> = tris.iter().map(|t| t.index).collect();
-        let mut v0 = Vec::with_capacity(n);
-        let mut e1 = Vec::with_capacity(n);
-        let mut e2 = Vec::with_capacity(n);
-        for &t in &original {
-            let [a, b, c] = scene.triangle(t as usize);
-            v0.push(Vec3A::from(a));
-            e1.push(Vec3A::from(b - a));
-            e2.push(Vec3A::from(c - a));
-        }
+        let tris = original
+            .iter()
+            .map(|&t| {
+                let [a, b, c] = scene.triangle(t as usize);
+                [Vec3A::from(a), Vec3A::from(b - a), Vec3A::from(c - a)]
+            })
+            .collect();
         const W: f32 = 1e30;
         let bounds = nodes
             .iter()
             .map(|n| [Vec4::from((Vec3::from(n.min), -W)), Vec4::from((Vec3::from(n.max), W))])
             .collect();
         let links = nodes.iter().map(|n| [n.first, n.count]).collect();
-        Self { bounds, links, v0, e1, e2, original }
+        Self { bounds, links, tris, original }
     }
 
     /// Number of nodes.
@@ -142,7 +138,8 @@ impl BinaryBvh {
             if count > 0 {
                 let first = first as usize;
                 for i in first..first + count as usize {
-                    if let Some((t, u, v)) = moller_trumbore(o3, d3, self.v0[i], self.e1[i], self.e2[i])
+                    let [v0, e1, e2] = self.tris[i];
+                    if let Some((t, u, v)) = moller_trumbore(o3, d3, v0, e1, e2)
                         && t > t_min
                         && t < best_t
                     {

@@ -440,7 +440,7 @@ impl Packer<'_> {
             let mut lanes = [[0f32; WIDTH]; 9];
             let mut original = [u32::MAX; WIDTH];
             for (lane, &i) in group.iter().enumerate() {
-                for (k, v) in [b.v0[i], b.e1[i], b.e2[i]].into_iter().enumerate() {
+                for (k, v) in b.tris[i].into_iter().enumerate() {
                     lanes[3 * k][lane] = v.x;
                     lanes[3 * k + 1][lane] = v.y;
                     lanes[3 * k + 2][lane] = v.z;

@@ -77,7 +77,7 @@ impl<const G: usize> Packet<G> {
     /// Tests leaf-order triangle `i` of `bvh` against the rays of `mask`.
     #[inline(always)]
     fn intersect(&mut self, bvh: &BinaryBvh, i: usize, mask: u32) {
-        let (v0, e1, e2) = (bvh.v0[i], bvh.e1[i], bvh.e2[i]);
+        let [v0, e1, e2] = bvh.tris[i];
         let tri = [v0.x, v0.y, v0.z, e1.x, e1.y, e1.z, e2.x, e2.y, e2.z].map(Vec4::splat);
         let origin = [self.origin.x, self.origin.y, self.origin.z].map(Vec4::splat);
         for g in 0..G {

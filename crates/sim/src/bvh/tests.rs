@@ -175,7 +175,7 @@ fn same_or_tie(bvh: &BinaryBvh, ray: &Ray, a: Option<Hit>, b: Option<Hit>) -> bo
             a.triangle == b.triangle || {
                 let i = bvh.original.iter().position(|&t| t == a.triangle).unwrap();
                 let (o, d) = (Vec3A::from(ray.origin), Vec3A::from(ray.dir));
-                moller_trumbore(o, d, bvh.v0[i], bvh.e1[i], bvh.e2[i]).map(|h| h.0.to_bits())
+                moller_trumbore(o, d, bvh.tris[i][0], bvh.tris[i][1], bvh.tris[i][2]).map(|h| h.0.to_bits())
                     == Some(a.t.to_bits())
             }
         }
