@@ -43,7 +43,7 @@ fn assert_same_renders(name: &str, poses: usize, max_ties_per_frame: usize) -> u
 fn packets_render_houses_like_the_binary_traversal() {
     let ties: usize = ["house:train/0", "house:test/0", "house:train/5"]
         .iter()
-        .map(|n| assert_same_renders(n, POSES))
+        .map(|n| assert_same_renders(n, POSES, 0))
         .sum();
     assert_eq!(ties, 0, "procedural houses have no equal-distance faces in view");
 }
