@@ -55,8 +55,8 @@ fn packets_render_sh3d_homes_like_the_binary_traversal() {
         return;
     }
     for name in ["sh3d:2BedroomApartment", "sh3d:4BedroomHouse"] {
-        // Coincident faces are common in these meshes (`tlo2m perf --scene sh3d:…` counted 7 to
-        // 518 such pixels in 50 panoramas per home, under 0.1 %); allow 1 % of a frame.
+        // Coincident faces are common in these meshes (`tlo2m perf --scene sh3d:…` counted up to
+        // 90 such pixels in 50 panoramas per home, 0.01 %); allow 1 % of a frame.
         let ties = assert_same_renders(name, 3, 64 * 256 / 100);
         eprintln!("{name}: {ties} pixels on equal-distance faces picked differently");
     }
