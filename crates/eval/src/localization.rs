@@ -77,6 +77,9 @@ pub struct PairRecord {
     pub pair: PosePair,
     /// Outcomes per condition.
     pub outcomes: Vec<Outcome>,
+    /// Per detector (oracle, default): the object classes seen in both maps, i.e. whose
+    /// feature planes are non-zero in both — the only class channels the matcher correlates.
+    pub shared_classes: Vec<usize>,
 }
 
 /// Results of one distance bin.
@@ -115,6 +118,20 @@ pub struct ConditionReport {
     pub heading_error_deg: Summary,
     /// By distance between the poses.
     pub bins: Vec<BinReport>,
+    /// Success by the number of object classes seen in both maps (with this condition's
+    /// masks): 0, 1, 2, 3 or more.
+    pub by_shared_classes: Vec<SharedClassesBin>,
+}
+
+/// The pairs of one count of shared classes.
+#[derive(Clone, Debug, Serialize)]
+pub struct SharedClassesBin {
+    /// Classes seen in both maps; the last bin is this many or more.
+    pub shared_classes: usize,
+    /// Pairs in the bin.
+    pub pairs: usize,
+    /// Their success rate.
+    pub success_rate: f64,
 }
 
 /// The whole evaluation.
@@ -176,6 +193,7 @@ pub fn evaluate_localization(
                     let matcher = matcher.as_mut().map_err(|e| err(e.clone()))?;
                     let seed = Rng::derived(config.seed ^ 0x10CA1, (si as u64) << 32 | k as u64).next_u64();
                     let mut outcomes = Vec::with_capacity(CONDITIONS.len());
+                    let mut shared_classes = Vec::with_capacity(2);
                     for observer in [&oracle, &model] {
                         let map_at = |pose, s| -> Result<O2m, EvalError> {
                             let (obs, _) = observer.observe(pose, s);
@@ -187,6 +205,16 @@ pub fn evaluate_localization(
                         for mode in [FeatureMode::Full, FeatureMode::OccupancyOnly] {
                             let r = reference.matching_channels(mode);
                             let q = query.matching_channels(mode);
+                            if mode == FeatureMode::Full {
+                                let seen = |p: &Vec<f32>| p.iter().any(|&x| x != 0.0);
+                                shared_classes.push(
+                                    r.channels[1..]
+                                        .iter()
+                                        .zip(&q.channels[1..])
+                                        .filter(|(a, b)| seen(a) && seen(b))
+                                        .count(),
+                                );
+                            }
                             let m = matcher
                                 .match_maps(&r.channel_slices(), &q.channel_slices(), &r.weights)
                                 .map_err(err)?;
@@ -204,7 +232,7 @@ pub fn evaluate_localization(
                     }
                     let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                     progress(d, total);
-                    Ok(PairRecord { scene: name.clone(), pair: *pair, outcomes })
+                    Ok(PairRecord { scene: name.clone(), pair: *pair, outcomes, shared_classes })
                 },
             )
             .collect();
@@ -265,6 +293,17 @@ fn condition_report(
             }
         })
         .collect();
+    // CONDITIONS lists both feature modes of one detector, then of the other.
+    let detector_index = ci / 2;
+    let by_shared_classes = (0..=SHARED_CLASSES_BINS)
+        .map(|k| {
+            let rs: Vec<&PairRecord> = records
+                .iter()
+                .filter(|r| r.shared_classes[detector_index].min(SHARED_CLASSES_BINS) == k)
+                .collect();
+            SharedClassesBin { shared_classes: k, pairs: rs.len(), success_rate: rate(&rs) }
+        })
+        .collect();
     let (t, h) = errs(&all);
     ConditionReport {
         detector: detector.into(),
@@ -275,8 +314,12 @@ fn condition_report(
         translation_error_m: t,
         heading_error_deg: h,
         bins,
+        by_shared_classes,
     }
 }
+
+/// The last bin of [`ConditionReport::by_shared_classes`]: this many shared classes or more.
+pub const SHARED_CLASSES_BINS: usize = 3;
 
 #[cfg(test)]
 mod tests {
@@ -299,5 +342,20 @@ mod tests {
         // Poses at most 0.5 m apart in a furnished house: the full O2M localises most of them.
         assert!(a.conditions[0].success_rate >= 0.5, "{:?}", a.conditions[0]);
         assert!(evaluate_localization(&[], &config, &|_, _| {}).is_err());
+        // Every pair falls in one bin of shared classes, per condition; a pair whose maps share
+        // no class matches the same with and without the class channels.
+        for c in &a.conditions {
+            assert_eq!(c.by_shared_classes.iter().map(|b| b.pairs).sum::<usize>(), a.records.len());
+        }
+        for r in &a.records {
+            assert_eq!(r.shared_classes.len(), 2);
+            assert!(r.shared_classes.iter().all(|&k| k <= tlo2m_core::ObjectClass::ALL.len()));
+            if r.shared_classes[0] == 0 {
+                assert_eq!(r.outcomes[0].translation_error_m, r.outcomes[1].translation_error_m);
+                assert_eq!(r.outcomes[0].confidence, r.outcomes[1].confidence);
+            }
+        }
+        // Six pairs within 0.5 m in a furnished house see some object in common.
+        assert!(a.records.iter().any(|r| r.shared_classes[0] > 0));
     }
 }

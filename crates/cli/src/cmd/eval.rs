@@ -152,6 +152,22 @@ pub fn run(c: Command) -> Result<()> {
                     .collect();
                 println!("  {:<8} {:<15} {}", c.detector, c.features, bins.join("  "));
             }
+            println!("by object classes seen in both maps (success rate per bin):");
+            for c in &report.conditions {
+                let bins: Vec<String> = c
+                    .by_shared_classes
+                    .iter()
+                    .map(|b| {
+                        let more = if b.shared_classes == tlo2m_eval::localization::SHARED_CLASSES_BINS {
+                            "+"
+                        } else {
+                            ""
+                        };
+                        format!("{}{more}: {:.3} (n={})", b.shared_classes, b.success_rate, b.pairs)
+                    })
+                    .collect();
+                println!("  {:<8} {:<15} {}", c.detector, c.features, bins.join("  "));
+            }
             if let Some(path) = json {
                 write_json(&path, &report)?;
             }
