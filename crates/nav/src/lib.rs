@@ -14,6 +14,67 @@
 //! let path = plan(&grid, &cells, (-0.5, 0.0), (0.5, 0.0), &PlannerConfig::default()).unwrap();
 //! assert!((path.length_m - 1.0).abs() < 0.06);
 //! ```
+//!
+//! On a robot: feed the memory each panorama and the action that followed it on the way out, then
+//! ask the agent for an action each step, handing it a [`Sensor`] it asks for a frame only when it
+//! localises and re-plans (here a synthetic round room stands in for the camera):
+//!
+//! ```
+//! use tlo2m_core::{Action, Equirect};
+//! use tlo2m_nav::{HomingConfig, MemoryBuilder, MemoryConfig, Method, Result, Sensor, homer_for};
+//! use tlo2m_sequence::{CameraInfo, Observation};
+//!
+//! let camera = CameraInfo {
+//!     equirect: Equirect::default(),
+//!     height_m: 0.88,
+//!     depth_units_per_m: 1000.0,
+//!     min_depth_m: 0.1,
+//!     max_depth_m: 10.0,
+//! };
+//! // A panorama in a round room 2.5 m in radius, a class on a quarter of the wall.
+//! let room = || {
+//!     let cam = camera.equirect;
+//!     let mut obs = Observation::blank(cam.width, cam.height);
+//!     for (i, depth) in obs.depth_m.iter_mut().enumerate() {
+//!         let d = cam.ray_at_pixel(i % cam.width, i / cam.width);
+//!         let (wall, floor) = (2.5 / d.x.hypot(d.z), if d.y < 0.0 { 0.88 / -d.y } else { f32::INFINITY });
+//!         *depth = wall.min(floor);
+//!         obs.semantic[i] = u8::from(wall < floor && i % cam.width < cam.width / 4);
+//!     }
+//!     obs
+//! };
+//!
+//! // The way out: each observation, then the action commanded after it and its bumper.
+//! let mut builder = MemoryBuilder::new(Method::DistanceOnly, MemoryConfig::default(), camera, None)?;
+//! for action in [Action::MoveForward, Action::MoveForward, Action::TurnLeft, Action::MoveForward] {
+//!     builder.observe(&room())?;
+//!     builder.moved(action, false);
+//! }
+//! builder.observe(&room())?;
+//! let memory = builder.finish()?;
+//!
+//! /// The robot's camera: grabs a frame only when the agent looks.
+//! struct Camera { frame: Observation, grabbed: usize }
+//! impl Sensor for Camera {
+//!     fn observe(&mut self) -> Result<&Observation> {
+//!         self.grabbed += 1; // trigger the camera, wait for the frame, fill its masks
+//!         Ok(&self.frame)
+//!     }
+//! }
+//! let mut sensor = Camera { frame: room(), grabbed: 0 };
+//! let mut homer = homer_for(&memory, &HomingConfig::default())?;
+//! let mut steps = 0;
+//! loop {
+//!     let action = homer.act_with(&mut sensor, false)?; // false: the bumper did not fire
+//!     steps += 1;
+//!     if action == Action::Stop {
+//!         break;
+//!     }
+//!     // … send `action` to the base …
+//! }
+//! assert!(sensor.grabbed >= 1 && sensor.grabbed <= steps);
+//! # Ok::<(), tlo2m_nav::NavError>(())
+//! ```
 #![deny(missing_docs)]
 
 pub mod envelope;
