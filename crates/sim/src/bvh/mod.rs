@@ -66,8 +66,9 @@ pub trait CastRay: Sync {
     }
 }
 
-/// Rays per packet of [`Bvh::cast_fan`]: 4 · [`FAN_GROUPS`].
+/// Rays per packet of [`Bvh::cast_fan`] (a 2 × 2 tile of the renderer): one SSE register.
 pub const FAN_PACKET: usize = 4 * FAN_GROUPS;
+/// SSE groups of four rays per packet (packets of 8 and 16 rays measured no faster).
 const FAN_GROUPS: usize = 1;
 
 impl CastRay for Bvh {

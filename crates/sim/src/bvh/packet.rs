@@ -48,11 +48,10 @@ impl<const G: usize> Packet<G> {
         let (lo, hi) = (b[0] - Vec4::from((self.origin, 0.0)), b[1] - Vec4::from((self.origin, 0.0)));
         let mut passed = 0;
         let mut entry = [Vec4::ZERO; G];
-        for g in 0..G {
+        for (g, (entry, inv)) in entry.iter_mut().zip(&self.inv).enumerate() {
             if (mask >> (LANES * g)) & 0xF == 0 {
                 continue;
             }
-            let inv = &self.inv[g];
             let (lo_x, hi_x) = (Vec4::splat(lo.x) * inv[0], Vec4::splat(hi.x) * inv[0]);
             let (lo_y, hi_y) = (Vec4::splat(lo.y) * inv[1], Vec4::splat(hi.y) * inv[1]);
             let (lo_z, hi_z) = (Vec4::splat(lo.z) * inv[2], Vec4::splat(hi.z) * inv[2]);
@@ -69,7 +68,7 @@ impl<const G: usize> Packet<G> {
                 .min(lo_y.max(hi_y).min(Vec4::splat(W_LANE)))
                 .min(self.best_t[g]);
             passed |= enter.cmple(exit).bitmask() << (LANES * g);
-            entry[g] = enter;
+            *entry = enter;
         }
         (passed & mask, entry)
     }
@@ -111,8 +110,10 @@ fn lane_mask(bits: u32) -> BVec4A {
 
 impl BinaryBvh {
     /// The nearest hits with `t_min < t < t_max` of rays from `origin` along each of `dirs` (at
-    /// most `4·G` of them), into `hits[k]` for `dirs[k]`; per ray what [`BinaryBvh::cast`] finds
-    /// (see the [module docs](self) on ties).
+    /// most `4·G` of them), into `hits[k]` for `dirs[k]`; per ray the nearest `t` that
+    /// [`BinaryBvh::cast`] finds, bit for bit. Between two faces at exactly that distance the
+    /// packet may pick the other one: it visits a node's children in the order most of its rays
+    /// would, not necessarily in each ray's own.
     pub fn cast_packet<const G: usize>(
         &self,
         origin: Vec3,
