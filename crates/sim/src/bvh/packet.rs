@@ -114,6 +114,9 @@ impl BinaryBvh {
     /// [`BinaryBvh::cast`] finds, bit for bit. Between two faces at exactly that distance the
     /// packet may pick the other one: it visits a node's children in the order most of its rays
     /// would, not necessarily in each ray's own.
+    ///
+    /// # Panics
+    /// If `dirs` holds more than `4·G` rays, `hits` fewer than `dirs`, or `4·G` exceeds 32.
     pub fn cast_packet<const G: usize>(
         &self,
         origin: Vec3,
