@@ -28,25 +28,23 @@ fn random_scene(seed: u64, n: usize) -> Scene {
     b.build().unwrap()
 }
 
+/// A point drawn uniformly in the box of per-axis ranges `(lo, hi)`, x then y then z.
+fn random_point(rng: &mut Rng, ranges: [(f64, f64); 3]) -> Vec3 {
+    let [x, y, z] = ranges.map(|(lo, hi)| rng.uniform(lo, hi) as f32);
+    Vec3::new(x, y, z)
+}
+
 /// Seeded rays through the scene's volume; every 10th is axis-aligned, as zero direction
 /// components stress the slab test.
 fn random_rays(seed: u64, n: usize) -> Vec<Ray> {
     let mut rng = Rng::new(seed);
     (0..n)
         .map(|k| {
-            let origin = Vec3::new(
-                rng.uniform(-6.0, 6.0) as f32,
-                rng.uniform(-1.0, 4.0) as f32,
-                rng.uniform(-6.0, 6.0) as f32,
-            );
+            let origin = random_point(&mut rng, [(-6.0, 6.0), (-1.0, 4.0), (-6.0, 6.0)]);
             let dir = if k % 10 == 0 {
                 [Vec3::X, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_X][k / 10 % 4]
             } else {
-                let target = Vec3::new(
-                    rng.uniform(-5.0, 5.0) as f32,
-                    rng.uniform(0.0, 3.0) as f32,
-                    rng.uniform(-5.0, 5.0) as f32,
-                );
+                let target = random_point(&mut rng, [(-5.0, 5.0), (0.0, 3.0), (-5.0, 5.0)]);
                 (target - origin).normalize()
             };
             Ray { origin, dir }
@@ -189,27 +187,15 @@ fn random_fans(seed: u64, fans: usize, n: usize) -> Vec<(Vec3, Vec<Vec3>)> {
     let mut rng = Rng::new(seed);
     (0..fans)
         .map(|f| {
-            let origin = Vec3::new(
-                rng.uniform(-6.0, 6.0) as f32,
-                rng.uniform(-1.0, 4.0) as f32,
-                rng.uniform(-6.0, 6.0) as f32,
-            );
-            let centre = Vec3::new(
-                rng.uniform(-1.0, 1.0) as f32,
-                rng.uniform(-1.0, 1.0) as f32,
-                rng.uniform(-1.0, 1.0) as f32,
-            );
+            let origin = random_point(&mut rng, [(-6.0, 6.0), (-1.0, 4.0), (-6.0, 6.0)]);
+            let centre = random_point(&mut rng, [(-1.0, 1.0), (-1.0, 1.0), (-1.0, 1.0)]);
             let spread = if f % 2 == 0 { 0.03 } else { 1.0 };
             let dirs = (0..n)
                 .map(|k| {
                     if (f + k) % 7 == 0 {
                         return [Vec3::X, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_X][k % 4];
                     }
-                    let jitter = Vec3::new(
-                        rng.uniform(-1.0, 1.0) as f32,
-                        rng.uniform(-1.0, 1.0) as f32,
-                        rng.uniform(-1.0, 1.0) as f32,
-                    );
+                    let jitter = random_point(&mut rng, [(-1.0, 1.0), (-1.0, 1.0), (-1.0, 1.0)]);
                     (centre + spread * jitter).normalize_or(Vec3::Y)
                 })
                 .collect();
