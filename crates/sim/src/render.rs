@@ -178,7 +178,7 @@ impl<'a, B: CastRay> Renderer<'a, B> {
         let mut order = Vec::with_capacity(rows * w);
         for u0 in (0..w).step_by(tile) {
             for r in 0..rows {
-                order.extend(((v + r) * w + u0..(v + r) * w + (u0 + tile).min(w)).map(|i| (r, i % w)));
+                order.extend((u0..(u0 + tile).min(w)).map(|u| (r, u)));
             }
         }
         let dirs: Vec<Vec3> = order.iter().map(|&(r, u)| turn(&self.rays[(v + r) * w + u])).collect();
