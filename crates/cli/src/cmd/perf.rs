@@ -68,6 +68,10 @@ struct Report {
     render_pixels_differing_from_binary_bvh: usize,
     matches_per_s_1_thread_prepared: f64,
     matches_per_s_1_thread_from_scratch: f64,
+    /// Channels (occupancy included) non-empty in both maps of the timed matches, mean and most:
+    /// the matcher correlates only these, so they set a match's cost.
+    match_shared_channels_mean: f64,
+    match_shared_channels_max: usize,
     /// The `.tlo2m` file of the homing episode timed in `homing_agent_step`.
     tlo2m_map: MapSize,
 }
@@ -364,13 +368,23 @@ pub fn run(a: Args) -> Result<()> {
         o2m_times.push(ms);
         maps.push(m?);
     }
-    // One full match (36 rotations, every translation, refinement) between maps of nearby poses.
+    // One full match (36 rotations, every translation, refinement) between the maps of
+    // consecutive seeded poses.
     let mut matcher = Matcher::new(o2m_config.grid, MatchConfig::default())?;
     let feats: Vec<_> = maps.iter().map(|m| m.matching_channels(FeatureMode::Full)).collect();
     let mut scratch_times = Vec::new();
     let mut prepared_times = Vec::new();
+    let mut shared_channels = Vec::new();
     for pair in feats.windows(2) {
         let (r, q) = (pair[0].channel_slices(), pair[1].channel_slices());
+        let non_empty = |plane: &[f32]| plane.iter().any(|&v| v != 0.0);
+        shared_channels.push(
+            r.iter()
+                .zip(&q)
+                .zip(&pair[0].weights)
+                .filter(|((a, b), w)| **w != 0.0 && non_empty(a) && non_empty(b))
+                .count(),
+        );
         scratch_times.push(time(|| matcher.match_maps(&r, &q, &pair[0].weights)).1);
         let prepared = matcher.prepare(&r, &pair[0].weights)?;
         prepared_times.push(time(|| matcher.match_prepared(&q, &prepared)).1);
@@ -472,6 +486,9 @@ pub fn run(a: Args) -> Result<()> {
         render_rays_per_s_1_thread: rays / (render_med / 1e3),
         render_speedup_over_binary_bvh: reference_med / render_med,
         render_pixels_differing_from_binary_bvh: differing,
+        match_shared_channels_mean: shared_channels.iter().sum::<usize>() as f64
+            / shared_channels.len().max(1) as f64,
+        match_shared_channels_max: shared_channels.iter().copied().max().unwrap_or(0),
         matches_per_s_1_thread_prepared: 1e3 / pm,
         matches_per_s_1_thread_from_scratch: 1e3 / sm,
     };
