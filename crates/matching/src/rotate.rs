@@ -205,7 +205,9 @@ pub(crate) fn rotate_padded<'a>(
         let gaz = &mut geometry.az[ulo..uhi];
         let pw32 = pw as u32;
         for (k, ((i, ax), az)) in idx.iter_mut().zip(gax.iter_mut()).zip(gaz.iter_mut()).enumerate() {
-            let col = (ulo + k) as f32;
+            // Columns are far below 2³¹ (see `floor_magic`), so the i32 conversion is exact; it is
+            // one vector instruction, where usize → f32 is a branchy sequence on x86-64.
+            let col = (ulo + k) as i32 as f32;
             let (gx, gz) = (gx0 + col * dx, gz0 + col * dz);
             let ((x, xf), (z, zf)) = (floor_magic(gx), floor_magic(gz));
             *ax = gx - xf;
@@ -290,9 +292,12 @@ fn column_span(a: f64, inv_d: f64, low: f64, high: f64, cols: usize) -> (usize, 
     let (t0, t1) = ((low - a) * inv_d, (high - a) * inv_d);
     let (t0, t1) = (t0.min(t1), t0.max(t1));
     // Truncation (`floor` is a libm call on baseline x86-64) and the rounding of the reciprocal
-    // are within a column of the exact bounds, so widen by one more column; the casts saturate.
-    let lo = ((t0 - 2.0) as usize).min(cols);
-    let hi = ((t1 + 3.0) as usize).min(cols);
+    // are within a column of the exact bounds, so widen by one more column. The casts saturate
+    // (NaN to 0), so clamping an i64 gives what a usize cast and `min` would, with a cheaper
+    // conversion.
+    let cols_i = cols as i64;
+    let lo = ((t0 - 2.0) as i64).clamp(0, cols_i) as usize;
+    let hi = ((t1 + 3.0) as i64).clamp(0, cols_i) as usize;
     if hi <= lo { (0, 0) } else { (lo, hi) }
 }
 
