@@ -214,7 +214,12 @@ impl<'a, B: CastRay> Renderer<'a, B> {
         let material = &scene.materials[scene.triangle_material[t] as usize];
         let albedo = texture_color(material.color, &material.texture, p, n);
         let light = AMBIENT + SKY * n.dot(self.light_dir).max(0.0) + HEADLIGHT * (-n.dot(ray.dir)).max(0.0);
-        let rgb = albedo.map(|x| self.srgb.encode(x * light));
+        // Written out: `albedo.map(..)` compiled to a loop of several times the instructions.
+        let rgb = [
+            self.srgb.encode(albedo[0] * light),
+            self.srgb.encode(albedo[1] * light),
+            self.srgb.encode(albedo[2] * light),
+        ];
         let mut depth = hit.t;
         if cfg.depth_noise_rel > 0.0 {
             depth *= 1.0 + cfg.depth_noise_rel * rng.standard_normal() as f32;
