@@ -1,11 +1,15 @@
 //! Matching benchmarks: the FFT matcher on 15-channel 128² maps (realistic sparsity and the
 //! all-channels worst case), prepared and from scratch, beside the direct reference on a small
-//! size. Run with `cargo bench -p tlo2m-matching`.
+//! size, and the bare rustfft transforms that one real 128² 2-D FFT cannot do without (the floor
+//! of a match's cost). Run with `cargo bench -p tlo2m-matching`.
 
 // A benchmark with bad fixed inputs should stop loudly.
 #![allow(clippy::panic)]
 
 use divan::Bencher;
+use realfft::RealFftPlanner;
+use rustfft::FftPlanner;
+use rustfft::num_complex::Complex;
 use tlo2m_core::{LocalGrid, Rng};
 use tlo2m_matching::{MatchConfig, Matcher, PreparedMap, correlate_direct};
 
@@ -130,4 +134,47 @@ fn match_maps_small(bencher: Bencher) {
     let mut matcher = Matcher::new(grid, config).unwrap_or_else(|e| panic!("{e}"));
     let (reference, query) = (refs(&a), refs(&b));
     bencher.bench_local(|| matcher.match_maps(divan::black_box(&reference), &query, &weights));
+}
+
+/// The transforms alone of one real 128² 2-D FFT as the matcher lays it out: the 64 complex
+/// 128-point row transforms that carry two real rows each, then the 65 column transforms of the
+/// half spectrum, each batch in one rustfft call on data that stays in L1 — without the packing,
+/// the separation of row pairs and the transposed writes around them. A match of `n` such
+/// transforms (86 from scratch and 41 prepared for the realistic maps, 186 and 51 for the worst
+/// case; see the README) takes at least `n` times this.
+// Batches of 20 calls a sample: one call is short enough for the timer's overhead to show.
+#[divan::bench(sample_size = 20)]
+fn rustfft_floor_packed_rows(bencher: Bencher) {
+    let mut planner = FftPlanner::<f32>::new();
+    let fft = planner.plan_fft_forward(SIZE);
+    let mut rows = vec![Complex::new(0.5f32, 0.25); SIZE / 2 * SIZE];
+    let mut cols = vec![Complex::new(0.5f32, 0.25); (SIZE / 2 + 1) * SIZE];
+    let mut scratch = vec![Complex::new(0.0f32, 0.0); fft.get_inplace_scratch_len()];
+    bencher.bench_local(|| {
+        fft.process_with_scratch(divan::black_box(&mut rows), &mut scratch);
+        fft.process_with_scratch(divan::black_box(&mut cols), &mut scratch);
+    });
+}
+
+/// [`rustfft_floor_packed_rows`] with the other layout: each of the 128 real rows through
+/// realfft's real-to-complex transform (a 64-point complex FFT and a twiddle pass), then the
+/// same 65 column transforms.
+#[divan::bench(sample_size = 20)]
+fn rustfft_floor_real_rows(bencher: Bencher) {
+    let mut real = RealFftPlanner::<f32>::new();
+    let r2c = real.plan_fft_forward(SIZE);
+    let mut planner = FftPlanner::<f32>::new();
+    let fft = planner.plan_fft_forward(SIZE);
+    let mut input = vec![0.5f32; SIZE * SIZE];
+    let mut spectrum = vec![Complex::new(0.0f32, 0.0); (SIZE / 2 + 1) * SIZE];
+    let mut cols = vec![Complex::new(0.5f32, 0.25); (SIZE / 2 + 1) * SIZE];
+    let mut row_scratch = r2c.make_scratch_vec();
+    let mut scratch = vec![Complex::new(0.0f32, 0.0); fft.get_inplace_scratch_len()];
+    bencher.bench_local(|| {
+        for (row, out) in input.chunks_exact_mut(SIZE).zip(spectrum.chunks_exact_mut(SIZE / 2 + 1)) {
+            r2c.process_with_scratch(divan::black_box(row), out, &mut row_scratch)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        fft.process_with_scratch(divan::black_box(&mut cols), &mut scratch);
+    });
 }
