@@ -11,7 +11,7 @@ use realfft::RealFftPlanner;
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
 use tlo2m_core::{LocalGrid, Rng};
-use tlo2m_matching::{MatchConfig, Matcher, PreparedMap, correlate_direct};
+use tlo2m_matching::{FftFloor, MatchConfig, Matcher, PreparedMap, correlate_direct};
 
 /// Cells per side of the benchmarked maps (the protocol's node maps).
 const SIZE: usize = 128;
@@ -136,38 +136,31 @@ fn match_maps_small(bencher: Bencher) {
     bencher.bench_local(|| matcher.match_maps(divan::black_box(&reference), &query, &weights));
 }
 
-/// The transforms alone of one real 128² 2-D FFT as the matcher lays it out: the 64 complex
-/// 128-point row transforms that carry two real rows each, then the 65 column transforms of the
-/// half spectrum, each batch in one rustfft call on data that stays in L1 — without the packing,
-/// the separation of row pairs and the transposed writes around them. A match of `n` such
-/// transforms (86 from scratch and 41 prepared for the realistic maps, 186 and 51 for the worst
-/// case; see the README) takes at least `n` times this.
+/// The transforms alone of one real 128² 2-D FFT as the matcher lays it out ([`FftFloor`]: the
+/// 64 complex 128-point row transforms that carry two real rows each, then the 65 column
+/// transforms of the half spectrum, each batch in one rustfft call on data that stays in cache).
+/// A match of `n` such transforms ([`Matcher::transforms`]: 86 from scratch and 41 prepared for
+/// the realistic maps, 186 and 51 for the worst case, before the refinement's) takes at least `n`
+/// times this.
 // Batches of 20 calls a sample: one call is short enough for the timer's overhead to show.
 #[divan::bench(sample_size = 20)]
 fn rustfft_floor_packed_rows(bencher: Bencher) {
-    let mut planner = FftPlanner::<f32>::new();
-    let fft = planner.plan_fft_forward(SIZE);
-    let mut rows = vec![Complex::new(0.5f32, 0.25); SIZE / 2 * SIZE];
-    let mut cols = vec![Complex::new(0.5f32, 0.25); (SIZE / 2 + 1) * SIZE];
-    let mut scratch = vec![Complex::new(0.0f32, 0.0); fft.get_inplace_scratch_len()];
-    bencher.bench_local(|| {
-        fft.process_with_scratch(divan::black_box(&mut rows), &mut scratch);
-        fft.process_with_scratch(divan::black_box(&mut cols), &mut scratch);
-    });
+    let mut floor = FftFloor::new(LocalGrid::new(SIZE, SIZE, CELL_M), &MatchConfig::default());
+    bencher.bench_local(|| floor.run());
 }
 
 /// [`rustfft_floor_packed_rows`] with the other layout: each of the 128 real rows through
 /// realfft's real-to-complex transform (a 64-point complex FFT and a twiddle pass), then the
-/// same 65 column transforms.
+/// same 65 column transforms; on zeros, as [`FftFloor`].
 #[divan::bench(sample_size = 20)]
 fn rustfft_floor_real_rows(bencher: Bencher) {
     let mut real = RealFftPlanner::<f32>::new();
     let r2c = real.plan_fft_forward(SIZE);
     let mut planner = FftPlanner::<f32>::new();
     let fft = planner.plan_fft_forward(SIZE);
-    let mut input = vec![0.5f32; SIZE * SIZE];
+    let mut input = vec![0.0f32; SIZE * SIZE];
     let mut spectrum = vec![Complex::new(0.0f32, 0.0); (SIZE / 2 + 1) * SIZE];
-    let mut cols = vec![Complex::new(0.5f32, 0.25); (SIZE / 2 + 1) * SIZE];
+    let mut cols = vec![Complex::new(0.0f32, 0.0); (SIZE / 2 + 1) * SIZE];
     let mut row_scratch = r2c.make_scratch_vec();
     let mut scratch = vec![Complex::new(0.0f32, 0.0); fft.get_inplace_scratch_len()];
     bencher.bench_local(|| {

@@ -36,6 +36,8 @@ pub(crate) struct Fft2 {
     /// Which row pairs of the last forward transform were packed (non-zero).
     live: Vec<bool>,
     scratch: Vec<Complex<f32>>,
+    /// 2-D transforms done (forward and inverse), for [`crate::Matcher::transforms`].
+    transforms: u64,
 }
 
 impl Fft2 {
@@ -64,7 +66,13 @@ impl Fft2 {
             rows: vec![ZERO; pairs * nx],
             live: vec![false; pairs],
             scratch: vec![ZERO; scratch_len],
+            transforms: 0,
         }
+    }
+
+    /// 2-D transforms done so far, forward and inverse.
+    pub(crate) fn transforms(&self) -> u64 {
+        self.transforms
     }
 
     /// Number of complex values of a spectrum, `(nx/2 + 1) · nz`.
@@ -87,6 +95,7 @@ impl Fft2 {
         if width > nx || height > nz || plane.len() < width * height || out.len() < kx * nz {
             return Err(MatchError::Internal { reason: "fft size mismatch".into() });
         }
+        self.transforms += 1;
         let span = |r: usize| -> (usize, usize) {
             if r >= height {
                 return (0, 0);
@@ -221,6 +230,7 @@ impl Fft2 {
         if spectrum.len() < kx * nz || out.len() < nx * nz {
             return Err(MatchError::Internal { reason: "fft size mismatch".into() });
         }
+        self.transforms += 1;
         let spectrum = &mut spectrum[..kx * nz];
         self.col_inv.process_with_scratch(spectrum, &mut self.scratch);
         let pairs = nz.div_ceil(2);
@@ -321,6 +331,48 @@ impl Fft2 {
             }
         }
         Ok(())
+    }
+}
+
+/// The bare rustfft transforms of one real 2-D FFT of a [`crate::Matcher`]'s size, laid out as
+/// the matcher lays them out: the complex row transforms that carry two real rows each, then the
+/// column transforms of the half spectrum, each batch one rustfft call on data that stays in
+/// cache, with none of the packing, separating and transposing around them. A match that does
+/// `n` 2-D transforms ([`crate::Matcher::transforms`]) takes at least `n` times [`FftFloor::run`]
+/// on the same host: the floor that `tlo2m perf` and the matching bench report a match against.
+///
+/// The buffers hold zeros, so that repeated runs in place stay finite; on x86-64 and AArch64 the
+/// transforms' speed does not depend on the values (no subnormals arise).
+pub struct FftFloor {
+    rows: Vec<Complex<f32>>,
+    cols: Vec<Complex<f32>>,
+    row_fft: Arc<dyn Fft<f32>>,
+    col_fft: Arc<dyn Fft<f32>>,
+    scratch: Vec<Complex<f32>>,
+}
+
+impl FftFloor {
+    /// The floor of a matcher on `grid` with `config` (its FFT size: the grid plus
+    /// [`crate::MatchConfig::pad_cells`] on each axis).
+    pub fn new(grid: tlo2m_core::LocalGrid, config: &crate::MatchConfig) -> Self {
+        let (nx, nz) = (grid.width + config.pad_cells, grid.height + config.pad_cells);
+        let mut planner = FftPlanner::<f32>::new();
+        let row_fft = planner.plan_fft_forward(nx.max(1));
+        let col_fft = planner.plan_fft_forward(nz.max(1));
+        let scratch_len = row_fft.get_inplace_scratch_len().max(col_fft.get_inplace_scratch_len());
+        Self {
+            rows: vec![ZERO; nz.div_ceil(2) * nx],
+            cols: vec![ZERO; (nx / 2 + 1) * nz],
+            row_fft,
+            col_fft,
+            scratch: vec![ZERO; scratch_len],
+        }
+    }
+
+    /// One real 2-D transform's row and column transforms.
+    pub fn run(&mut self) {
+        self.row_fft.process_with_scratch(&mut self.rows, &mut self.scratch);
+        self.col_fft.process_with_scratch(&mut self.cols, &mut self.scratch);
     }
 }
 

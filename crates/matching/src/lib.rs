@@ -7,8 +7,8 @@
 //! [`PreparedMap`] (a reference map's rotation-stack spectra, computed once and matched against
 //! many queries), [`BatchScorer`] (peak scores only, one map against many: eq. 1's dataset),
 //! [`MatchResult`], [`ScoreVolume`] (all scores, for softmaxes such as the
-//! paper's eq. 1), [`correlate_direct`] (the slow reference) and [`rotate_plane`] (the resampler
-//! both use).
+//! paper's eq. 1), [`correlate_direct`] (the slow reference), [`rotate_plane`] (the resampler
+//! both use) and [`FftFloor`] (the bare transforms a match's cost is measured against).
 //!
 //! # Inputs
 //! A map is `&[&[f32]]`: C channel planes on a [`tlo2m_core::LocalGrid`], row-major
@@ -72,6 +72,7 @@ pub use config::{
 };
 pub use direct::correlate_direct;
 pub use error::MatchError;
+pub use fft2::FftFloor;
 pub use matcher::{MatchResult, Matcher, PreparedMap};
 pub use rotate::rotate_plane;
 pub use volume::ScoreVolume;

@@ -256,6 +256,15 @@ impl Matcher {
         })
     }
 
+    /// Real 2-D FFTs this matcher has done since it was made, forward and inverse, the
+    /// refinement's and [`Matcher::prepare`]'s included: the difference across a call is what
+    /// the call did. A match of `R` rotations (a multiple of 4, on a square grid) that correlates
+    /// `C` channels does `R/4 · C` (the reference's base rotations; none when prepared) + `C`
+    /// (the query) + `R` (one inverse per rotation), and the refinement may add some.
+    pub fn transforms(&self) -> u64 {
+        self.fft.transforms()
+    }
+
     /// The grid this matcher works on.
     pub fn grid(&self) -> LocalGrid {
         self.grid

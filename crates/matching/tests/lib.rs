@@ -11,4 +11,5 @@ mod confidence;
 mod errors;
 mod oracle;
 mod recovery;
+mod transforms;
 mod weights;

@@ -6,13 +6,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 use tlo2m_core::{Rng, Se2};
 use tlo2m_mapping::{FeatureMode, O2m, O2mConfig, PanoramaView};
-use tlo2m_matching::{MatchConfig, Matcher};
+use tlo2m_matching::{FftFloor, MatchConfig, Matcher};
 use tlo2m_sim::{BinaryBvh, Bvh, Frame, NavGrid, NavGridConfig, RenderConfig, Renderer, load_scene};
 
 /// Time the kernels: BVH build, one 64 × 256 panorama render on one thread and rays per second
 /// (also through the binary BVH traversal it replaced, interleaved pose by pose, with the ratio),
 /// the navigability grid, the O2M of one panorama, and one full map match (prepared and from
-/// scratch) with matches per second, φ and ψ per panorama and one eq. 1 pair score, and the
+/// scratch) with matches per second and over the floor of its FFTs, φ and ψ per panorama and one eq. 1 pair score, and the
 /// homing agent's compute per step with the map file's bytes per node (one `tlo2m` episode);
 /// medians over repeated runs on `house:test/0`.
 ///
@@ -68,6 +68,14 @@ struct Report {
     render_pixels_differing_from_binary_bvh: usize,
     matches_per_s_1_thread_prepared: f64,
     matches_per_s_1_thread_from_scratch: f64,
+    /// Real 2-D FFTs of one timed match (`Matcher::transforms`), median over the pairs.
+    match_transforms_prepared_median: f64,
+    match_transforms_from_scratch_median: f64,
+    /// Median match time over its floor (median transforms × `fft2d_floor`'s median): how far
+    /// above the transforms it cannot do without a match runs, a figure that moves less between
+    /// hosts than the times do.
+    match_prepared_over_floor: f64,
+    match_from_scratch_over_floor: f64,
     /// Channels (occupancy included) non-empty in both maps of the timed matches, mean and most:
     /// the matcher correlates only these, so they set a match's cost.
     match_shared_channels_mean: f64,
@@ -97,6 +105,9 @@ struct Machine {
     logical_cores: usize,
     rayon_threads: usize,
 }
+
+/// Runs of [`FftFloor::run`] timed by `tlo2m perf`.
+const FLOOR_RUNS: usize = 200;
 
 fn median_min(mut xs: Vec<f64>) -> (f64, f64) {
     xs.sort_by(f64::total_cmp);
@@ -374,6 +385,7 @@ pub fn run(a: Args) -> Result<()> {
     let feats: Vec<_> = maps.iter().map(|m| m.matching_channels(FeatureMode::Full)).collect();
     let mut scratch_times = Vec::new();
     let mut prepared_times = Vec::new();
+    let (mut scratch_transforms, mut prepared_transforms) = (Vec::new(), Vec::new());
     let mut shared_channels = Vec::new();
     for pair in feats.windows(2) {
         let (r, q) = (pair[0].channel_slices(), pair[1].channel_slices());
@@ -385,15 +397,27 @@ pub fn run(a: Args) -> Result<()> {
                 .filter(|((a, b), w)| **w != 0.0 && non_empty(a) && non_empty(b))
                 .count(),
         );
+        let before = matcher.transforms();
         scratch_times.push(time(|| matcher.match_maps(&r, &q, &pair[0].weights)).1);
+        scratch_transforms.push((matcher.transforms() - before) as f64);
         let prepared = matcher.prepare(&r, &pair[0].weights)?;
+        let before = matcher.transforms();
         prepared_times.push(time(|| matcher.match_prepared(&q, &prepared)).1);
+        prepared_transforms.push((matcher.transforms() - before) as f64);
     }
+    // The floor under those: the bare rustfft transforms of one real 2-D FFT of the matcher's
+    // size, times the transforms a match did.
+    let mut floor = FftFloor::new(o2m_config.grid, &MatchConfig::default());
+    floor.run();
+    let floor_times: Vec<f64> = (0..FLOOR_RUNS).map(|_| time(|| floor.run()).1).collect();
     let learned = learned_kernels(&a, &frames)?;
     let (homing, map_size) = homing_kernels(&a)?;
     let (om, omin) = median_min(o2m_times);
     let (sm, smin) = median_min(scratch_times);
     let (pm, pmin) = median_min(prepared_times);
+    let (fm, fmin) = median_min(floor_times);
+    let (st, _) = median_min(scratch_transforms);
+    let (pt, _) = median_min(prepared_transforms);
     let (bm, bmin) = median_min(builds);
     let (nm, nmin) = median_min(navs);
     let report = Report {
@@ -468,6 +492,18 @@ pub fn run(a: Args) -> Result<()> {
                 note: "36 rotations, all translations, refinement; both maps 15 channels 128 × 128".into(),
             },
             Kernel {
+                name: "fft2d_floor",
+                median_ms: fm,
+                min_ms: fmin,
+                runs: FLOOR_RUNS,
+                threads: 1,
+                mean_ms: None,
+                max_ms: None,
+                note: "the bare rustfft transforms of one real 2-D FFT of the matcher's size (FftFloor): a \
+                       match takes at least its transforms times this"
+                    .into(),
+            },
+            Kernel {
                 name: "nav_grid_build",
                 median_ms: nm,
                 min_ms: nmin,
@@ -491,6 +527,10 @@ pub fn run(a: Args) -> Result<()> {
         match_shared_channels_max: shared_channels.iter().copied().max().unwrap_or(0),
         matches_per_s_1_thread_prepared: 1e3 / pm,
         matches_per_s_1_thread_from_scratch: 1e3 / sm,
+        match_transforms_prepared_median: pt,
+        match_transforms_from_scratch_median: st,
+        match_prepared_over_floor: pm / (pt * fm),
+        match_from_scratch_over_floor: sm / (st * fm),
     };
     let text = serde_json::to_string_pretty(&report)?;
     println!("{text}");
