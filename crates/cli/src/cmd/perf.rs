@@ -10,7 +10,8 @@ use tlo2m_matching::{FftFloor, MatchConfig, Matcher};
 use tlo2m_sim::{BinaryBvh, Bvh, Frame, NavGrid, NavGridConfig, RenderConfig, Renderer, load_scene};
 
 /// Time the kernels: BVH build, one 64 × 256 panorama render on one thread and rays per second
-/// (also through the binary BVH traversal it replaced, interleaved pose by pose, with the ratio),
+/// (also through the binary BVH traversal it replaced, interleaved pose by pose, with the ratio,
+/// and for another scene `house:test/0`'s render in the same loop, with the ratio),
 /// the navigability grid, the O2M of one panorama, and one full map match (prepared and from
 /// scratch) with matches per second and over the floor of its FFTs, φ and ψ per panorama and one eq. 1 pair score, and the
 /// homing agent's compute per step with the map file's bytes per node (one `tlo2m` episode);
@@ -66,6 +67,10 @@ struct Report {
     render_speedup_over_binary_bvh: f64,
     /// Pixels whose range, class, instance or colour differ between the two traversals' renders.
     render_pixels_differing_from_binary_bvh: usize,
+    /// For another scene: the median render over `house:test/0`'s (`render_panorama_house_test_0`,
+    /// timed pose by pose in the same loop), the figure that stays when the host's speed moves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    render_over_house_test_0: Option<f64>,
     matches_per_s_1_thread_prepared: f64,
     matches_per_s_1_thread_from_scratch: f64,
     /// Real 2-D FFTs of one timed match (`Matcher::transforms`), median over the pairs.
@@ -104,6 +109,20 @@ struct Machine {
     last_level_cache: Option<String>,
     logical_cores: usize,
     rayon_threads: usize,
+}
+
+/// The procedural house of issue 2's render target, against which other scenes' renders are timed.
+const HOUSE_SCENE: &str = "house:test/0";
+
+/// `n` seeded navigable poses with uniform headings: the render workload of a scene.
+fn seeded_poses(nav: &NavGrid, n: usize) -> Vec<Se2> {
+    let mut rng = Rng::new(0x9E3F);
+    (0..n)
+        .map(|_| {
+            let (x, z) = nav.random_navigable_point(&mut rng);
+            Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
+        })
+        .collect()
 }
 
 /// Runs of [`FftFloor::run`] timed by `tlo2m perf`.
@@ -340,13 +359,18 @@ pub fn run(a: Args) -> Result<()> {
     let Some(nav) = nav else { anyhow::bail!("no navigability grid was built") };
     let config = RenderConfig::default();
     let renderer = Renderer::new(&scene, &bvh, config);
-    let mut rng = Rng::new(0x9E3F);
-    let poses: Vec<Se2> = (0..renders)
-        .map(|_| {
-            let (x, z) = nav.random_navigable_point(&mut rng);
-            Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
-        })
-        .collect();
+    let poses = seeded_poses(&nav, renders);
+    // Another scene's renders are also timed against the procedural house's, pose by pose.
+    let house = if a.scene == HOUSE_SCENE {
+        None
+    } else {
+        let scene = load_scene(HOUSE_SCENE)?;
+        let bvh = Bvh::build(&scene);
+        let nav = NavGrid::build(&scene, &bvh, NavGridConfig::default())?;
+        let poses = seeded_poses(&nav, renders);
+        Some((scene, bvh, poses))
+    };
+    let house_renderer = house.as_ref().map(|(scene, bvh, poses)| (Renderer::new(scene, bvh, config), poses));
     // The binary traversal that the wide BVH replaced, timed on the same poses, alternating with
     // the wide one so that both see the same load on shared cores.
     let binary = BinaryBvh::build(&scene);
@@ -354,18 +378,26 @@ pub fn run(a: Args) -> Result<()> {
     // One warm-up render each, then the timed ones on this thread.
     let _ = renderer.render_serial(&poses[0], 0);
     let _ = reference.render_serial(&poses[0], 0);
+    if let Some((r, p)) = &house_renderer {
+        let _ = r.render_serial(&p[0], 0);
+    }
     let mut times = Vec::with_capacity(renders);
     let mut reference_times = Vec::with_capacity(renders);
+    let mut house_times = Vec::with_capacity(renders);
     let mut differing = 0;
-    for p in &poses {
+    for (i, p) in poses.iter().enumerate() {
         let (frame, ms) = time(|| renderer.render_serial(p, 0));
         times.push(ms);
         let (expected, ms) = time(|| reference.render_serial(p, 0));
         reference_times.push(ms);
         differing += differing_pixels(&frame, &expected);
+        if let Some((r, house_poses)) = &house_renderer {
+            house_times.push(time(|| r.render_serial(&house_poses[i], 0)).1);
+        }
     }
     let (render_med, render_min) = median_min(times);
     let (reference_med, reference_min) = median_min(reference_times);
+    let house_render = (!house_times.is_empty()).then(|| median_min(house_times));
     let rays = (config.camera.width * config.camera.height) as f64;
     let threads = rayon::current_num_threads();
     // O2M from one panorama (depth and classes of the rendered frames, oracle masks).
@@ -460,6 +492,23 @@ pub fn run(a: Args) -> Result<()> {
                 max_ms: None,
                 note: "render_panorama through the binary BVH traversal (the reference), same poses".into(),
             },
+        ]
+        .into_iter()
+        .chain(house_render.map(|(median_ms, min_ms)| {
+            Kernel {
+                name: "render_panorama_house_test_0",
+                median_ms,
+                min_ms,
+                runs: renders,
+                threads: 1,
+                mean_ms: None,
+                max_ms: None,
+                note:
+                    "render_panorama of house:test/0 at its own seeded poses, alternating with this scene's"
+                        .into(),
+            }
+        }))
+        .chain([
             Kernel {
                 name: "o2m_from_panorama",
                 median_ms: om,
@@ -513,8 +562,7 @@ pub fn run(a: Args) -> Result<()> {
                 max_ms: None,
                 note: format!("{} m cells, floor rays in parallel", nav.spec().cell_m),
             },
-        ]
-        .into_iter()
+        ])
         .chain(learned)
         .chain(homing)
         .collect(),
@@ -522,6 +570,7 @@ pub fn run(a: Args) -> Result<()> {
         render_rays_per_s_1_thread: rays / (render_med / 1e3),
         render_speedup_over_binary_bvh: reference_med / render_med,
         render_pixels_differing_from_binary_bvh: differing,
+        render_over_house_test_0: house_render.map(|(med, _)| render_med / med),
         match_shared_channels_mean: shared_channels.iter().sum::<usize>() as f64
             / shared_channels.len().max(1) as f64,
         match_shared_channels_max: shared_channels.iter().copied().max().unwrap_or(0),
