@@ -139,9 +139,10 @@ fn match_maps_small(bencher: Bencher) {
 /// The transforms alone of one real 128² 2-D FFT as the matcher lays it out ([`FftFloor`]: the
 /// 64 complex 128-point row transforms that carry two real rows each, then the 65 column
 /// transforms of the half spectrum, each batch in one rustfft call on data that stays in cache).
-/// A match of `n` such transforms ([`Matcher::transforms`]: 86 from scratch and 41 prepared for
-/// the realistic maps, 186 and 51 for the worst case, before the refinement's) takes at least `n`
-/// times this.
+/// This is the floor of a dense transform: a match's inverse transforms cost at least this, its
+/// forward transforms of sparse planes at least their column half ([`Matcher::transforms`]
+/// counts them: 86 from scratch and 41 prepared for the realistic maps, 186 and 51 for the worst
+/// case, before the refinement's).
 // Batches of 20 calls a sample: one call is short enough for the timer's overhead to show.
 #[divan::bench(sample_size = 20)]
 fn rustfft_floor_packed_rows(bencher: Bencher) {

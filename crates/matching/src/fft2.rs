@@ -337,9 +337,11 @@ impl Fft2 {
 /// The bare rustfft transforms of one real 2-D FFT of a [`crate::Matcher`]'s size, laid out as
 /// the matcher lays them out: the complex row transforms that carry two real rows each, then the
 /// column transforms of the half spectrum, each batch one rustfft call on data that stays in
-/// cache, with none of the packing, separating and transposing around them. A match that does
-/// `n` 2-D transforms ([`crate::Matcher::transforms`]) takes at least `n` times [`FftFloor::run`]
-/// on the same host: the floor that `tlo2m perf` and the matching bench report a match against.
+/// cache, with none of the packing, separating and transposing around them: the floor of one
+/// dense transform. An inverse transform (its output is dense) costs at least this; a forward
+/// transform of a sparse plane skips its zero row pairs, never the column transforms, so it costs
+/// at least about half. `tlo2m perf` and the matching bench report a match against its
+/// transforms ([`crate::Matcher::transforms`]) times this.
 ///
 /// The buffers hold zeros, so that repeated runs in place stay finite; on x86-64 and AArch64 the
 /// transforms' speed does not depend on the values (no subnormals arise).

@@ -13,8 +13,9 @@ use tlo2m_sim::{BinaryBvh, Bvh, Frame, NavGrid, NavGridConfig, RenderConfig, Ren
 /// (also through the binary BVH traversal it replaced, interleaved pose by pose, with the ratio,
 /// and for another scene `house:test/0`'s render in the same loop, with the ratio),
 /// the navigability grid, the O2M of one panorama, and one full map match (prepared and from
-/// scratch) with matches per second and over the floor of its FFTs, φ and ψ per panorama and one eq. 1 pair score, and the
-/// homing agent's compute per step with the map file's bytes per node (one `tlo2m` episode);
+/// scratch) with matches per second and over the floor of its FFTs, φ and ψ per panorama and one
+/// eq. 1 pair score, and the homing agent's compute per step with the map file's bytes per node
+/// (one `tlo2m` episode);
 /// medians over repeated runs on `house:test/0`.
 ///
 /// Example: tlo2m perf --json perf.json
@@ -76,9 +77,9 @@ struct Report {
     /// Real 2-D FFTs of one timed match (`Matcher::transforms`), median over the pairs.
     match_transforms_prepared_median: f64,
     match_transforms_from_scratch_median: f64,
-    /// Median match time over its floor (median transforms × `fft2d_floor`'s median): how far
-    /// above the transforms it cannot do without a match runs, a figure that moves less between
-    /// hosts than the times do.
+    /// Median match time over median transforms × `fft2d_floor`'s median (the floor of a dense
+    /// transform; sparse forward transforms cost less): a figure that moves less between hosts
+    /// than the times do.
     match_prepared_over_floor: f64,
     match_from_scratch_over_floor: f64,
     /// Channels (occupancy included) non-empty in both maps of the timed matches, mean and most:
@@ -548,8 +549,8 @@ pub fn run(a: Args) -> Result<()> {
                 threads: 1,
                 mean_ms: None,
                 max_ms: None,
-                note: "the bare rustfft transforms of one real 2-D FFT of the matcher's size (FftFloor): a \
-                       match takes at least its transforms times this"
+                note: "the bare rustfft transforms of one dense real 2-D FFT of the matcher's size \
+                       (FftFloor), the yardstick of match_*_over_floor"
                     .into(),
             },
             Kernel {
