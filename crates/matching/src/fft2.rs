@@ -346,35 +346,26 @@ impl Fft2 {
 /// The buffers hold zeros, so that repeated runs in place stay finite; on x86-64 and AArch64 the
 /// transforms' speed does not depend on the values (no subnormals arise).
 pub struct FftFloor {
-    rows: Vec<Complex<f32>>,
+    /// The matcher's own plans and row buffer (zeros: no transform of it runs).
+    fft: Fft2,
+    /// The half spectrum's columns, transposed layout.
     cols: Vec<Complex<f32>>,
-    row_fft: Arc<dyn Fft<f32>>,
-    col_fft: Arc<dyn Fft<f32>>,
-    scratch: Vec<Complex<f32>>,
 }
 
 impl FftFloor {
     /// The floor of a matcher on `grid` with `config` (its FFT size: the grid plus
     /// [`crate::MatchConfig::pad_cells`] on each axis).
     pub fn new(grid: tlo2m_core::LocalGrid, config: &crate::MatchConfig) -> Self {
-        let (nx, nz) = (grid.width + config.pad_cells, grid.height + config.pad_cells);
-        let mut planner = FftPlanner::<f32>::new();
-        let row_fft = planner.plan_fft_forward(nx.max(1));
-        let col_fft = planner.plan_fft_forward(nz.max(1));
-        let scratch_len = row_fft.get_inplace_scratch_len().max(col_fft.get_inplace_scratch_len());
-        Self {
-            rows: vec![ZERO; nz.div_ceil(2) * nx],
-            cols: vec![ZERO; (nx / 2 + 1) * nz],
-            row_fft,
-            col_fft,
-            scratch: vec![ZERO; scratch_len],
-        }
+        let fft = Fft2::new(grid.width + config.pad_cells, grid.height + config.pad_cells);
+        let cols = vec![ZERO; fft.spectrum_len()];
+        Self { fft, cols }
     }
 
-    /// One real 2-D transform's row and column transforms.
+    /// One real 2-D transform's row and column transforms, with [`crate::Matcher`]'s plans.
     pub fn run(&mut self) {
-        self.row_fft.process_with_scratch(&mut self.rows, &mut self.scratch);
-        self.col_fft.process_with_scratch(&mut self.cols, &mut self.scratch);
+        let f = &mut self.fft;
+        f.row_fwd.process_with_scratch(&mut f.rows, &mut f.scratch);
+        f.col_fwd.process_with_scratch(&mut self.cols, &mut f.scratch);
     }
 }
 
