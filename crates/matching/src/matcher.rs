@@ -891,26 +891,29 @@ pub(crate) fn check_map(
                 height: grid.height,
             });
         }
-        // One vectorised pass for both questions, on the bits: a value is non-zero when its
-        // bits other than the sign are, and non-finite when its exponent is all ones.
-        const EXP: u32 = 0x7F80_0000;
+        // One vectorised pass for both questions, on the magnitude bits `m` (all but the sign):
+        // a value is non-zero when `m` is, and non-finite when its exponent is all ones, i.e.
+        // `m ≥ 0x7F80_0000`, which is when `m + 0x0080_0000` (at most 0x807F_FFFF, no
+        // overflow) has its top bit set. Two ORs and an add per value.
+        const MAGNITUDE: u32 = 0x7FFF_FFFF;
+        const TO_TOP_BIT: u32 = 0x0080_0000;
         let (mut nz, mut bad) = ([0u32; MAX_LANES], [0u32; MAX_LANES]);
         let chunks = plane.chunks_exact(MAX_LANES);
         let tail = chunks.remainder();
         for c in chunks {
             for l in 0..MAX_LANES {
-                let b = c[l].to_bits();
-                nz[l] |= b & 0x7FFF_FFFF;
-                bad[l] |= u32::from(b & EXP == EXP);
+                let m = c[l].to_bits() & MAGNITUDE;
+                nz[l] |= m;
+                bad[l] |= m + TO_TOP_BIT;
             }
         }
         for &v in tail {
-            let b = v.to_bits();
-            nz[0] |= b & 0x7FFF_FFFF;
-            bad[0] |= u32::from(b & EXP == EXP);
+            let m = v.to_bits() & MAGNITUDE;
+            nz[0] |= m;
+            bad[0] |= m + TO_TOP_BIT;
         }
         let any = nz.iter().any(|&x| x != 0);
-        if bad.iter().any(|&x| x != 0)
+        if bad.iter().any(|&x| x & !MAGNITUDE != 0)
             && let Some(i) = plane.iter().position(|v| !v.is_finite())
         {
             return Err(MatchError::NonFinite {
@@ -1377,6 +1380,31 @@ fn mac_conj_interleaved(a_re: &mut [f32], a_im: &mut [f32], x: &[Complex<f32>], 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn check_map_sorts_values_at_the_edges_of_finite_and_zero() {
+        let grid = LocalGrid { width: 9, height: 3, cell_mm: 50 };
+        let mut nonzero = Vec::new();
+        let finite = [0.0, -0.0, f32::MIN_POSITIVE, -f32::MIN_POSITIVE / 4.0, f32::MAX, f32::MIN, 1.0];
+        // Every position of a 27-cell plane: the 8-lane blocks and the tail.
+        for at in [0, 7, 8, 15, 24, 26] {
+            for &v in &finite {
+                let mut plane = vec![0.0f32; grid.len()];
+                plane[at] = v;
+                check_map(&[&plane], "q", 1, grid, &mut nonzero).unwrap();
+                assert_eq!(nonzero, [v != 0.0], "{v} at {at}");
+            }
+            for v in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN, -f32::NAN] {
+                let mut plane = vec![-0.0f32; grid.len()];
+                plane[at] = v;
+                let e = check_map(&[&plane], "q", 1, grid, &mut nonzero).unwrap_err();
+                assert!(
+                    matches!(e, MatchError::NonFinite { col, row, .. } if row * 9 + col == at),
+                    "{v} at {at}: {e}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn ranges_respect_radius_and_padding() {
