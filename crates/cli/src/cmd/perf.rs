@@ -12,11 +12,11 @@ use tlo2m_sim::{BinaryBvh, Bvh, Frame, NavGrid, NavGridConfig, RenderConfig, Ren
 /// Time the kernels: BVH build, one 64 × 256 panorama render on one thread and rays per second
 /// (also through the binary BVH traversal it replaced, interleaved pose by pose, with the ratio,
 /// and for another scene `house:test/0`'s render in the same loop, with the ratio),
-/// the navigability grid, the O2M of one panorama, and one full map match (prepared and from
-/// scratch) with matches per second and over the floor of its FFTs, φ and ψ per panorama and one
-/// eq. 1 pair score, and the homing agent's compute per step with the map file's bytes per node
-/// (one `tlo2m` episode);
-/// medians over repeated runs on `house:test/0`.
+/// the navigability grid, the O2M of one panorama (kept, and built into recycled memory), one
+/// full map match (prepared and from scratch) with matches per second and over the floor of its
+/// FFTs, φ and ψ per panorama and one eq. 1 pair score, and the homing agent's compute per step
+/// with the map file's bytes per node (one `tlo2m` episode); medians over repeated runs on
+/// `house:test/0`.
 ///
 /// Example: tlo2m perf --json perf.json
 #[derive(clap::Args)]
@@ -404,13 +404,26 @@ pub fn run(a: Args) -> Result<()> {
     // O2M from one panorama (depth and classes of the rendered frames, oracle masks).
     let frames: Vec<_> = poses.iter().take(20).map(|p| renderer.render_serial(p, 0)).collect();
     let o2m_config = O2mConfig::default();
+    let views = frames
+        .iter()
+        .map(|f| PanoramaView::new(&f.depth_m, &f.class_id, config.camera, config.camera_height_m))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Each map is kept (the matches below use them), so each build also writes its planes into
+    // memory the process has not touched before and pays for those pages.
     let mut o2m_times = Vec::new();
     let mut maps = Vec::new();
-    for f in &frames {
-        let view = PanoramaView::new(&f.depth_m, &f.class_id, config.camera, config.camera_height_m)?;
-        let (m, ms) = time(|| O2m::from_panorama(o2m_config, &view));
+    for view in &views {
+        let (m, ms) = time(|| O2m::from_panorama(o2m_config, view));
         o2m_times.push(ms);
         maps.push(m?);
+    }
+    // The same builds with the previous map dropped first, as a long-running agent drops its
+    // per-step query maps: the allocator hands the freed, already touched memory back.
+    let mut recycled_times = Vec::new();
+    for view in &views {
+        let (m, ms) = time(|| O2m::from_panorama(o2m_config, view));
+        recycled_times.push(ms);
+        drop(m?);
     }
     // One full match (36 rotations, every translation, refinement) between the maps of
     // consecutive seeded poses.
@@ -446,6 +459,7 @@ pub fn run(a: Args) -> Result<()> {
     let learned = learned_kernels(&a, &frames)?;
     let (homing, map_size) = homing_kernels(&a)?;
     let (om, omin) = median_min(o2m_times);
+    let (rm, rmin) = median_min(recycled_times);
     let (sm, smin) = median_min(scratch_times);
     let (pm, pmin) = median_min(prepared_times);
     let (fm, fmin) = median_min(floor_times);
@@ -518,7 +532,21 @@ pub fn run(a: Args) -> Result<()> {
                 threads: 1,
                 mean_ms: None,
                 max_ms: None,
-                note: "1 + 14 channels, 128 × 128 cells of 5 cm, from a 64 × 256 panorama".into(),
+                note: "1 + 14 channels, 128 × 128 cells of 5 cm, from a 64 × 256 panorama; each map \
+                       kept, so each build also pays for fresh memory pages"
+                    .into(),
+            },
+            Kernel {
+                name: "o2m_from_panorama_recycled",
+                median_ms: rm,
+                min_ms: rmin,
+                runs: views.len(),
+                threads: 1,
+                mean_ms: None,
+                max_ms: None,
+                note: "o2m_from_panorama with the previous map dropped first (memory the allocator \
+                       hands back)"
+                    .into(),
             },
             Kernel {
                 name: "match_prepared",
