@@ -182,8 +182,9 @@ impl Fft2 {
                             continue;
                         }
                         let (p_, q) = (z[k], z[kn]);
-                        dst[2 * p] = Complex::new(0.5 * (p_.re + q.re), 0.5 * (p_.im - q.im));
-                        dst[2 * p + 1] = Complex::new(0.5 * (p_.im + q.im), 0.5 * (q.re - p_.re));
+                        let x = separate([p_.re, p_.im, q.re, q.im]);
+                        dst[2 * p] = Complex::new(x[0], x[1]);
+                        dst[2 * p + 1] = Complex::new(x[2], x[3]);
                     }
                 }
                 continue;
@@ -247,7 +248,20 @@ impl Fft2 {
                 let (b1, rest) = rest.split_at_mut(nx);
                 let (b2, b3) = rest.split_at_mut(nx);
                 let mut bufs = [b0, b1, b2, b3];
-                for k in 0..kx {
+                // The bins that have a mirror and are not real, 1 ≤ k < nx − kx + 1, without
+                // branches (the same arithmetic as below, lane for lane); then the others.
+                let bulk = 1..(nx + 1 - kx).min(kx);
+                for k in bulk.clone() {
+                    let src = &spectrum[k * nz + r0..k * nz + r0 + 2 * PAIR_BLOCK];
+                    let j = nx - k;
+                    for (p, buf) in bufs.iter_mut().enumerate() {
+                        let (pa, pb) = (src[2 * p], src[2 * p + 1]);
+                        let (zk, zj) = unseparate([pa.re, pa.im, pb.re, pb.im]);
+                        buf[k] = Complex::new(zk[0], zk[1]);
+                        buf[j] = Complex::new(zj[0], zj[1]);
+                    }
+                }
+                for k in (0..kx).filter(|k| !bulk.contains(k)) {
                     let src = &spectrum[k * nz + r0..k * nz + r0 + 2 * PAIR_BLOCK];
                     let real = k == 0 || (even && k == kx - 1);
                     let j = nx - k;
@@ -332,6 +346,24 @@ impl Fft2 {
         }
         Ok(())
     }
+}
+
+/// The two real rows' spectra at bin `k`, `(X_a(k), X_b(k))` as four floats, from `s = (Z(k).re,
+/// Z(k).im, Z(−k).re, Z(−k).im)` of their packed row `Z = a + ib`: `X_a = (Z(k) + conj Z(−k)) / 2`,
+/// `X_b = (Z(k) − conj Z(−k)) / 2i`. Written on four lanes (see [`unseparate`]).
+#[inline(always)]
+fn separate(s: [f32; 4]) -> [f32; 4] {
+    let (x, y) = ([s[0], s[1], s[1], s[2]], [s[2], s[3], s[3], s[0]]);
+    [0.5 * (x[0] + y[0]), 0.5 * (x[1] - y[1]), 0.5 * (x[2] + y[2]), 0.5 * (x[3] - y[3])]
+}
+
+/// Row pair (a, b) of the inverse at bin `k` from `s = (A.re, A.im, B.re, B.im)` at `k`: `Z(k) =
+/// A + iB` and `Z(−k) = conj A + i conj B` (A and B Hermitian). Written on four lanes so that it
+/// compiles to a few vector instructions.
+#[inline(always)]
+fn unseparate(s: [f32; 4]) -> ([f32; 2], [f32; 2]) {
+    let (x, y) = ([s[0], s[1], s[0], s[2]], [s[3], s[2], s[3], s[1]]);
+    ([x[0] - y[0], x[1] + y[1]], [x[2] + y[2], x[3] - y[3]])
 }
 
 /// The bare rustfft transforms of one real 2-D FFT of a [`crate::Matcher`]'s size, laid out as
