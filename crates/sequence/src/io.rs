@@ -35,16 +35,23 @@ pub fn crc32(data: &[u8]) -> u32 {
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced, then
-/// renamed over the target, so a reader never sees half a file.
+/// renamed over the target, so a reader never sees half a file and a failed write leaves the
+/// old file as it was. Errors name `path` (the file the caller asked for, not the temporary one),
+/// and a temporary file a failed step leaves behind (a full disk, say) is removed.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-    f.write_all(bytes).map_err(io_err(&tmp))?;
-    f.sync_all().map_err(io_err(&tmp))?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    let mut f = std::fs::File::create(&tmp).map_err(io_err(path))?;
+    let written = f.write_all(bytes).and_then(|()| f.sync_all()).and_then(|()| {
+        drop(f);
+        std::fs::rename(&tmp, path)
+    });
+    written.map_err(|source| {
+        // Best effort: the error that matters is the write's.
+        let _ = std::fs::remove_file(&tmp);
+        SequenceError::Io { path: path.to_path_buf(), source }
+    })
 }
 
 fn encode<P: image::PixelWithColorType>(path: &Path, img: &ImageBuffer<P, Vec<P::Subpixel>>) -> Result<()>
@@ -138,6 +145,34 @@ pub fn read_png_u16(path: &Path) -> Result<(usize, usize, Vec<u16>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn atomic_writes_name_the_target_and_leave_nothing_behind() {
+        let dir = std::env::temp_dir().join(format!("tlo2m-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("out.bin");
+        write_atomically(&target, b"first").unwrap();
+        write_atomically(&target, b"second").unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"second");
+        // A folder where the file should go: the rename fails, the error names the target, and
+        // neither a temporary file nor a change to the folder is left.
+        let blocked = dir.join("blocked");
+        std::fs::create_dir_all(blocked.join("inside")).unwrap();
+        let e = write_atomically(&blocked, b"x").unwrap_err();
+        assert!(matches!(&e, SequenceError::Io { path, .. } if *path == blocked), "{e}");
+        // A missing folder: the error names the target too.
+        let missing = dir.join("no-such-folder").join("out.bin");
+        let e = write_atomically(&missing, b"x").unwrap_err();
+        assert!(matches!(&e, SequenceError::Io { path, .. } if *path == missing), "{e}");
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["blocked", "out.bin"]);
+        assert!(blocked.join("inside").is_dir());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn crc_of_known_strings() {
