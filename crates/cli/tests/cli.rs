@@ -365,6 +365,44 @@ fn a_walk_exported_to_tum_is_mapped_from_the_tum_folder_and_drawn() {
         &["map", "build", "--seq", t, "--camera", "fr9", "--poses", odometry.to_str().unwrap(), "--out", m],
         &["--camera", "fr9"],
     );
+    // A wrong depth scale (the export's 5000 units per metre read as 1000 makes every range five
+    // times too far) stops the build, writes no map, and --no-depth-check overrides it.
+    let odo = odometry.to_str().unwrap();
+    let wrong = dir.join("wrong.tlo2m");
+    let w = wrong.to_str().unwrap();
+    assert_clean_failure(
+        &[
+            "map",
+            "build",
+            "--seq",
+            t,
+            "--poses",
+            odo,
+            "--method",
+            "distance_only",
+            "--depth-factor",
+            "1000",
+            "--out",
+            w,
+        ],
+        &[t, "median depth", "1000 units per metre", "--depth-factor", "--no-depth-check"],
+    );
+    assert!(!wrong.exists());
+    let (code, _, err) = tlo2m(&[
+        "map",
+        "build",
+        "--seq",
+        t,
+        "--poses",
+        odo,
+        "--depth-factor",
+        "1000",
+        "--no-depth-check",
+        "--out",
+        w,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(wrong.is_file());
     let rgb_list = std::fs::read_to_string(tum.join("rgb.txt")).unwrap();
     let (line, name) = rgb_list
         .lines()

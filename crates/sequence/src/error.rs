@@ -41,6 +41,33 @@ pub enum SequenceError {
         /// What is wrong.
         message: String,
     },
+    /// The median depth of a recording's frames is not that of rooms seen by a robot (see
+    /// [`crate::DepthScaleCheck`]): most likely its depth scale is wrong.
+    #[error(
+        "{path}: the median depth of its {frames} frames is {median} m, outside the \
+         {min}–{max} m of rooms seen by a robot: is the depth scale right? {hint}",
+        median = crate::depth_check::metres(*median_m),
+        min = crate::depth_check::MIN_MEDIAN_DEPTH_M,
+        max = crate::depth_check::MAX_MEDIAN_DEPTH_M
+    )]
+    ImplausibleDepth {
+        /// The recording.
+        path: PathBuf,
+        /// The median valid depth, metres.
+        median_m: f32,
+        /// Frames checked.
+        frames: usize,
+        /// How the recording's depth scale was chosen (what to change).
+        hint: String,
+    },
+    /// None of a recording's frames has a valid depth pixel.
+    #[error("{path}: none of its {frames} frames has a valid depth pixel (all 0 or not finite)")]
+    NoDepth {
+        /// The recording.
+        path: PathBuf,
+        /// Frames checked.
+        frames: usize,
+    },
     /// A file listed at a line of a text file cannot be used (the source names the file).
     #[error("{list}:{line}: {source}")]
     Listed {

@@ -33,6 +33,7 @@
 #![deny(missing_docs)]
 
 mod any;
+mod depth_check;
 mod error;
 mod io;
 mod observation;
@@ -42,6 +43,7 @@ mod tum;
 mod tum_export;
 
 pub use any::{AnySequence, FrameImage, SequenceFrame, SequenceKind};
+pub use depth_check::{DepthScaleCheck, MAX_MEDIAN_DEPTH_M, MIN_MEDIAN_DEPTH_M};
 
 pub use error::SequenceError;
 pub use io::{

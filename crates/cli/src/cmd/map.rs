@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use tlo2m_mapping::{MapImage, Overlay, o2m_image_with};
 use tlo2m_nav::{Memory, MemoryBuilder, MemoryConfig, Method};
 use tlo2m_sequence::{
-    AnySequence, SequenceKind, TumCameraFile, TumIntrinsics, TumOptions, TumPreset, TumSequence,
-    write_png_rgb8,
+    AnySequence, DepthScaleCheck, SequenceKind, TumCameraFile, TumIntrinsics, TumOptions, TumPreset,
+    TumSequence, write_png_rgb8,
 };
 
 /// How to read a TUM RGB-D folder (ignored flags are refused for native sequences).
@@ -142,6 +142,10 @@ pub enum Command {
         /// narrow views are biased to "no motion", see docs/real-data.md).
         #[arg(long)]
         register: bool,
+        /// Build the map even when the frames' median depth is not that of rooms (under 0.3 m
+        /// or over 8 m), which otherwise stops the build as a wrong depth scale.
+        #[arg(long)]
+        no_depth_check: bool,
     },
     /// Draw a map file like the paper's Fig. 1: the fused O2M of the path coloured by the most
     /// likely class, the nodes (cyan), the edges (blue) and the start (dark blue).
@@ -172,6 +176,7 @@ pub fn run(c: Command) -> Result<()> {
             no_models,
             no_registration,
             register,
+            no_depth_check,
         } => {
             let method = parse_method(&method)?;
             // The model first: a binary without the `onnx` feature, or a model without the
@@ -191,7 +196,8 @@ pub fn run(c: Command) -> Result<()> {
             config.registration.enabled = !no_registration;
             if let Some(t) = any.as_tum() {
                 config.registration.enabled = register && !no_registration;
-                return build_tum(t, &tum, segmenter.as_ref(), stride, method, config, &out);
+                let depth = DepthCheck { enabled: !no_depth_check, factor_given: tum.depth_factor.is_some() };
+                return build_tum(t, &tum, segmenter.as_ref(), stride, method, config, depth, &out);
             }
             if stride != 1 || register || segmenter.is_some() {
                 bail!("--stride, --register and --segmenter: apply to TUM RGB-D folders only");
@@ -205,11 +211,16 @@ pub fn run(c: Command) -> Result<()> {
             let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
             let mut builder = MemoryBuilder::new(method, config, reader.info().camera, judge)?;
             let steps = reader.steps().to_vec();
+            let mut depth = DepthScaleCheck::default();
             for (k, step) in steps.iter().enumerate() {
                 let obs = reader.frame(k)?;
+                depth.add(&obs.depth_m);
                 builder.observe(&obs).with_context(|| format!("{}: frame {k}", seq.display()))?;
                 // The bumper of action k is recorded with the frame it led to.
                 builder.moved(step.action, steps.get(k + 1).is_some_and(|s| s.bumped));
+            }
+            if !no_depth_check {
+                depth.check(&seq, "(a tlo2m sequence stores millimetres in 16-bit depth PNGs; --no-depth-check builds anyway)")?;
             }
             let memory = builder.finish()?;
             write_and_report(&memory, &out, "actions")?;
@@ -249,7 +260,15 @@ fn write_and_report(memory: &Memory, out: &Path, unit: &str) -> Result<()> {
     Ok(())
 }
 
+/// Whether `map build` checks the frames' depth scale ([`DepthScaleCheck`]), and whether the
+/// user chose the TUM depth factor (for the error's hint).
+struct DepthCheck {
+    enabled: bool,
+    factor_given: bool,
+}
+
 /// `map build` of a TUM folder: pinhole frames, the poses file as odometry, the distance rule.
+#[allow(clippy::too_many_arguments)]
 fn build_tum(
     seq: &TumSequence,
     tum: &TumArgs,
@@ -257,6 +276,7 @@ fn build_tum(
     stride: usize,
     method: Method,
     config: MemoryConfig,
+    depth_check: DepthCheck,
     out: &Path,
 ) -> Result<()> {
     let dir = seq.dir();
@@ -298,6 +318,7 @@ fn build_tum(
         eprintln!("note: --segmenter replaces the masks of {}", masks.display());
     }
     let mut instances = 0;
+    let mut depth = DepthScaleCheck::default();
     let mut builder = MemoryBuilder::for_pinhole(method, config, *seq.camera())?;
     let mut last: Option<tlo2m_core::Se2> = None;
     for &(k, odo) in &frames {
@@ -308,6 +329,7 @@ fn build_tum(
         }
         last = Some(odo);
         let mut obs = seq.frame(k)?;
+        depth.add(&obs.depth_m);
         if let Some(s) = segmenter {
             let (mask, found) =
                 segment_frame(s, &obs).with_context(|| format!("{}: frame {k}", dir.display()))?;
@@ -315,6 +337,18 @@ fn build_tum(
             instances += found;
         }
         builder.observe_pinhole(&obs).with_context(|| format!("{}: frame {k}", dir.display()))?;
+    }
+    if depth_check.enabled {
+        let factor = seq.camera().depth_units_per_m;
+        let source = if depth_check.factor_given {
+            "--depth-factor"
+        } else {
+            "camera.json's or TUM's 5000; --depth-factor sets it"
+        };
+        depth.check(
+            dir,
+            &format!("(its depth PNGs were read at {factor} units per metre: {source}; --no-depth-check builds anyway)"),
+        )?;
     }
     let memory = builder.finish()?;
     println!(
