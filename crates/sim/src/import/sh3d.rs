@@ -288,10 +288,13 @@ pub fn sh3d_install_dir() -> PathBuf {
 pub fn import_example_home(name: &str, options: &Sh3dOptions) -> Result<Sh3dImport> {
     let scene_name = format!("sh3d:{name}");
     if !EXAMPLE_HOMES.contains(&name) {
-        return Err(SimError::UnknownScene(format!(
-            "{scene_name} (the Sweet Home 3D examples are {})",
-            EXAMPLE_HOMES.map(|h| format!("sh3d:{h}")).join(", ")
-        )));
+        return Err(SimError::InvalidScene {
+            scene: scene_name,
+            message: format!(
+                "not one of the Sweet Home 3D example homes ({})",
+                EXAMPLE_HOMES.map(|h| format!("sh3d:{h}")).join(", ")
+            ),
+        });
     }
     let jar = Rc::new(open_jar()?);
     let entry = format!("{EXAMPLES_IN_JAR}{name}.xml");
@@ -1401,7 +1404,7 @@ g body\nusemtl seat\nf 1 2 3 4\nf 5 6 7 8\nusemtl frame\nf 1 2 6 5\nf 4 3 7 8\nf
     #[test]
     fn example_home_names_are_checked() {
         let err = import_example_home("Castle", &Sh3dOptions::default()).unwrap_err().to_string();
-        assert!(err.contains("sh3d:Castle") && err.contains("sh3d:Studio"), "{err}");
+        assert!(err.starts_with("scene sh3d:Castle: not one of") && err.contains("sh3d:Studio"), "{err}");
         if !sh3d_install_dir().join(JAR_NAME).is_file() {
             let err = import_example_home("Studio", &Sh3dOptions::default()).unwrap_err().to_string();
             assert!(err.contains("scripts/setup-sh3d.sh"), "{err}");
