@@ -364,9 +364,9 @@ pub fn read_label_summary(dir: &Path) -> Result<LabelSummary> {
 
 /// Writes `bytes` atomically, naming the file in errors.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
-    tlo2m_sequence::write_atomically(path, bytes).map_err(|e| LearnError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
+    tlo2m_sequence::write_atomically(path, bytes).map_err(|e| match e {
+        tlo2m_sequence::SequenceError::Io { path, source } => LearnError::Io { path, source },
+        e => LearnError::Io { path: path.to_path_buf(), source: std::io::Error::other(e.to_string()) },
     })
 }
 

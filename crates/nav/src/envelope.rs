@@ -69,8 +69,11 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8], max_version: u32) -> Result<(u3
 pub fn write_file<T: Serialize>(path: &Path, version: u32, body: &T) -> Result<()> {
     let bytes =
         encode(version, body).map_err(|message| NavError::MapFile { path: path.to_path_buf(), message })?;
-    tlo2m_sequence::write_atomically(path, &bytes)
-        .map_err(|e| NavError::MapFile { path: path.to_path_buf(), message: e.to_string() })
+    // The write's own error names the file already: keep it, not a second prefix.
+    tlo2m_sequence::write_atomically(path, &bytes).map_err(|e| match e {
+        tlo2m_sequence::SequenceError::Io { path, source } => NavError::Io { path, source },
+        e => NavError::MapFile { path: path.to_path_buf(), message: e.to_string() },
+    })
 }
 
 /// Reads a map file written by [`write_file`].

@@ -49,7 +49,10 @@ pub fn write_groundtruth(
         path,
         tum_from_poses(poses, frame_interval_s, camera_height_m).as_bytes(),
     )
-    .map_err(|e| SimError::Parse { path: path.to_path_buf(), message: e.to_string() })
+    .map_err(|e| match e {
+        tlo2m_sequence::SequenceError::Io { path, source } => SimError::Io { path, source },
+        e => SimError::Parse { path: path.to_path_buf(), message: e.to_string() },
+    })
 }
 
 /// Reads a TUM trajectory file (comments and blank lines skipped).
