@@ -196,13 +196,15 @@ impl Fft2 {
                 let mut rows = block.chunks_exact(nx);
                 for (d, z) in (&mut pairs).zip(&mut rows) {
                     let (p, q) = (z[k], z[kn]);
-                    d[0] = Complex::new(0.5 * (p.re + q.re), 0.5 * (p.im - q.im));
-                    d[1] = Complex::new(0.5 * (p.im + q.im), 0.5 * (q.re - p.re));
+                    let x = separate([p.re, p.im, q.re, q.im]);
+                    d[0] = Complex::new(x[0], x[1]);
+                    d[1] = Complex::new(x[2], x[3]);
                 }
                 // An odd last row: only its real part.
                 if let (Some(d), Some(z)) = (pairs.into_remainder().first_mut(), rows.next()) {
                     let (p, q) = (z[k], z[kn]);
-                    *d = Complex::new(0.5 * (p.re + q.re), 0.5 * (p.im - q.im));
+                    let x = separate([p.re, p.im, q.re, q.im]);
+                    *d = Complex::new(x[0], x[1]);
                 }
             }
         }
@@ -249,7 +251,7 @@ impl Fft2 {
                 let (b2, b3) = rest.split_at_mut(nx);
                 let mut bufs = [b0, b1, b2, b3];
                 // The bins that have a mirror and are not real, 1 ≤ k < nx − kx + 1, without
-                // branches (the same arithmetic as below, lane for lane); then the others.
+                // branches; then the others.
                 let bulk = 1..(nx + 1 - kx).min(kx);
                 for k in bulk.clone() {
                     let src = &spectrum[k * nz + r0..k * nz + r0 + 2 * PAIR_BLOCK];
@@ -272,9 +274,10 @@ impl Fft2 {
                             pa.im = 0.0;
                             pb.im = 0.0;
                         }
-                        buf[k] = Complex::new(pa.re - pb.im, pa.im + pb.re);
+                        let (zk, zj) = unseparate([pa.re, pa.im, pb.re, pb.im]);
+                        buf[k] = Complex::new(zk[0], zk[1]);
                         if mirror {
-                            buf[j] = Complex::new(pa.re + pb.im, pb.re - pa.im);
+                            buf[j] = Complex::new(zj[0], zj[1]);
                         }
                     }
                 }
@@ -294,9 +297,10 @@ impl Fft2 {
                         pa.im = 0.0;
                         pb.im = 0.0;
                     }
-                    buf[k] = Complex::new(pa.re - pb.im, pa.im + pb.re);
+                    let (zk, zj) = unseparate([pa.re, pa.im, pb.re, pb.im]);
+                    buf[k] = Complex::new(zk[0], zk[1]);
                     if mirror {
-                        buf[j] = Complex::new(pa.re + pb.im, pb.re - pa.im);
+                        buf[j] = Complex::new(zj[0], zj[1]);
                     }
                 }
             }

@@ -196,8 +196,7 @@ pub fn run(c: Command) -> Result<()> {
             config.registration.enabled = !no_registration;
             if let Some(t) = any.as_tum() {
                 config.registration.enabled = register && !no_registration;
-                let depth = DepthCheck { enabled: !no_depth_check, factor_given: tum.depth_factor.is_some() };
-                return build_tum(t, &tum, segmenter.as_ref(), stride, method, config, depth, &out);
+                return build_tum(t, &tum, segmenter.as_ref(), stride, method, config, !no_depth_check, &out);
             }
             if stride != 1 || register || segmenter.is_some() {
                 bail!("--stride, --register and --segmenter: apply to TUM RGB-D folders only");
@@ -260,14 +259,8 @@ fn write_and_report(memory: &Memory, out: &Path, unit: &str) -> Result<()> {
     Ok(())
 }
 
-/// Whether `map build` checks the frames' depth scale ([`DepthScaleCheck`]), and whether the
-/// user chose the TUM depth factor (for the error's hint).
-struct DepthCheck {
-    enabled: bool,
-    factor_given: bool,
-}
-
-/// `map build` of a TUM folder: pinhole frames, the poses file as odometry, the distance rule.
+/// `map build` of a TUM folder: pinhole frames, the poses file as odometry, the distance rule;
+/// with `check_depth`, the frames' depth scale is checked ([`DepthScaleCheck`]).
 #[allow(clippy::too_many_arguments)]
 fn build_tum(
     seq: &TumSequence,
@@ -276,7 +269,7 @@ fn build_tum(
     stride: usize,
     method: Method,
     config: MemoryConfig,
-    depth_check: DepthCheck,
+    check_depth: bool,
     out: &Path,
 ) -> Result<()> {
     let dir = seq.dir();
@@ -338,9 +331,9 @@ fn build_tum(
         }
         builder.observe_pinhole(&obs).with_context(|| format!("{}: frame {k}", dir.display()))?;
     }
-    if depth_check.enabled {
+    if check_depth {
         let factor = seq.camera().depth_units_per_m;
-        let source = if depth_check.factor_given {
+        let source = if tum.depth_factor.is_some() {
             "--depth-factor"
         } else {
             "camera.json's or TUM's 5000; --depth-factor sets it"
