@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use tlo2m_mapping::{MapImage, Overlay, o2m_image_with};
 use tlo2m_nav::{Memory, MemoryBuilder, MemoryConfig, Method};
 use tlo2m_sequence::{
-    AnySequence, DepthScaleCheck, SequenceKind, TumCameraFile, TumIntrinsics, TumOptions, TumPreset,
-    TumSequence, write_png_rgb8,
+    AnySequence, DepthScaleCheck, SequenceKind, TUM_DEPTH_FACTOR, TumCameraFile, TumIntrinsics, TumOptions,
+    TumPreset, TumSequence, write_png_rgb8,
 };
 
 /// How to read a TUM RGB-D folder (ignored flags are refused for native sequences).
@@ -336,7 +336,7 @@ fn build_tum(
         let source = if tum.depth_factor.is_some() {
             "--depth-factor"
         } else {
-            "camera.json's or TUM's 5000; --depth-factor sets it"
+            &format!("camera.json's or TUM's {TUM_DEPTH_FACTOR}; --depth-factor sets it")
         };
         depth.check(
             dir,
