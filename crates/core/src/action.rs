@@ -1,4 +1,4 @@
-//! The agent's discrete actions (paper §IV, PROTOCOL.md "Agent and actions").
+//! The agent's discrete actions (paper §IV, docs/protocol.md, "Agent and actions").
 
 use serde::{Deserialize, Serialize};
 

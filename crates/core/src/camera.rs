@@ -5,7 +5,7 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::f32::consts::TAU;
 
-/// Equirectangular panorama (PROTOCOL.md, "Sensor"): 360° horizontally; column `u` looks at azimuth
+/// Equirectangular panorama (docs/protocol.md, "Sensor"): 360° horizontally; column `u` looks at azimuth
 /// `360°·u/W` to the left of straight ahead (column 0 exactly ahead, growing counter-clockwise);
 /// row `v` looks at elevation `top − (v + ½)·(top − bottom)/H`, row 0 at the top.
 ///

@@ -93,7 +93,7 @@ impl ObjectClass {
     }
 
     /// The 0-based COCO category index a COCO-trained detector reports for this class
-    /// (PROTOCOL.md: 56, 57, 58, 59, 60, 61, 62, 63, 68, 69, 71, 72, 74, 75).
+    /// (docs/protocol.md, "Sensor": 56, 57, 58, 59, 60, 61, 62, 63, 68, 69, 71, 72, 74, 75).
     pub fn coco_index(self) -> u8 {
         const COCO: [u8; NUM_CLASSES] = [56, 57, 58, 59, 60, 61, 62, 63, 68, 69, 71, 72, 74, 75];
         COCO[self.index()]
@@ -132,7 +132,7 @@ impl std::fmt::Display for ObjectClass {
     }
 }
 
-/// The class an object of a scene file carries by its name (PROTOCOL.md, "User scenes"): the name
+/// The class an object of a scene file carries by its name (docs/protocol.md, "User scenes"): the name
 /// (spaces as `_`, any case) is a class name, or starts with one followed by `_`, `.`, `-` or a
 /// digit. `chair_3`, `Potted_Plant.001` and `tv-living` carry a class; `tvstand` and `armchair` do not.
 pub fn class_from_object_name(name: &str) -> Option<ObjectClass> {

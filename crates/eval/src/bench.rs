@@ -1,5 +1,5 @@
 //! The homing benchmark: seeded episodes over a set of scenes, every method on each, and the
-//! per-method aggregates of PROTOCOL.md ("Metrics per method").
+//! per-method aggregates of docs/protocol.md ("Metrics per method").
 //!
 //! A benchmark is a list of jobs, one per (scene, episode), each running every method on the
 //! same outbound walk. A [`Shard`] `I/N` runs the jobs whose index is `I` modulo `N`, so that an

@@ -1,7 +1,7 @@
 //! Homing episodes: the outbound walk in the simulator, the memory each method builds from what
 //! the agent saw, then homing — the simulator moving the agent with noise and rendering what it
 //! sees, the agent deciding from its memory and observations only — and the metrics of
-//! PROTOCOL.md ("Episodes").
+//! docs/protocol.md ("Episodes").
 //!
 //! All methods of one episode share the outbound walk and its observations (so they differ only
 //! in what they remember and how they use it) and the homing actuation-noise seed.
@@ -39,7 +39,7 @@ pub struct HomingRunConfig {
     pub memory: MemoryConfig,
     /// The homing agent.
     pub homing: HomingConfig,
-    /// Success radius, metres (PROTOCOL.md: 0.36).
+    /// Success radius, metres (docs/protocol.md, "Episodes": 0.36).
     pub success_m: f64,
     /// Give the methods whose node rule asks φ or ψ the shipped networks (otherwise they fall
     /// back to the distance rule).

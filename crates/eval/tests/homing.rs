@@ -119,7 +119,7 @@ fn registering_observations_keeps_the_edges_true_under_heavy_noise() {
         without.extend(edge_yaw_errors_deg(&r_off));
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    // Dead reckoning at twice PROTOCOL's noise drifts by about 6° per action; registration
+    // Dead reckoning at twice the noise of docs/protocol.md drifts by about 6° per action; registration
     // holds the edges to the matcher's accuracy.
     assert!(!with.is_empty() && !without.is_empty());
     assert!(

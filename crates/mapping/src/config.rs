@@ -5,17 +5,18 @@ use serde::{Deserialize, Serialize};
 use tlo2m_core::LocalGrid;
 
 /// Settings of an object occupancy map: its grid and the inverse sensor model that turns one
-/// observation into log-odds increments (paper §III-B; PROTOCOL.md "Maps").
+/// observation into log-odds increments (paper §III-B; docs/protocol.md, "Maps").
 ///
 /// Every field has a documented default; a config file may give any subset.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct O2mConfig {
     /// The map's cells, in the body frame of its reference pose. Default 128 × 128 cells of 5 cm
-    /// (6.4 m square; PROTOCOL.md).
+    /// (6.4 m square; docs/protocol.md, "Maps").
     pub grid: LocalGrid,
-    /// Lowest height of an obstacle, metres (0.1: thresholds and rugs do not block; PROTOCOL.md,
-    /// the same as the simulator's step height). Returns below it are floor.
+    /// Lowest height of an obstacle, metres (0.1: thresholds and rugs do not block;
+    /// docs/protocol.md, "Maps"; the same as the simulator's step height). Returns below it are
+    /// floor.
     pub obstacle_min_height_m: f32,
     /// Highest height of an obstacle, metres (0.88: the agent's height; geometry above it cannot
     /// hit the agent).

@@ -1,7 +1,7 @@
 //! Back-projection: depth and class images to labelled 3D points in the agent's body frame
 //! (X right, Y up from the floor, Z backwards; the agent faces −Z).
 //!
-//! Panoramas carry range along each pixel's ray (PROTOCOL.md "Sensor"), pinhole images z-depth.
+//! Panoramas carry range along each pixel's ray (docs/protocol.md, "Sensor"), pinhole images z-depth.
 //! Pixels without a usable depth are skipped rather than refused: 0 is the sensor's "no return",
 //! and NaN, infinite or negative depths (a corrupt frame, a bad driver) are read the same way, so
 //! that one bad pixel never costs the whole observation.

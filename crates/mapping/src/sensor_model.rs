@@ -1,4 +1,4 @@
-//! The inverse sensor model (paper §III-B; PROTOCOL.md "Maps"), in two passes: one observation
+//! The inverse sensor model (paper §III-B; docs/protocol.md, "Maps"), in two passes: one observation
 //! first marks, per cell, what it saw there ([`Marks`]: free, obstacle return, any return, the
 //! classes of its returns), then each touched cell gets one log-odds update per channel. Marking
 //! before updating makes an observation count once per cell however many pixels land there, so a

@@ -1,7 +1,7 @@
 //! The binary envelope of `.tlo2m` map files: a fixed header that identifies the file, its
 //! format version and a checksum of the body, then the body as MessagePack with named fields
 //! (rmp-serde), which is the encoding that still reads back after fields are added
-//! (shared/DEPENDENCIES.md). Files are written atomically.
+//! (docs/dependencies.md, "Map file format"). Files are written atomically.
 //!
 //! ```text
 //! offset  size  field

@@ -103,8 +103,8 @@ impl Default for SelectionConfig {
             th_sim: 0.85,
             max_gap_m: 3.0,
             edge_sigma_per_m: 0.1,
-            // PROTOCOL.md's `rpf` noise: 3° per forward step and per turn (the robot's odometry
-            // model, as a real robot's would be calibrated).
+            // The `rpf` noise of docs/protocol.md: 3° per forward step and per turn (the robot's
+            // odometry model, as a real robot's would be calibrated).
             yaw_sigma_per_action_rad: 3f64.to_radians(),
         }
     }

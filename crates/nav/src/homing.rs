@@ -96,7 +96,8 @@ pub struct HomingConfig {
     /// Plan cycles spent on one node before it is given up.
     pub max_cycles_per_node: usize,
     /// Actions allowed in all (the last one is `Stop`); 0 means 3 × the outbound actions
-    /// (PROTOCOL.md's budget, which the agent knows: it counted its own actions).
+    /// (the budget of docs/protocol.md, "Episodes", which the agent knows: it counted its own
+    /// actions).
     pub budget_actions: usize,
     /// A cell is an obstacle for the planner above this occupancy log-odds, free below its
     /// negative, unknown in between.

@@ -79,7 +79,7 @@ pub struct MemoryConfig {
 /// observation at its dead-reckoned pose): each observation's O2M is matched against the map of
 /// the node being grown before it is used, and a confident match that agrees with dead reckoning
 /// within its uncertainty replaces the dead-reckoned pose. Why: dead reckoning's heading drifts
-/// by several degrees per action (PROTOCOL.md's `rpf`: 3° per forward step), so the ten or so
+/// by several degrees per action (`rpf` of docs/protocol.md: 3° per forward step), so the ten or so
 /// observations fused into a node land up to 10–20° apart (a double image that lowers every later
 /// match against it), and an edge of 15 actions is often 10–30° off — a metre of error at the
 /// next node's centre for a homing agent that stands at the node it just reached. Registering

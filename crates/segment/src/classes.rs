@@ -6,9 +6,9 @@ use tlo2m_core::{NUM_CLASSES, ObjectClass};
 /// Number of classes of a COCO-trained YOLO model (the 80 detection categories, 0-based).
 pub const COCO_CLASSES: usize = 80;
 
-/// The class id (0 = none, 1..=14, PROTOCOL.md) each of a model's class indices stands for.
+/// The class id (0 = none, 1..=14, docs/protocol.md, "Sensor") each of a model's class indices stands for.
 ///
-/// [`ClassMap::coco`] is the map of COCO-trained models: the 14 indices of PROTOCOL.md
+/// [`ClassMap::coco`] is the map of COCO-trained models: the 14 indices of docs/protocol.md, "Sensor"
 /// (56 chair … 75 vase, [`ObjectClass::coco_index`]) to their classes, every other COCO class
 /// (person, cat, book, …) to 0, so that its instances are dropped and paint nothing.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -3,7 +3,7 @@
 //! The paper ran Mask R-CNN on the RGB to get the object classes of its O2M; a user with a real
 //! camera brings a model instead. This crate reads the common export of one, YOLOv8-seg
 //! (Ultralytics, `yolo export model=yolov8n-seg.pt format=onnx`), and turns its outputs into the
-//! per-pixel class ids (0 none, 1..=14, PROTOCOL.md) that the mapping crate's pinhole and
+//! per-pixel class ids (0 none, 1..=14, docs/protocol.md, "Sensor") that the mapping crate's pinhole and
 //! panorama paths take.
 //!
 //! - [`segment_from_outputs`] decodes the two output tensors (boxes, class scores and mask

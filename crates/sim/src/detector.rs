@@ -1,5 +1,5 @@
 //! The detector model: what a COCO-trained Mask R-CNN would report for a panorama, made from the
-//! renderer's ground-truth class and instance masks (PROTOCOL.md, "Sensor").
+//! renderer's ground-truth class and instance masks (docs/protocol.md, "Sensor").
 //!
 //! The paper ran Mask R-CNN on its RGB images; rendering realistically enough for a real network is
 //! out of scope, so [`Detector::Model`] degrades the ground truth the way such a detector errs, per

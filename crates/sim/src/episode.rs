@@ -1,4 +1,4 @@
-//! Outbound episodes (PROTOCOL.md, "Episodes"): a start on the navigable floor and a goal such that
+//! Outbound episodes (docs/protocol.md, "Episodes"): a start on the navigable floor and a goal such that
 //! the noisy expert takes 30–80 actions, 51 on average, recorded as true poses and commanded actions.
 //!
 //! Sampling: a target length T is drawn uniformly from [min, 2·mean − min] (mean 51 by default); a

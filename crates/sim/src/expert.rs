@@ -1,5 +1,5 @@
 //! The shortest-path expert that drives the noisy agent to a goal on the true map, re-planning
-//! from its true pose after every action (PROTOCOL.md, "Episodes").
+//! from its true pose after every action (docs/protocol.md, "Episodes").
 
 use crate::nav_grid::{DistanceField, NavGrid};
 use serde::{Deserialize, Serialize};

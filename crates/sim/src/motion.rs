@@ -1,6 +1,6 @@
 //! Agent motion: the discrete actions with actuation noise, and collisions without sliding.
 //!
-//! Noise models (PROTOCOL.md, "Agent and actions"), both scaled by a multiplier (0 = noise-free):
+//! Noise models (docs/protocol.md, "Agent and actions"), both scaled by a multiplier (0 = noise-free):
 //! - `rpf`: truncated Gaussians clipped at ±20 % of the nominal motion. Forward: distance
 //!   N(0.25, 0.05) in [0.20, 0.30] m and heading change N(0°, 3°) in ±6°; turn: angle N(30°, 3°)
 //!   in [24°, 36°] and a forward drift N(0, 0.02) in [0, 0.05] m. The multiplier scales the standard

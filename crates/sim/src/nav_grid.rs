@@ -24,7 +24,7 @@ use tlo2m_core::{GridSpec, Rng, Se2};
 pub struct NavGridConfig {
     /// Cell edge, metres.
     pub cell_m: f64,
-    /// Agent cylinder radius, metres (PROTOCOL.md: 0.18).
+    /// Agent cylinder radius, metres (docs/protocol.md, "Agent and actions": 0.18).
     pub agent_radius_m: f64,
     /// Agent height, metres (0.88): geometry above it does not block.
     pub agent_height_m: f64,

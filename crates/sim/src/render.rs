@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{Equirect, Rng, Se2};
 
-/// Camera height above the floor, metres (PROTOCOL.md: 0.88 m).
+/// Camera height above the floor, metres (docs/protocol.md, "Sensor": 0.88 m).
 pub const CAMERA_HEIGHT_M: f32 = 0.88;
 
 /// Renderer settings.

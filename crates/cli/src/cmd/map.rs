@@ -115,7 +115,7 @@ pub enum Command {
         #[command(flatten)]
         tum: TumArgs,
         /// TUM folders: class masks from a YOLOv8-seg ONNX instance-segmentation model run on
-        /// each RGB image (COCO classes mapped to the 14 of PROTOCOL.md; needs a tlo2m built
+        /// each RGB image (COCO classes mapped to the 14 of docs/protocol.md, "Sensor"; needs a tlo2m built
         /// with `--features onnx`). Replaces the folder's masks.
         #[arg(long, value_name = "MODEL.onnx", conflicts_with = "masks")]
         segmenter: Option<PathBuf>,

@@ -16,7 +16,7 @@ use glam::{Affine3A, Vec2, Vec3};
 use std::f32::consts::{FRAC_PI_2, PI};
 use tlo2m_core::{NUM_CLASSES, ObjectClass, Rng};
 
-/// Obstacles are what reaches into [BAND_LO_M, agent height] (PROTOCOL.md, "Maps").
+/// Obstacles are what reaches into [BAND_LO_M, agent height] (docs/protocol.md, "Maps").
 const BAND_LO_M: f32 = 0.1;
 /// Placement grid cell, metres: finer than the navigability grid, so that no strip of free
 /// floor it could see slips between this grid's cell centres.

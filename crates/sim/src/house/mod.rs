@@ -1,5 +1,5 @@
 //! Procedural furnished houses, deterministic from a seed: the 20 training and 12 test scenes of
-//! PROTOCOL.md ("Scenes").
+//! docs/protocol.md ("Scenes").
 //!
 //! A house is built in three steps that know little of each other: `plan` draws the floor plan
 //! (rooms as rectangles, doors and open-plan openings) with no geometry; `structure` turns it into
@@ -27,9 +27,9 @@ use crate::{Result, Room, Scene, SceneBuilder, SimError};
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{ObjectClass, Rng};
 
-/// Number of training houses (PROTOCOL.md: 20, after the paper's 20 Gibson training houses).
+/// Number of training houses (docs/protocol.md, "Scenes": 20, after the paper's 20 Gibson training houses).
 pub const TRAIN_HOUSES: usize = 20;
-/// Number of test houses (PROTOCOL.md: 12). Nothing is ever tuned on them.
+/// Number of test houses (docs/protocol.md, "Scenes": 12). Nothing is ever tuned on them.
 pub const TEST_HOUSES: usize = 12;
 
 /// Seed of training house `i`: `0x7_0000 + i`.
@@ -69,9 +69,10 @@ pub struct HouseConfig {
     pub door_clearance_m: f32,
     /// Open door leaves in some doorways. Default true.
     pub door_leaves: bool,
-    /// Radius of the agent's cylinder, metres (PROTOCOL.md). Default 0.18.
+    /// Radius of the agent's cylinder, metres (docs/protocol.md, "Agent and actions"). Default 0.18.
     pub agent_radius_m: f32,
-    /// Height of the agent, the top of the obstacle band, metres (PROTOCOL.md). Default 0.88.
+    /// Height of the agent, the top of the obstacle band, metres
+    /// (docs/protocol.md, "Agent and actions"). Default 0.88.
     pub agent_height_m: f32,
     /// Narrowest passage kept between the doors of a room, metres. Default 0.6.
     pub min_passage_m: f32,

@@ -7,7 +7,7 @@
 //! - The default scene is walked (scene 0 when none is marked default; every parentless node when
 //!   the file has no scenes), accumulating node transforms (`world_from_node = world_from_parent ·
 //!   parent_from_node`).
-//! - Objects follow the class rule of PROTOCOL.md, "Scenes": a node carries a class when its own
+//! - Objects follow the class rule of docs/protocol.md, "User scenes": a node carries a class when its own
 //!   name does, or else its mesh's name. A classed node and every unclassed node below it form
 //!   **one** object (a `chair_2` node whose legs and seat are child nodes is one chair instance,
 //!   which is what the detector model and the object map need); any other node with a mesh is its

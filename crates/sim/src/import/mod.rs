@@ -1,4 +1,4 @@
-//! Scene importers for user scenes (PROTOCOL.md, "Scenes"): Wavefront OBJ (+ MTL colours) and
+//! Scene importers for user scenes (docs/protocol.md, "User scenes"): Wavefront OBJ (+ MTL colours) and
 //! glTF 2.0 (`.gltf` JSON or `.glb` binary), in metres, Y up, floor at y = 0; and Sweet Home 3D
 //! homes (`.sh3d` archives or `Home.xml`, in [`sh3d`]'s own units and frames, converted).
 //!
