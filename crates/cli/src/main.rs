@@ -3,6 +3,7 @@
 
 mod cmd;
 mod plot;
+mod progress;
 mod util;
 
 use clap::{Parser, Subcommand};

@@ -1,7 +1,7 @@
-//! Helpers shared by the subcommands: argument parsing, progress bars, output files.
+//! Helpers shared by the subcommands: argument parsing, progress, output files.
 
+use crate::progress::Progress;
 use anyhow::{Context, Result, bail};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 use tlo2m_core::Se2;
 use tlo2m_sim::{Detector, NoiseKind, NoiseModel};
@@ -38,14 +38,9 @@ pub fn parse_noise(kind: &str, multiplier: f64) -> Result<NoiseModel> {
     Ok(NoiseModel { kind, multiplier })
 }
 
-/// A progress bar with ETA on stderr (hidden when stderr is not a terminal).
-pub fn progress(len: u64, what: &str) -> ProgressBar {
-    let pb = ProgressBar::new(len);
-    if let Ok(style) = ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({eta} left)") {
-        pb.set_style(style.progress_chars("=> "));
-    }
-    pb.set_message(what.to_string());
-    pb
+/// Progress on stderr: a bar with ETA on a terminal, plain lines elsewhere ([`Progress`]).
+pub fn progress(len: u64, what: &str) -> Progress {
+    Progress::new(len, what)
 }
 
 /// Creates a folder (and its parents), naming it in the error.

@@ -420,8 +420,8 @@ fn a_walk_exported_to_tum_is_mapped_from_the_tum_folder_and_drawn() {
 }
 
 /// `map build --segmenter` on a TUM export: the tiny YOLOv8-seg model of
-/// `scripts/make-tiny-yolov8seg.py` (skipped without python3's `onnx` package, unless
-/// `TLO2M_REQUIRE_ONNX_SCRIPT` is set), and its errors.
+/// `scripts/make-tiny-yolov8seg.py` (skipped without python3's `onnx` package, a failure where
+/// `TLO2M_REQUIRE_ALL` is set), and its errors.
 #[cfg(feature = "onnx")]
 #[test]
 fn map_build_runs_a_segmenter_model_on_a_tum_folder_and_refuses_bad_models() {
@@ -433,8 +433,12 @@ fn map_build_runs_a_segmenter_model_on_a_tum_folder_and_refuses_bad_models() {
         Command::new("python3").arg(script).arg(m).args(["--variant", v]).status().is_ok_and(|s| s.success())
     });
     if !made {
-        assert!(std::env::var_os("TLO2M_REQUIRE_ONNX_SCRIPT").is_none(), "{script} failed");
-        eprintln!("skipped: python3 with the `onnx` package is needed for {script}");
+        let why = format!("{script} failed (python3 with the `onnx` package writes the model)");
+        tlo2m_core::skip::skip_test(
+            "map_build_runs_a_segmenter_model_on_a_tum_folder_and_refuses_bad_models",
+            &why,
+            "`python3 -m pip install onnx`",
+        );
         return;
     }
     let seq = dir.join("seq");

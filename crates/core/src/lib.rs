@@ -28,6 +28,7 @@ mod class;
 mod grid;
 mod pose;
 mod rng;
+pub mod skip;
 
 pub use action::{Action, FORWARD_STEP_M, TURN_STEP_RAD};
 pub use camera::{Equirect, Pinhole};

@@ -61,4 +61,6 @@ pub use tum::{
     TumPose, TumPreset, TumSequence, associate, is_tum_dir, nearest_within, parse_tum_list,
     parse_tum_trajectory, read_camera_file, read_tum_list, read_tum_trajectory, tum_trajectory_text,
 };
-pub use tum_export::{ExportViews, TumExport, TumExportOptions, TumWriter, depth_units_from_m, export_tum};
+pub use tum_export::{
+    ExportViews, TumExport, TumExportOptions, TumWriter, depth_units_from_m, export_tum, export_tum_reporting,
+};

@@ -248,6 +248,16 @@ pub struct TumExport {
 /// yaw. Frame `k`'s views are stamped `k · frame_interval_s` (plus `j · frame_interval_s / 12`
 /// for ring view `j`).
 pub fn export_tum(seq: &SequenceReader, out: &Path, options: &TumExportOptions) -> Result<TumExport> {
+    export_tum_reporting(seq, out, options, &mut |_, _| {})
+}
+
+/// [`export_tum`], calling `progress(done, total)` after each panorama's views are written.
+pub fn export_tum_reporting(
+    seq: &SequenceReader,
+    out: &Path,
+    options: &TumExportOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<TumExport> {
     let info = seq.info();
     let interval = info.frame_interval_s;
     if !(interval.is_finite() && interval >= 1e-4) {
@@ -272,6 +282,7 @@ pub fn export_tum(seq: &SequenceReader, out: &Path, options: &TumExportOptions) 
             let t = k as f64 * interval + j as f64 * interval / 12.0;
             writer.push(t, &view, Some(pose.compose(&Se2::new(0.0, 0.0, yaw))))?;
         }
+        progress(k + 1, poses.len());
     }
     let source = serde_json::json!({
         "exported_from": "tlo2m native sequence",

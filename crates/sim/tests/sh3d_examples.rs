@@ -1,17 +1,22 @@
 //! Sweet Home 3D's nine example homes, when `scripts/setup-sh3d.sh` has installed them: each
 //! imports, has walls, floors and classed furniture, and has a navigable floor. Without the
-//! package the tests say so and pass.
+//! package the tests say so (`SKIPPED …` on standard error) and pass, or fail where
+//! `TLO2M_REQUIRE_ALL` is set.
 
 use std::collections::BTreeMap;
-use tlo2m_sim::import::sh3d::{EXAMPLE_HOMES, Sh3dOptions, Sh3dRoom, import_example_home, sh3d_install_dir};
+use tlo2m_core::skip::skip_test;
+use tlo2m_sim::import::sh3d::{
+    EXAMPLE_HOMES, SH3D_SETUP_HINT, Sh3dOptions, Sh3dRoom, import_example_home, sh3d_install_dir,
+};
 use tlo2m_sim::{Bvh, NavGrid, NavGridConfig, ObjectKind};
 
-fn installed() -> bool {
+fn installed(test: &str) -> bool {
     let jar = sh3d_install_dir().join("sweethome3d.jar");
     if !jar.is_file() {
-        eprintln!(
-            "skipped: Sweet Home 3D is not installed ({} missing; run scripts/setup-sh3d.sh)",
-            jar.display()
+        skip_test(
+            test,
+            &format!("Sweet Home 3D is not installed ({} missing)", jar.display()),
+            SH3D_SETUP_HINT,
         );
     }
     jar.is_file()
@@ -19,7 +24,7 @@ fn installed() -> bool {
 
 #[test]
 fn example_homes_import_with_classes_and_floors() {
-    if !installed() {
+    if !installed("example_homes_import_with_classes_and_floors") {
         return;
     }
     for home in EXAMPLE_HOMES {
@@ -146,7 +151,7 @@ fn region_near(grid: &NavGrid, x: f32, z: f32, reach_m: f64) -> Option<usize> {
 /// sliding windows, which stand on an upstand of 10 cm or more (windows to this importer).
 #[test]
 fn every_room_with_a_door_is_in_the_navigable_region() {
-    if !installed() {
+    if !installed("every_room_with_a_door_is_in_the_navigable_region") {
         return;
     }
     let mut failures = Vec::new();

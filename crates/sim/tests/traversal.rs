@@ -4,8 +4,9 @@
 //! procedural houses and (when installed) Sweet Home 3D homes, whose furniture meshes hold many
 //! coincident and adjacent faces at equal distances.
 
+use tlo2m_core::skip::skip_test;
 use tlo2m_core::{Rng, Se2};
-use tlo2m_sim::import::sh3d::sh3d_install_dir;
+use tlo2m_sim::import::sh3d::{SH3D_SETUP_HINT, sh3d_install_dir};
 use tlo2m_sim::{BinaryBvh, Frame, RenderConfig, Renderer, World};
 
 /// Panoramas compared per scene.
@@ -50,8 +51,10 @@ fn packets_render_houses_like_the_binary_traversal() {
 
 #[test]
 fn packets_render_sh3d_homes_like_the_binary_traversal() {
-    if !sh3d_install_dir().join("sweethome3d.jar").is_file() {
-        eprintln!("skipped: Sweet Home 3D is not installed (run scripts/setup-sh3d.sh)");
+    let jar = sh3d_install_dir().join("sweethome3d.jar");
+    if !jar.is_file() {
+        let why = format!("Sweet Home 3D is not installed ({} missing)", jar.display());
+        skip_test("packets_render_sh3d_homes_like_the_binary_traversal", &why, SH3D_SETUP_HINT);
         return;
     }
     for name in ["sh3d:2BedroomApartment", "sh3d:4BedroomHouse"] {

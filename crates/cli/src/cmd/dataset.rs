@@ -1,8 +1,8 @@
 //! `tlo2m dataset`: datasets for the learned networks.
 
+use crate::progress::Progress;
 use crate::util::{create_dir, parse_scenes};
 use anyhow::{Result, bail};
-use indicatif::ProgressBar;
 use std::path::PathBuf;
 use std::sync::Mutex;
 use tlo2m_eval::dataset::{DatasetConfig, Phase, ScoringConfig, generate_dataset};
@@ -60,7 +60,7 @@ pub fn run(c: Command) -> Result<()> {
                 detector,
                 scoring: ScoringConfig { temperature, ..ScoringConfig::default() },
             };
-            let bar: Mutex<Option<(Phase, ProgressBar)>> = Mutex::new(None);
+            let bar: Mutex<Option<(Phase, Progress)>> = Mutex::new(None);
             let report = generate_dataset(&out, &config, &|phase, done, total| {
                 let Ok(mut b) = bar.lock() else { return };
                 if b.as_ref().is_none_or(|(p, _)| *p != phase) {

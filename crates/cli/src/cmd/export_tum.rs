@@ -2,7 +2,7 @@
 
 use anyhow::{Result, bail};
 use std::path::PathBuf;
-use tlo2m_sequence::{ExportViews, SequenceReader, TumExportOptions, TumPreset, export_tum};
+use tlo2m_sequence::{ExportViews, SequenceReader, TumExportOptions, TumPreset, export_tum_reporting};
 
 /// Export a recorded panoramic sequence as a TUM RGB-D folder: pinhole views cut from each
 /// panorama (rgb/, depth/ in TUM's units, masks/), rgb.txt, depth.txt, associations.txt,
@@ -40,7 +40,9 @@ pub fn run(a: Args) -> Result<()> {
         bail!("{}: the sequence has no frames", a.seq.display());
     }
     let options = TumExportOptions { camera: preset.pinhole(), views, ..TumExportOptions::default() };
-    let done = export_tum(&reader, &a.out, &options)?;
+    let pb = crate::util::progress(reader.len() as u64, "frames");
+    let done = export_tum_reporting(&reader, &a.out, &options, &mut |d, _| pb.set_position(d as u64))?;
+    pb.finish_and_clear();
     let p = done.camera.pinhole;
     println!(
         "{}: {} frames of {} × {} ({} intrinsics), camera {:.2} m high, odometry.txt from dead reckoning",

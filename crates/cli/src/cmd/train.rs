@@ -1,5 +1,6 @@
 //! `tlo2m train`: trains the learned networks on a localizability dataset.
 
+use crate::progress::clock;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use tlo2m_learn::dataset::{Manifest, read_label_summary, read_samples, read_scores};
@@ -63,18 +64,29 @@ pub struct Common {
     max_steps: usize,
 }
 
-fn print_epoch(l: &EpochLog) {
-    let mut line = format!("epoch {:>2}: loss {:.4} ({:.0} s)", l.epoch, l.loss, l.seconds);
-    if let Some(m) = &l.validation {
-        line += &format!(
-            ", validation acc {:.3} bal {:.3} auc {:.3} (n={})",
-            m.accuracy, m.balanced_accuracy, m.roc_auc, m.n
-        );
+/// The per-epoch line on stderr, a progress line too: `epoch 2/6: loss …, 1 min 20 s elapsed,
+/// about 2 min 40 s left`.
+fn epoch_printer(epochs: usize) -> impl FnMut(&EpochLog) {
+    let start = std::time::Instant::now();
+    move |l: &EpochLog| {
+        let mut line = format!("epoch {:>2}/{epochs}: loss {:.4} ({:.0} s)", l.epoch, l.loss, l.seconds);
+        if let Some(m) = &l.validation {
+            line += &format!(
+                ", validation acc {:.3} bal {:.3} auc {:.3} (n={})",
+                m.accuracy, m.balanced_accuracy, m.roc_auc, m.n
+            );
+        }
+        if let Some(s) = l.embedding_std {
+            line += &format!(", embedding std {s:.4}");
+        }
+        let elapsed = start.elapsed();
+        line += &format!("; {} elapsed", clock(elapsed));
+        if l.epoch > 0 && epochs > l.epoch {
+            let left = elapsed.as_secs_f64() * (epochs - l.epoch) as f64 / l.epoch as f64;
+            line += &format!(", about {} left", clock(std::time::Duration::from_secs_f64(left)));
+        }
+        eprintln!("{line}");
     }
-    if let Some(s) = l.embedding_std {
-        line += &format!(", embedding std {s:.4}");
-    }
-    eprintln!("{line}");
 }
 
 /// Samples' planes with their scene index, split into training and validation by scene.
@@ -142,7 +154,7 @@ pub fn run(c: Command) -> Result<()> {
                 summary.temperature
             );
             let t0 = std::time::Instant::now();
-            let (phi, logs) = train_phi(&train, &val, &config, &mut print_epoch)?;
+            let (phi, logs) = train_phi(&train, &val, &config, &mut epoch_printer(config.epochs))?;
             let seconds = t0.elapsed().as_secs_f64();
             let notes = serde_json::json!({
                 "data": data.display().to_string(),
@@ -179,7 +191,7 @@ pub fn run(c: Command) -> Result<()> {
                 probe.len()
             );
             let t0 = std::time::Instant::now();
-            let (psi, logs) = train_psi(&train, &probe, &config, &mut print_epoch)?;
+            let (psi, logs) = train_psi(&train, &probe, &config, &mut epoch_printer(config.epochs))?;
             let seconds = t0.elapsed().as_secs_f64();
             let notes = serde_json::json!({
                 "data": data.display().to_string(),

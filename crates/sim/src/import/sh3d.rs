@@ -77,6 +77,9 @@ pub const EXAMPLE_HOMES: [&str; 9] = [
 
 /// Environment variable that overrides where Sweet Home 3D is installed.
 pub const SH3D_DIR_ENV: &str = "TLO2M_SH3D_DIR";
+/// How to install Sweet Home 3D for the `sh3d:` scenes (and the tests that read them).
+pub const SH3D_SETUP_HINT: &str = "`bash scripts/setup-sh3d.sh`, or `bash scripts/setup-sh3d.sh --extract DIR` \
+     and `export TLO2M_SH3D_DIR=DIR/usr/share/sweethome3d`";
 /// Where the Debian package `sweethome3d` installs it.
 pub const DEFAULT_SH3D_DIR: &str = "/usr/share/sweethome3d";
 /// The jar holding the example homes and the default furniture models.
