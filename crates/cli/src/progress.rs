@@ -1,7 +1,8 @@
 //! Progress of the long commands on standard error: indicatif's bar with its ETA where stderr is a
 //! terminal; elsewhere (a CI log, a Slurm job's output file) plain lines that a log keeps —
 //! `tlo2m: episodes 37/120 (31 %), 1 min 02 s elapsed, about 2 min 15 s left` — one when work
-//! starts, then at most one every [`LINE_INTERVAL`], and one when it is done.
+//! starts (or, when the total comes later, at the first count), then at most one every
+//! [`LINE_INTERVAL`], and one when it is done.
 
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::{IsTerminal, Write};
@@ -48,10 +49,14 @@ impl Progress {
         Self { inner: Inner::Bar(pb) }
     }
 
-    /// Plain lines, whatever stderr is.
+    /// Plain lines, whatever stderr is; the first at once when the total is known.
     pub fn lines(len: u64, what: &str) -> Self {
-        let lines =
-            Lines { what: what.to_string(), len, pos: 0, start: Instant::now(), last: None, done: false };
+        let start = Instant::now();
+        let mut lines = Lines { what: what.to_string(), len, pos: 0, start, last: None, done: false };
+        if len > 0 {
+            emit(&lines.line(start));
+            lines.last = Some(start);
+        }
         Self { inner: Inner::Lines(Mutex::new(lines)) }
     }
 

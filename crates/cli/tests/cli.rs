@@ -252,10 +252,19 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
         let args: Vec<&str> = base.iter().copied().chain(extra.iter().copied()).collect();
         let (code, out, err) = tlo2m(&args);
         assert_eq!(code, 0, "{args:?}: {err}");
-        out
+        (out, err)
     };
-    let out = run(&["--threads", "1", "--out", &d("one")]);
+    let (out, err) = run(&["--threads", "1", "--out", &d("one")]);
     assert!(out.contains("success") && out.contains("tlo2m") && out.contains("digest"), "{out}");
+    // Stderr is a pipe here, not a terminal: plain progress lines, the first and the last.
+    let progress: Vec<&str> = err.lines().filter(|l| l.starts_with("tlo2m: episodes ")).collect();
+    assert!(progress.len() >= 2, "no progress lines: {err}");
+    assert!(
+        progress[0].starts_with("tlo2m: episodes 0/2 (0 %), ") && progress[0].ends_with(" elapsed"),
+        "{err}"
+    );
+    let last = progress[progress.len() - 1];
+    assert!(last.starts_with("tlo2m: episodes 2/2 (100 %), done in ") && last.ends_with(" s"), "{err}");
     for f in [
         "results.json",
         "config.json",
