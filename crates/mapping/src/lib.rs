@@ -49,6 +49,7 @@ mod features;
 pub mod font;
 mod fuse;
 mod image;
+mod integrate;
 mod o2m;
 mod points;
 mod quantize;

@@ -8,19 +8,7 @@ use std::path::Path;
 
 use crate::error::{Result, SequenceError};
 
-/// Smallest median depth, metres, of a recording the check accepts. A robot that walks rooms sees
-/// walls and furniture one to a few metres away: the median range of `tlo2m record`'s panoramas
-/// was 1.4–2.0 m over walks in `house:test/1`, `house:test/5`, `sh3d:Studio` and
-/// `sh3d:4BedroomHouse` (every fourth frame), and 2.2 m over the pinhole views `tlo2m export-tum`
-/// cut from a walk in `house:test/0` (measured 2026-12-21). For walks like these, depth read at a
-/// tenth of its range or less falls below this; at a fifth (millimetres read as TUM's 5000 units
-/// per metre), only where the true median exceeds 1.5 m.
-pub const MIN_MEDIAN_DEPTH_M: f32 = 0.3;
-/// Largest median depth, metres, the check accepts (the protocol's sensor returns at most 10 m).
-/// For walks like those above, depth read at ten times its range or more lies above it; at five
-/// times (TUM's 5000 units per metre read as 1000), where the true median exceeds 1.6 m: that
-/// `house:test/0` export read so gives 11.1 m.
-pub const MAX_MEDIAN_DEPTH_M: f32 = 8.0;
+pub use crate::depth_bounds::{MAX_MEDIAN_DEPTH_M, MIN_MEDIAN_DEPTH_M};
 
 /// Bins per octave of the depth histogram: a bin is 4.4 % wide, so the median it gives is within
 /// 2.2 % of the true one.
@@ -101,12 +89,6 @@ impl DepthScaleCheck {
         }
         Err(SequenceError::ImplausibleDepth { path, median_m, frames: self.frames, hint: hint.to_string() })
     }
-}
-
-/// A depth for a message: three decimals, or three significant digits in scientific notation
-/// when that would print 0.000 or a long number.
-pub(crate) fn metres(m: f32) -> String {
-    if (0.01..1000.0).contains(&m) { format!("{m:.3}") } else { format!("{m:.2e}") }
 }
 
 #[cfg(test)]

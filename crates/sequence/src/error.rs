@@ -46,9 +46,9 @@ pub enum SequenceError {
     #[error(
         "{path}: the median depth of its {frames} frames is {median} m, outside the \
          {min}–{max} m of rooms seen by a robot: is the depth scale right? {hint}",
-        median = crate::depth_check::metres(*median_m),
-        min = crate::depth_check::MIN_MEDIAN_DEPTH_M,
-        max = crate::depth_check::MAX_MEDIAN_DEPTH_M
+        median = metres(*median_m),
+        min = crate::depth_bounds::MIN_MEDIAN_DEPTH_M,
+        max = crate::depth_bounds::MAX_MEDIAN_DEPTH_M
     )]
     ImplausibleDepth {
         /// The recording.
@@ -79,6 +79,12 @@ pub enum SequenceError {
         #[source]
         source: Box<SequenceError>,
     },
+}
+
+/// A depth for a message: three decimals, or three significant digits in scientific notation
+/// when that would print 0.000 or a long number.
+fn metres(m: f32) -> String {
+    if (0.01..1000.0).contains(&m) { format!("{m:.3}") } else { format!("{m:.2e}") }
 }
 
 /// Result alias of this crate.

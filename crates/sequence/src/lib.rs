@@ -33,6 +33,7 @@
 #![deny(missing_docs)]
 
 mod any;
+mod depth_bounds;
 mod depth_check;
 mod error;
 mod io;

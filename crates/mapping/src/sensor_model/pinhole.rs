@@ -23,10 +23,9 @@
 //! [`marks_from_pinhole_reference`], which tests every pixel's interval against every cell and
 //! which it equals exactly (both use `PixelModel::row_pass` for the per-pixel arithmetic).
 
-use super::{
-    FREE, Marks, OCCUPIED, PolarCache, PolarFrame, PolarKey, SEEN, Wedge, fast_atan2, obstacle_margin_m,
-    round_to_i64,
-};
+use super::geometry::{fast_atan2, round_to_i64};
+use super::marks::{FREE, Marks, OCCUPIED, SEEN, obstacle_margin_m};
+use super::polar::{PolarCache, PolarFrame, PolarKey, Wedge};
 use crate::config::O2mConfig;
 use crate::points::PinholeView;
 use tlo2m_core::{ObjectClass, Pinhole, Se2};

@@ -1,0 +1,52 @@
+//! `camera.json`, the camera file of a TUM layout folder: the intrinsics, mount and depth factor
+//! that [`crate::TumWriter`] records beside the images, and the masks folder if there is one.
+
+use crate::error::{Result, SequenceError};
+use crate::pinhole::PinholeCameraInfo;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Name of the camera file [`crate::TumWriter`] writes and
+/// [`TumIntrinsics::Auto`](crate::TumIntrinsics::Auto) reads.
+pub const CAMERA_FILE: &str = "camera.json";
+/// `format` of [`TumCameraFile`].
+pub const CAMERA_FILE_FORMAT: &str = "tlo2m-tum-camera";
+
+/// Contents of `camera.json` (written by [`crate::TumWriter`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TumCameraFile {
+    /// Always [`CAMERA_FILE_FORMAT`].
+    pub format: String,
+    /// Version of the layout (1).
+    pub version: u32,
+    /// The camera.
+    pub camera: PinholeCameraInfo,
+    /// The masks folder, relative to the sequence folder, if the sequence has masks.
+    #[serde(default)]
+    pub masks: Option<String>,
+    /// Free-form description of where the sequence came from.
+    #[serde(default)]
+    pub source: serde_json::Value,
+}
+
+/// Reads `DIR/camera.json` if there is one.
+pub fn read_camera_file(dir: &Path) -> Result<Option<TumCameraFile>> {
+    let path = dir.join(CAMERA_FILE);
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => return Err(SequenceError::Io { path, source }),
+    };
+    let file: TumCameraFile = serde_json::from_slice(&bytes)
+        .map_err(|e| SequenceError::Format { path: path.clone(), message: format!("malformed: {e}") })?;
+    if file.format != CAMERA_FILE_FORMAT || file.version > 1 {
+        return Err(SequenceError::Format {
+            path,
+            message: format!(
+                "format {:?} version {}, expected {CAMERA_FILE_FORMAT:?} version 1",
+                file.format, file.version
+            ),
+        });
+    }
+    Ok(Some(file))
+}
