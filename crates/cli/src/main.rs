@@ -1,8 +1,8 @@
 //! `tlo2m`: topological local object occupancy maps for homing navigation, and the simulator
 //! they are evaluated in.
 
+mod args;
 mod cmd;
-mod plot;
 mod progress;
 mod util;
 

@@ -4,7 +4,6 @@ use crate::progress::Progress;
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 use tlo2m_core::Se2;
-use tlo2m_sim::{Detector, NoiseKind, NoiseModel};
 
 /// Parses `X,Z,YAW_DEG` into a pose.
 pub fn parse_pose(s: &str) -> Result<Se2> {
@@ -19,25 +18,6 @@ pub fn parse_pose(s: &str) -> Result<Se2> {
     Ok(Se2::new(v[0], v[1], tlo2m_core::wrap_angle(v[2].to_radians())))
 }
 
-/// The detector named on the command line.
-pub fn parse_detector(s: &str) -> Result<Detector> {
-    match s {
-        "oracle" => Ok(Detector::Oracle),
-        "default" => Ok(Detector::default()),
-        _ => bail!("--detector {s:?}: expected `oracle` or `default`"),
-    }
-}
-
-/// The noise model named on the command line.
-pub fn parse_noise(kind: &str, multiplier: f64) -> Result<NoiseModel> {
-    let kind = NoiseKind::from_name(kind)
-        .with_context(|| format!("--noise {kind:?}: expected `rpf` or `locobot`"))?;
-    if !(multiplier.is_finite() && multiplier >= 0.0) {
-        bail!("--noise-multiplier {multiplier}: expected a finite number ≥ 0");
-    }
-    Ok(NoiseModel { kind, multiplier })
-}
-
 /// Progress on stderr: a bar with ETA on a terminal, plain lines elsewhere ([`Progress`]).
 pub fn progress(len: u64, what: &str) -> Progress {
     Progress::new(len, what)
@@ -48,11 +28,9 @@ pub fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))
 }
 
-/// Writes JSON atomically.
+/// Writes JSON atomically ([`tlo2m_eval::bench::write_json`]).
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
-    let bytes = serde_json::to_vec_pretty(value)?;
-    tlo2m_sequence::write_atomically(path, &bytes)?;
-    Ok(())
+    Ok(tlo2m_eval::bench::write_json(path, value)?)
 }
 
 /// Scene lists: `test` (the 12 held-out houses), `train` (the 20 training houses), `sh3d` (Sweet

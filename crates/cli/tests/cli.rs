@@ -31,6 +31,17 @@ fn assert_clean_failure(args: &[&str], needles: &[&str]) {
     }
 }
 
+/// A value the flags refuse: clap's usage error (exit 2, the flag, the value and what it takes).
+fn assert_usage_error(args: &[&str], needles: &[&str]) {
+    let (code, _, err) = tlo2m(args);
+    assert_eq!(code, 2, "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert!(err.starts_with("error:"), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: {err:?} lacks {n:?}");
+    }
+}
+
 #[test]
 fn render_writes_its_files() {
     let dir = tmp("render");
@@ -82,9 +93,13 @@ fn bad_input_gives_one_line_and_exit_code_1() {
         &["not navigable", "outside"],
     );
     assert_clean_failure(&["render", "--scene", "house:test/0", "--pose", "1,2", "--out", o], &["--pose"]);
-    assert_clean_failure(
+    assert_usage_error(
         &["record", "--scene", "house:test/0", "--noise", "gauss", "--out", o],
-        &["--noise", "gauss"],
+        &["--noise", "gauss", "rpf", "locobot"],
+    );
+    assert_usage_error(
+        &["record", "--scene", "house:test/0", "--noise-multiplier=-1", "--out", o],
+        &["--noise-multiplier", "-1", "≥ 0"],
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -176,9 +191,9 @@ fn map_build_and_show_from_a_recorded_walk_and_bad_map_files_are_refused() {
         &["/nonexistent/m.tlo2m"],
     );
     let o = map.to_str().unwrap();
-    assert_clean_failure(
+    assert_usage_error(
         &["map", "build", "--seq", seq.to_str().unwrap(), "--method", "slam", "--out", o],
-        &["unknown method", "slam"],
+        &["--method", "slam", "distance_only"],
     );
     assert_clean_failure(
         &["map", "build", "--seq", dir.to_str().unwrap(), "--out", o],
@@ -306,13 +321,15 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
     assert_clean_failure(&["bench", "merge", &d("s0")], &["shard 1/2 is missing"]);
     assert_clean_failure(&["bench", "merge", &d("s0"), &d("s0")], &["given twice"]);
     assert_clean_failure(&["bench", "merge", &d("one"), &d("s0")], &["split"]);
-    assert_clean_failure(&["bench", "--shard", "2/2", "--episodes", "1"], &["shard", "2/2"]);
+    assert_usage_error(&["bench", "--shard", "2/2", "--episodes", "1"], &["--shard", "2/2", "0 ≤ I < N"]);
+    assert_usage_error(&["bench", "--episodes", "0"], &["--episodes", "0"]);
+    assert_usage_error(&["bench", "--methods", "tlo2m,slam"], &["--methods", "slam"]);
     assert_clean_failure(&["bench", "merge", &d("nothing")], &["config.json"]);
     std::fs::create_dir_all(dir.join("empty")).unwrap();
     assert_clean_failure(&["bench", "--scenes", &d("empty")], &["empty", "no scene files"]);
-    assert_clean_failure(&["bench", "--sweep", "colour"], &["--sweep", "colour"]);
-    assert_clean_failure(&["bench", "--sweep", "length=200,x"], &["--sweep", "\"x\" is not a number"]);
-    assert_clean_failure(&["bench", "--sweep", "length=2.5"], &["--sweep", "out of range"]);
+    assert_usage_error(&["bench", "--sweep", "colour"], &["--sweep", "colour", "`length` or `noise`"]);
+    assert_usage_error(&["bench", "--sweep", "length=200,x"], &["--sweep", "\"x\" is not a number"]);
+    assert_usage_error(&["bench", "--sweep", "length=2.5"], &["--sweep", "out of range"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

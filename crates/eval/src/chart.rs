@@ -1,5 +1,6 @@
-//! Line charts as PNG for the benchmark's figures, drawn with the map images' bitmap font (no
-//! plotting crate: the figures are a few polylines, axes and labels).
+//! Line charts as PNG for the benchmark's figures, drawn with the map images' bitmap font. No
+//! plotting crate: the figures are a few polylines, axes and labels, and the font and image are
+//! the map drawings' own.
 
 use tlo2m_mapping::MapImage;
 use tlo2m_mapping::font::{GLYPH_HEIGHT, draw_text, text_width};

@@ -45,7 +45,7 @@ use tlo2m_mapping::{FeatureMode, O2mBuilder, O2mConfig, PanoramaView};
 use tlo2m_matching::{BatchScorer, MapSpectrum, MatchConfig};
 use tlo2m_sim::{Detector, Observer, RenderConfig, World};
 
-use crate::localization::EvalError;
+use crate::error::EvalError;
 
 /// A sample's reference indices and normalised scores.
 type ScoreRow = (Vec<u32>, Vec<f32>);
@@ -53,7 +53,7 @@ type ScoreRow = (Vec<u32>, Vec<f32>);
 type PreparedMap = (MapSpectrum, Option<tlo2m_mapping::MatchingFeatures>);
 
 fn err(e: impl std::fmt::Display) -> EvalError {
-    EvalError(e.to_string())
+    EvalError::failed(e)
 }
 
 /// How the scores and labels are computed (stored in the manifest).
@@ -183,7 +183,7 @@ fn detector(name: &str) -> Result<Detector, EvalError> {
     match name {
         "default" => Ok(Detector::default()),
         "oracle" => Ok(Detector::Oracle),
-        _ => Err(EvalError(format!("detector {name:?}: expected default or oracle"))),
+        _ => Err(EvalError::Invalid(format!("detector {name:?}: expected default or oracle"))),
     }
 }
 
@@ -193,11 +193,12 @@ fn check_manifest(dir: &Path, manifest: &Manifest) -> Result<(), EvalError> {
     if path.exists() {
         let old = Manifest::read(dir).map_err(err)?;
         if &old != manifest {
-            return Err(EvalError(format!(
-                "{}: made with other settings (scenes, samples, refs, seed, shard size, detector or \
-                 scoring differ); use another folder or remove it",
-                path.display()
-            )));
+            return Err(EvalError::Format {
+                path,
+                message: "made with other settings (scenes, samples, refs, seed, shard size, detector or \
+                          scoring differ); use another folder or remove it"
+                    .into(),
+            });
         }
         return Ok(());
     }
@@ -308,9 +309,9 @@ pub fn generate_dataset(
     progress: &(dyn Fn(Phase, usize, usize) + Sync),
 ) -> Result<GenerateReport, EvalError> {
     if config.scenes.is_empty() || config.samples == 0 || config.shard_size == 0 || config.refs == 0 {
-        return Err(EvalError("scenes, samples, refs and the shard size must be positive".into()));
+        return Err(EvalError::Invalid("scenes, samples, refs and the shard size must be positive".into()));
     }
-    std::fs::create_dir_all(dir).map_err(|e| EvalError(format!("{}: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(EvalError::io(dir))?;
     let manifest = config.manifest()?;
     check_manifest(dir, &manifest)?;
     let shards = manifest.shards();
@@ -395,8 +396,9 @@ pub fn generate_dataset(
                 || BatchScorer::new(grid, &matcher),
                 |scorer, k| {
                     let scorer = scorer.as_mut().map_err(|e| err(e.clone()))?;
-                    let f =
-                        features_of[k].as_ref().ok_or_else(|| EvalError(format!("no map for sample {k}")))?;
+                    let f = features_of[k]
+                        .as_ref()
+                        .ok_or_else(|| EvalError::Failed(format!("no map for sample {k}")))?;
                     let rotated = scorer.rotated(&f.channel_slices(), &f.weights).map_err(err)?;
                     let refs = reference_subset(manifest.seed, k, manifest.samples, manifest.refs);
                     let queries: Vec<&MapSpectrum> = refs.iter().map(|&j| &spectra[j as usize]).collect();

@@ -251,7 +251,7 @@ pub fn run_method(
     let t0 = Instant::now();
     let memory = build_memory(out, method, &config.memory, camera, judge).map_err(|e| fail(e.to_string()))?;
     let build_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let map_bytes = memory.to_bytes().map_err(fail)?.len();
+    let map_bytes = memory.to_bytes().map_err(|e| fail(e.to_string()))?.len();
     let start = ep.start;
     let world_from_walk = |p: Se2| start.compose(&p);
 

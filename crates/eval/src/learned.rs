@@ -13,10 +13,10 @@ use tlo2m_sequence::Observation;
 use tlo2m_sim::{Detector, Observer, RenderConfig, World};
 
 use crate::dataset::scoring_of;
-use crate::localization::EvalError;
+use crate::error::EvalError;
 
 fn err(e: impl std::fmt::Display) -> EvalError {
-    EvalError(e.to_string())
+    EvalError::failed(e)
 }
 
 /// φ against the eq. 1 labels of a dataset.

@@ -4,9 +4,14 @@
 #![deny(missing_docs)]
 
 pub mod bench;
+pub mod chart;
 pub mod dataset;
+mod error;
 pub mod homing;
 pub mod learned;
 pub mod localization;
 pub mod pairs;
+pub mod perf;
 pub mod stats;
+
+pub use error::EvalError;

@@ -6,6 +6,7 @@
 //! (the paper's ablation), with oracle masks or the detector model — on the same poses, so the
 //! conditions differ only in what they are about.
 
+use crate::error::EvalError;
 use crate::pairs::{PosePair, draw_pair};
 use crate::stats::{Summary, summarize};
 use rayon::prelude::*;
@@ -147,13 +148,68 @@ pub struct LocalizationReport {
     pub records: Vec<PairRecord>,
 }
 
-/// Errors of the evaluation: the scene, map or matcher that failed, as text naming it.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct EvalError(pub String);
+impl LocalizationReport {
+    /// The report's tables: success and errors per condition, then the success rate per distance
+    /// bin and per count of object classes seen in both maps; each line ends in `\n`.
+    pub fn table(&self) -> String {
+        use std::fmt::Write;
+        let mut t = String::new();
+        // Writing to a String cannot fail.
+        let _ = writeln!(
+            t,
+            "{:<8} {:<15} {:>6} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}",
+            "masks",
+            "features",
+            "pairs",
+            "success",
+            "succ<=1m",
+            "t_med_m",
+            "t_p90_m",
+            "h_med_deg",
+            "h_p90_deg"
+        );
+        for c in &self.conditions {
+            let _ = writeln!(
+                t,
+                "{:<8} {:<15} {:>6} {:>9.3} {:>10.3} {:>10.3} {:>10.3} {:>10.2} {:>10.2}",
+                c.detector,
+                c.features,
+                c.pairs,
+                c.success_rate,
+                c.success_rate_within_1m,
+                c.translation_error_m.median,
+                c.translation_error_m.p90,
+                c.heading_error_deg.median,
+                c.heading_error_deg.p90
+            );
+        }
+        let _ = writeln!(t, "by distance (success rate per bin):");
+        for c in &self.conditions {
+            let bins: Vec<String> = c
+                .bins
+                .iter()
+                .map(|b| format!("{:.1}-{:.1} m: {:.3} (n={})", b.from_m, b.to_m, b.success_rate, b.pairs))
+                .collect();
+            let _ = writeln!(t, "  {:<8} {:<15} {}", c.detector, c.features, bins.join("  "));
+        }
+        let _ = writeln!(t, "by object classes seen in both maps (success rate per bin):");
+        for c in &self.conditions {
+            let bins: Vec<String> = c
+                .by_shared_classes
+                .iter()
+                .map(|b| {
+                    let more = if b.shared_classes == SHARED_CLASSES_BINS { "+" } else { "" };
+                    format!("{}{more}: {:.3} (n={})", b.shared_classes, b.success_rate, b.pairs)
+                })
+                .collect();
+            let _ = writeln!(t, "  {:<8} {:<15} {}", c.detector, c.features, bins.join("  "));
+        }
+        t
+    }
+}
 
 fn err(e: impl std::fmt::Display) -> EvalError {
-    EvalError(e.to_string())
+    EvalError::failed(e)
 }
 
 /// Runs the evaluation on `scenes`; `progress(done, total)` after each pair.
@@ -163,7 +219,7 @@ pub fn evaluate_localization(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<LocalizationReport, EvalError> {
     if scenes.is_empty() {
-        return Err(EvalError("no scenes to evaluate on".into()));
+        return Err(EvalError::Invalid("no scenes to evaluate on".into()));
     }
     config.o2m.validate().map_err(err)?;
     let total = config.pairs;

@@ -139,11 +139,37 @@ fn read_config(path: &Path, header: &Header, kind: &str) -> Result<NetConfig> {
     };
     let config: NetConfig =
         serde_json::from_str(json).map_err(|e| LearnError::format(path, format!("{NET_KEY}: {e}")))?;
-    config.validate().map_err(|e| LearnError::format(path, e))?;
+    config.validate().map_err(|e| LearnError::format(path, e.to_string()))?;
     if config.kind != kind {
         return Err(LearnError::format(path, format!("a {} network, expected {kind}", config.kind)));
     }
     Ok(config)
+}
+
+/// A network read from a weights file, with what the file says of it.
+struct Weights<M> {
+    net: M,
+    config: NetConfig,
+    device: Device,
+    /// The training notes of the file's metadata.
+    notes: String,
+}
+
+/// Reads φ's or ψ's weights (`kind`): the header, the configuration (checked to be of `kind`),
+/// the network `make` builds for it, and every tensor checked and loaded into it.
+fn load_weights<M: ModuleSnapshot>(
+    path: &Path,
+    bytes: Vec<u8>,
+    kind: &str,
+    make: impl FnOnce(&NetConfig, &Device) -> M,
+) -> Result<Weights<M>> {
+    let header = parse_header(path, &bytes)?;
+    let config = read_config(path, &header, kind)?;
+    let device = cpu();
+    let mut net = make(&config, &device);
+    apply_bytes(&mut net, &config, path, bytes, &header)?;
+    let notes = header.metadata.get(TRAIN_KEY).cloned().unwrap_or_default();
+    Ok(Weights { net, config, device, notes })
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>> {
@@ -199,13 +225,8 @@ impl Phi {
     }
 
     fn from_bytes_named(path: &Path, bytes: Vec<u8>) -> Result<Self> {
-        let header = parse_header(path, &bytes)?;
-        let config = read_config(path, &header, "phi")?;
-        let device = cpu();
-        let mut net = PhiNet::new(&config, 0, &device);
-        apply_bytes(&mut net, &config, path, bytes, &header)?;
-        let notes = header.metadata.get(TRAIN_KEY).cloned().unwrap_or_default();
-        Ok(Self { net, config, device, source: path.into(), notes })
+        let w = load_weights(path, bytes, "phi", |config, device| PhiNet::new(config, 0, device))?;
+        Ok(Self { net: w.net, config: w.config, device: w.device, source: path.into(), notes: w.notes })
     }
 
     /// Wraps a trained network.
@@ -290,13 +311,8 @@ impl Psi {
     }
 
     fn from_bytes_named(path: &Path, bytes: Vec<u8>) -> Result<Self> {
-        let header = parse_header(path, &bytes)?;
-        let config = read_config(path, &header, "psi")?;
-        let device = cpu();
-        let mut net = PsiNet::new(&config, 0, &device);
-        apply_bytes(&mut net, &config, path, bytes, &header)?;
-        let notes = header.metadata.get(TRAIN_KEY).cloned().unwrap_or_default();
-        Ok(Self { net, config, device, source: path.into(), notes })
+        let w = load_weights(path, bytes, "psi", |config, device| PsiNet::new(config, 0, device))?;
+        Ok(Self { net: w.net, config: w.config, device: w.device, source: path.into(), notes: w.notes })
     }
 
     pub(crate) fn from_net(net: PsiNet, config: NetConfig) -> Self {

@@ -63,29 +63,37 @@ impl NetConfig {
     }
 
     /// Checks the shapes fit together.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ShapeError> {
         let n = self.channels.len();
         if n == 0 || self.kernels.len() != n || self.strides.len() != n {
-            return Err("channels, kernels and strides need one entry per layer".into());
+            return Err(ShapeError("channels, kernels and strides need one entry per layer".into()));
         }
         if self.kernels.iter().any(|k| k.is_multiple_of(2)) || self.strides.contains(&0) {
-            return Err("kernels must be odd and strides positive".into());
+            return Err(ShapeError("kernels must be odd and strides positive".into()));
         }
         if self.pool == 0
             || !self.panorama[0].is_multiple_of(self.pool)
             || !self.panorama[1].is_multiple_of(self.pool)
         {
-            return Err(format!("pool {} does not divide the panorama {:?}", self.pool, self.panorama));
+            return Err(ShapeError(format!(
+                "pool {} does not divide the panorama {:?}",
+                self.pool, self.panorama
+            )));
         }
         if self.channels.contains(&0) || self.hidden == 0 || (self.kind == "psi" && self.embed == 0) {
-            return Err("widths must be positive".into());
+            return Err(ShapeError("widths must be positive".into()));
         }
         if self.kind != "phi" && self.kind != "psi" {
-            return Err(format!("kind {:?}: expected phi or psi", self.kind));
+            return Err(ShapeError(format!("kind {:?}: expected phi or psi", self.kind)));
         }
         Ok(())
     }
 }
+
+/// Shapes of a network's layers that do not fit together.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct ShapeError(pub String);
 
 /// Kaiming-uniform values for `fan_in`.
 fn kaiming(rng: &mut Rng, n: usize, fan_in: usize) -> Vec<f32> {

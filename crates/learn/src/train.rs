@@ -87,7 +87,7 @@ pub struct EpochLog {
 pub type PhiExample = (Vec<f32>, bool);
 
 fn check_examples(config: &TrainConfig, planes: &[&[f32]]) -> Result<[usize; 2]> {
-    config.net.validate().map_err(LearnError::Input)?;
+    config.net.validate().map_err(|e| LearnError::Input(e.to_string()))?;
     let [h, w] = config.net.input_size();
     if planes.is_empty() {
         return Err(LearnError::Input("no training examples".into()));

@@ -12,7 +12,7 @@
 //! 24      …     body: MessagePack, named fields
 //! ```
 
-use crate::error::{NavError, Result};
+use crate::error::{MapFormatError, NavError, Result};
 use serde::{Serialize, de::DeserializeOwned};
 use std::path::Path;
 
@@ -25,8 +25,8 @@ const HEADER_LEN: usize = 24;
 pub use tlo2m_sequence::crc32;
 
 /// Encodes `body` in the envelope of format `version`.
-pub fn encode<T: Serialize>(version: u32, body: &T) -> Result<Vec<u8>, String> {
-    let payload = rmp_serde::to_vec_named(body).map_err(|e| format!("cannot encode the map: {e}"))?;
+pub fn encode<T: Serialize>(version: u32, body: &T) -> Result<Vec<u8>, MapFormatError> {
+    let payload = rmp_serde::to_vec_named(body).map_err(MapFormatError::Encode)?;
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&version.to_le_bytes());
@@ -38,48 +38,44 @@ pub fn encode<T: Serialize>(version: u32, body: &T) -> Result<Vec<u8>, String> {
 
 /// Decodes an envelope, accepting format versions up to `max_version`; returns the file's
 /// version and its body.
-pub fn decode<T: DeserializeOwned>(bytes: &[u8], max_version: u32) -> Result<(u32, T), String> {
+pub fn decode<T: DeserializeOwned>(bytes: &[u8], max_version: u32) -> Result<(u32, T), MapFormatError> {
     if bytes.len() < HEADER_LEN || bytes[..8] != MAGIC {
-        return Err("not a tlo2m map file (no TLO2MMAP header)".into());
+        return Err(MapFormatError::NoHeader);
     }
     let word = |a: usize, b: usize| bytes[a..b].iter().rev().fold(0u64, |acc, &x| (acc << 8) | x as u64);
     let version = word(8, 12) as u32;
     if version == 0 || version > max_version {
-        return Err(format!(
-            "format version {version} is not supported (this build reads 1 to {max_version})"
-        ));
+        return Err(MapFormatError::Version { version, max_version });
     }
     let len = word(12, 20);
     let have = (bytes.len() - HEADER_LEN) as u64;
     if len != have {
-        return Err(format!(
-            "truncated or padded: the header announces {len} body bytes, the file has {have}"
-        ));
+        return Err(MapFormatError::Length { announced: len, have });
     }
     let payload = &bytes[HEADER_LEN..];
     let crc = word(20, 24) as u32;
     if crc32(payload) != crc {
-        return Err("checksum mismatch: the file is damaged".into());
+        return Err(MapFormatError::Checksum);
     }
-    let body = rmp_serde::from_slice(payload).map_err(|e| format!("unreadable map body: {e}"))?;
+    let body = rmp_serde::from_slice(payload).map_err(MapFormatError::Body)?;
     Ok((version, body))
 }
 
 /// Writes `body` to `path` atomically (temporary file, fsync, rename).
 pub fn write_file<T: Serialize>(path: &Path, version: u32, body: &T) -> Result<()> {
     let bytes =
-        encode(version, body).map_err(|message| NavError::MapFile { path: path.to_path_buf(), message })?;
+        encode(version, body).map_err(|source| NavError::MapFile { path: path.to_path_buf(), source })?;
     // The write's own error names the file already: keep it, not a second prefix.
     tlo2m_sequence::write_atomically(path, &bytes).map_err(|e| match e {
         tlo2m_sequence::SequenceError::Io { path, source } => NavError::Io { path, source },
-        e => NavError::MapFile { path: path.to_path_buf(), message: e.to_string() },
+        e => NavError::Sequence(e),
     })
 }
 
 /// Reads a map file written by [`write_file`].
 pub fn read_file<T: DeserializeOwned>(path: &Path, max_version: u32) -> Result<(u32, T)> {
     let bytes = std::fs::read(path).map_err(|source| NavError::Io { path: path.to_path_buf(), source })?;
-    decode(&bytes, max_version).map_err(|message| NavError::MapFile { path: path.to_path_buf(), message })
+    decode(&bytes, max_version).map_err(|source| NavError::MapFile { path: path.to_path_buf(), source })
 }
 
 #[cfg(test)]
@@ -116,7 +112,7 @@ mod tests {
     #[test]
     fn damaged_files_are_refused_with_a_reason() {
         let bytes = encode(1, &V1 { nodes: vec![7; 100], name: "x".into() }).unwrap();
-        let err = |b: &[u8]| decode::<V1>(b, 1).unwrap_err();
+        let err = |b: &[u8]| decode::<V1>(b, 1).unwrap_err().to_string();
         assert!(err(&bytes[..bytes.len() - 1]).contains("truncated"));
         assert!(err(&bytes[..10]).contains("not a tlo2m map"));
         assert!(err(b"PNG\x89 garbage garbage garbage").contains("not a tlo2m map"));

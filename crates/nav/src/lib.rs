@@ -79,14 +79,16 @@
 
 pub mod envelope;
 mod error;
+mod figure;
 mod graph;
 mod homing;
 mod learned;
 mod memory;
 mod method;
 mod planner;
+mod recording;
 
-pub use error::{NavError, Result};
+pub use error::{MapFormatError, NavError, Result};
 pub use graph::{
     Assignment, DeadReckoning, Edge, NodeRule, Selection, SelectionConfig, Selector, select_nodes,
     select_nodes_with,
@@ -99,3 +101,4 @@ pub use memory::{
 };
 pub use method::Method;
 pub use planner::{CellState, Path, PlannerConfig, dijkstra_reference, inflate, plan};
+pub use recording::{DepthCheck, Segment, TumMapped, TumMapping, map_sequence, map_tum};

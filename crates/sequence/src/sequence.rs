@@ -210,6 +210,11 @@ impl SequenceReader {
         Ok(Self { dir: dir.to_path_buf(), info, steps })
     }
 
+    /// The sequence folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
     /// The header.
     pub fn info(&self) -> &SequenceInfo {
         &self.info

@@ -115,59 +115,7 @@ pub fn run(c: Command) -> Result<()> {
             let pb = progress(pairs as u64, "pairs");
             let report = evaluate_localization(&scenes, &config, &|d, _| pb.set_position(d as u64))?;
             pb.finish_and_clear();
-            println!(
-                "{:<8} {:<15} {:>6} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}",
-                "masks",
-                "features",
-                "pairs",
-                "success",
-                "succ<=1m",
-                "t_med_m",
-                "t_p90_m",
-                "h_med_deg",
-                "h_p90_deg"
-            );
-            for c in &report.conditions {
-                println!(
-                    "{:<8} {:<15} {:>6} {:>9.3} {:>10.3} {:>10.3} {:>10.3} {:>10.2} {:>10.2}",
-                    c.detector,
-                    c.features,
-                    c.pairs,
-                    c.success_rate,
-                    c.success_rate_within_1m,
-                    c.translation_error_m.median,
-                    c.translation_error_m.p90,
-                    c.heading_error_deg.median,
-                    c.heading_error_deg.p90
-                );
-            }
-            println!("by distance (success rate per bin):");
-            for c in &report.conditions {
-                let bins: Vec<String> = c
-                    .bins
-                    .iter()
-                    .map(|b| {
-                        format!("{:.1}-{:.1} m: {:.3} (n={})", b.from_m, b.to_m, b.success_rate, b.pairs)
-                    })
-                    .collect();
-                println!("  {:<8} {:<15} {}", c.detector, c.features, bins.join("  "));
-            }
-            println!("by object classes seen in both maps (success rate per bin):");
-            for c in &report.conditions {
-                let bins: Vec<String> = c
-                    .by_shared_classes
-                    .iter()
-                    .map(|b| {
-                        let more = if b.shared_classes == tlo2m_eval::localization::SHARED_CLASSES_BINS {
-                            "+"
-                        } else {
-                            ""
-                        };
-                        format!("{}{more}: {:.3} (n={})", b.shared_classes, b.success_rate, b.pairs)
-                    })
-                    .collect();
-                println!("  {:<8} {:<15} {}", c.detector, c.features, bins.join("  "));
-            }
+            print!("{}", report.table());
             if let Some(path) = json {
                 write_json(&path, &report)?;
             }

@@ -1,7 +1,8 @@
 //! `tlo2m home`: one outbound walk and its homing, with the episode log and a plan view.
 
-use crate::util::{create_dir, parse_detector, parse_noise, write_json};
-use anyhow::{Context, Result, anyhow};
+use crate::args::{EpisodeArgs, MethodArg};
+use crate::util::{create_dir, write_json};
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 use tlo2m_eval::homing::{HomingRunConfig, judge_for, outbound, run_method};
 use tlo2m_nav::Method;
@@ -24,38 +25,24 @@ pub struct Args {
     /// Episode seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Method: reverse_replay, o2m_dense, tlo2m_no_class, tlo2m, distance_only, phi_only, psi_only.
-    #[arg(long, default_value = "tlo2m")]
-    method: String,
+    /// Method.
+    #[arg(long, value_enum, default_value_t = MethodArg(Method::Tlo2m))]
+    method: MethodArg,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// Actuation noise model: `rpf` or `locobot`.
-    #[arg(long, default_value = "rpf")]
-    noise: String,
-    /// Noise multiplier (0 = noise-free).
-    #[arg(long, default_value_t = 1.0)]
-    noise_multiplier: f64,
-    /// Object masks: `default` (detector model) or `oracle`.
-    #[arg(long, default_value = "default")]
-    detector: String,
+    #[command(flatten)]
+    episode: EpisodeArgs,
     /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
     #[arg(long)]
     no_models: bool,
 }
 
-pub fn parse_method(s: &str) -> Result<Method> {
-    Method::from_name(s).ok_or_else(|| {
-        let names: Vec<_> = Method::ALL.iter().map(|m| m.name()).collect();
-        anyhow!("unknown method {s:?}: expected one of {}", names.join(", "))
-    })
-}
-
 pub fn run(a: Args) -> Result<()> {
-    let method = parse_method(&a.method)?;
+    let method = a.method.0;
     let config = HomingRunConfig {
-        episode: EpisodeConfig { noise: parse_noise(&a.noise, a.noise_multiplier)?, ..Default::default() },
-        detector: parse_detector(&a.detector)?,
+        episode: EpisodeConfig { noise: a.episode.noise(), ..Default::default() },
+        detector: a.episode.detector(),
         use_models: !a.no_models,
         ..Default::default()
     };

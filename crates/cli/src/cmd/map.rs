@@ -1,14 +1,16 @@
 //! `tlo2m map`: build a TLO2M from a recorded sequence, and draw one.
 
-use crate::cmd::home::parse_method;
+use crate::args::MethodArg;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
-use tlo2m_mapping::{MapImage, Overlay, o2m_image_with};
-use tlo2m_nav::{Memory, MemoryBuilder, MemoryConfig, Method};
+use tlo2m_nav::{DepthCheck, Memory, MemoryConfig, Method, TumMapping};
 use tlo2m_sequence::{
-    AnySequence, DepthScaleCheck, SequenceKind, TUM_DEPTH_FACTOR, TumCameraFile, TumIntrinsics, TumOptions,
-    TumPreset, TumSequence, write_png_rgb8,
+    AnySequence, PinholeObservation, SequenceKind, TUM_DEPTH_FACTOR, TumCameraFile, TumIntrinsics,
+    TumOptions, TumPreset, TumSequence, write_png_rgb8,
 };
+
+/// A segmenter's error, as the map builder carries it.
+type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
 /// How to read a TUM RGB-D folder (ignored flags are refused for native sequences).
 #[derive(clap::Args, Clone, Debug, Default)]
@@ -122,11 +124,11 @@ pub enum Command {
         /// TUM folders: use every N-th frame (1: all).
         #[arg(long, default_value_t = 1)]
         stride: usize,
-        /// Method: o2m_dense, tlo2m_no_class, tlo2m, distance_only, phi_only, psi_only, reverse_replay.
-        #[arg(long, default_value = "tlo2m")]
-        method: String,
+        /// Method.
+        #[arg(long, value_enum, default_value_t = MethodArg(Method::Tlo2m))]
+        method: MethodArg,
         /// `th_dist`: least dead-reckoned distance between nodes, metres.
-        #[arg(long)]
+        #[arg(long, value_parser = crate::args::non_negative)]
         th_dist: Option<f64>,
         /// Output map file.
         #[arg(long)]
@@ -178,7 +180,7 @@ pub fn run(c: Command) -> Result<()> {
             register,
             no_depth_check,
         } => {
-            let method = parse_method(&method)?;
+            let method = method.0;
             // The model first: a binary without the `onnx` feature, or a model without the
             // layout, stops before any frame is read.
             let segmenter = segmenter.as_deref().map(open_segmenter).transpose()?;
@@ -188,9 +190,6 @@ pub fn run(c: Command) -> Result<()> {
             }
             let mut config = MemoryConfig::default();
             if let Some(t) = th_dist {
-                if !(t.is_finite() && t >= 0.0) {
-                    bail!("--th-dist {t}: expected a distance ≥ 0");
-                }
                 config.selection.th_dist_m = t;
             }
             config.registration.enabled = !no_registration;
@@ -208,25 +207,19 @@ pub fn run(c: Command) -> Result<()> {
                 Some(tlo2m_nav::LearnedJudge::shipped(tlo2m_nav::DEFAULT_PHI_THRESHOLD)?)
             };
             let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
-            let mut builder = MemoryBuilder::new(method, config, reader.info().camera, judge)?;
-            let steps = reader.steps().to_vec();
-            let mut depth = DepthScaleCheck::default();
-            for (k, step) in steps.iter().enumerate() {
-                let obs = reader.frame(k)?;
-                depth.add(&obs.depth_m);
-                builder.observe(&obs).with_context(|| format!("{}: frame {k}", seq.display()))?;
-                // The bumper of action k is recorded with the frame it led to.
-                builder.moved(step.action, steps.get(k + 1).is_some_and(|s| s.bumped));
-            }
-            if !no_depth_check {
-                depth.check(&seq, "(a tlo2m sequence stores millimetres in 16-bit depth PNGs; --no-depth-check builds anyway)")?;
-            }
-            let memory = builder.finish()?;
+            let depth_check = if no_depth_check {
+                DepthCheck::Skip
+            } else {
+                DepthCheck::Check {
+                    hint: "(a tlo2m sequence stores millimetres in 16-bit depth PNGs; --no-depth-check builds anyway)",
+                }
+            };
+            let memory = tlo2m_nav::map_sequence(reader, method, config, judge, depth_check)?;
             write_and_report(&memory, &out, "actions")?;
         }
         Command::Show { map, out, px_per_cell } => {
             let memory = Memory::read_file(&map)?;
-            let Some(img) = memory_image(&memory, px_per_cell)? else {
+            let Some(img) = memory.image(px_per_cell)? else {
                 bail!(
                     "{}: the memory has no nodes (method {}): nothing to draw",
                     map.display(),
@@ -259,8 +252,8 @@ fn write_and_report(memory: &Memory, out: &Path, unit: &str) -> Result<()> {
     Ok(())
 }
 
-/// `map build` of a TUM folder: pinhole frames, the poses file as odometry, the distance rule;
-/// with `check_depth`, the frames' depth scale is checked ([`DepthScaleCheck`]).
+/// `map build` of a TUM folder: pinhole frames, the poses file as odometry, the distance rule
+/// ([`tlo2m_nav::map_tum`]); with `check_depth`, the frames' depth scale is checked.
 #[allow(clippy::too_many_arguments)]
 fn build_tum(
     seq: &TumSequence,
@@ -273,12 +266,6 @@ fn build_tum(
     out: &Path,
 ) -> Result<()> {
     let dir = seq.dir();
-    if stride == 0 {
-        bail!("--stride 0: expected 1 or more");
-    }
-    if !method.uses_maps() {
-        bail!("--method {method}: remembers commanded actions only, and a TUM recording has none");
-    }
     let Some(poses) = &tum.poses else {
         bail!(
             "{}: a TUM folder needs --poses FILE (the robot's odometry as a TUM trajectory): the \
@@ -293,70 +280,41 @@ fn build_tum(
             poses.display()
         );
     }
-    if method.rule() != tlo2m_nav::NodeRule::DistanceOnly {
+    if method.uses_maps() && method.rule() != tlo2m_nav::NodeRule::DistanceOnly {
         eprintln!("note: φ and ψ judge 64 × 256 panoramas only: {method} selects nodes by distance here");
-    }
-    let frames: Vec<(usize, tlo2m_core::Se2)> = seq
-        .frames()
-        .iter()
-        .enumerate()
-        .step_by(stride)
-        .filter_map(|(k, f)| f.odometry().map(|o| (k, o)))
-        .collect();
-    let taken = seq.len().div_ceil(stride);
-    if frames.is_empty() {
-        bail!("{}: no frame has a pose in {} within 0.02 s", dir.display(), poses.display());
     }
     if let (Some(_), Some(masks)) = (&segmenter, seq.masks_dir()) {
         eprintln!("note: --segmenter replaces the masks of {}", masks.display());
     }
-    let mut instances = 0;
-    let mut depth = DepthScaleCheck::default();
-    let mut builder = MemoryBuilder::for_pinhole(method, config, *seq.camera())?;
-    let mut last: Option<tlo2m_core::Se2> = None;
-    for &(k, odo) in &frames {
-        if let Some(prev) = last {
-            let delta = prev.inverse().compose(&odo);
-            let sigma = builder.odometry_sigma(&delta);
-            builder.moved_by(delta, sigma)?;
-        }
-        last = Some(odo);
-        let mut obs = seq.frame(k)?;
-        depth.add(&obs.depth_m);
-        if let Some(s) = segmenter {
-            let (mask, found) =
-                segment_frame(s, &obs).with_context(|| format!("{}: frame {k}", dir.display()))?;
-            obs.semantic = Some(mask);
-            instances += found;
-        }
-        builder.observe_pinhole(&obs).with_context(|| format!("{}: frame {k}", dir.display()))?;
-    }
-    if check_depth {
-        let factor = seq.camera().depth_units_per_m;
-        let source = if tum.depth_factor.is_some() {
-            "--depth-factor"
-        } else {
-            &format!("camera.json's or TUM's {TUM_DEPTH_FACTOR}; --depth-factor sets it")
-        };
-        depth.check(
-            dir,
-            &format!("(its depth PNGs were read at {factor} units per metre: {source}; --no-depth-check builds anyway)"),
-        )?;
-    }
-    let memory = builder.finish()?;
+    let factor = seq.camera().depth_units_per_m;
+    let source = if tum.depth_factor.is_some() {
+        "--depth-factor".to_string()
+    } else {
+        format!("camera.json's or TUM's {TUM_DEPTH_FACTOR}; --depth-factor sets it")
+    };
+    let hint = format!(
+        "(its depth PNGs were read at {factor} units per metre: {source}; --no-depth-check builds anyway)"
+    );
+    let depth_check = if check_depth { DepthCheck::Check { hint: &hint } } else { DepthCheck::Skip };
+    let mut segment = segmenter.map(|s| move |obs: &PinholeObservation| segment_frame(s, obs));
+    let (memory, used) = tlo2m_nav::map_tum(
+        seq,
+        TumMapping { stride, method, config, depth_check },
+        segment.as_mut().map(|f| f as &mut tlo2m_nav::Segment),
+    )?;
     println!(
         "{}: {} frames ({}{}), intrinsics {}{}",
         dir.display(),
-        frames.len(),
+        used.frames,
         if stride > 1 { format!("every {stride}-th, ") } else { String::new() },
-        match taken - frames.len() {
+        match used.taken - used.frames {
             0 => "all with a pose".to_string(),
             n => format!("{n} without a pose skipped"),
         },
         seq.intrinsics_source(),
         match (segmenter, seq.masks_dir()) {
             (Some(s), _) =>
-                format!(", masks from {} ({instances} instances of our classes)", segmenter_name(s)),
+                format!(", masks from {} ({} instances of our classes)", segmenter_name(s), used.instances),
             (None, Some(_)) => ", with masks".to_string(),
             (None, None) => ", no masks (occupancy only)".to_string(),
         },
@@ -375,7 +333,7 @@ fn open_segmenter(model: &Path) -> Result<Segmenter> {
 
 /// One frame's class mask from the model, and the instances of our classes in it.
 #[cfg(feature = "onnx")]
-fn segment_frame(s: &Segmenter, obs: &tlo2m_sequence::PinholeObservation) -> Result<(Vec<u8>, usize)> {
+fn segment_frame(s: &Segmenter, obs: &PinholeObservation) -> Result<(Vec<u8>, usize), BoxError> {
     let seg = s.segment(obs.width, obs.height, &obs.rgb)?;
     Ok((seg.class_ids, seg.instances.len()))
 }
@@ -399,37 +357,11 @@ fn open_segmenter(model: &Path) -> Result<Segmenter> {
 }
 
 #[cfg(not(feature = "onnx"))]
-fn segment_frame(s: &Segmenter, _: &tlo2m_sequence::PinholeObservation) -> Result<(Vec<u8>, usize)> {
+fn segment_frame(s: &Segmenter, _: &PinholeObservation) -> Result<(Vec<u8>, usize), BoxError> {
     match *s {}
 }
 
 #[cfg(not(feature = "onnx"))]
 fn segmenter_name(s: &Segmenter) -> String {
     match *s {}
-}
-
-/// The paper's Fig. 1 for a memory: the fused O2M of the path coloured by the most likely class,
-/// the nodes (cyan), the edges (blue) and the start (dark blue); `None` for a memory without nodes.
-pub fn memory_image(memory: &Memory, px_per_cell: usize) -> Result<Option<MapImage>> {
-    let Some((fused, walk_from_map)) = memory.path_map(2048)? else {
-        return Ok(None);
-    };
-    let to_map = |p: tlo2m_core::Se2| {
-        let q = walk_from_map.inverse().compose(&p);
-        (q.x, q.z)
-    };
-    let (node, edge, start) = ([0, 200, 220], [40, 90, 230], [10, 20, 160]);
-    let mut overlay = Overlay {
-        origin_marker: false,
-        legend: vec![("node".into(), node), ("edge".into(), edge), ("start".into(), start)],
-        ..Overlay::default()
-    };
-    for e in &memory.edges {
-        overlay.lines.push((to_map(memory.nodes[e.from].pose), to_map(memory.nodes[e.to].pose), edge));
-    }
-    for n in &memory.nodes {
-        overlay.dots.push((to_map(n.pose), 0.12, node));
-    }
-    overlay.dots.push((to_map(memory.nodes[0].pose), 0.16, start));
-    Ok(Some(o2m_image_with(&fused, px_per_cell, &overlay)))
 }

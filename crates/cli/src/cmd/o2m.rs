@@ -1,6 +1,7 @@
 //! `tlo2m o2m`: the object occupancy map of one panorama, drawn like the paper's Fig. 1 (right).
 
-use crate::util::{parse_detector, scene_pose};
+use crate::args::DetectorArg;
+use crate::util::scene_pose;
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, PinholeView, o2m_image};
@@ -36,9 +37,9 @@ pub struct Args {
     /// Output PNG.
     #[arg(long)]
     out: PathBuf,
-    /// Object masks when rendering: `default` (detector model) or `oracle`.
-    #[arg(long, default_value = "default")]
-    detector: String,
+    /// Object masks when rendering.
+    #[arg(long, value_enum, default_value_t = DetectorArg::Default)]
+    detector: DetectorArg,
     /// Pixels per map cell.
     #[arg(long, default_value_t = 4)]
     px_per_cell: usize,
@@ -53,7 +54,7 @@ pub fn run(a: Args) -> Result<()> {
         (Some(scene), _) => {
             let world = World::load(scene)?;
             let pose = scene_pose(&world, a.pose.as_deref(), a.random)?;
-            let observer = Observer::new(&world, RenderConfig::default(), parse_detector(&a.detector)?);
+            let observer = Observer::new(&world, RenderConfig::default(), a.detector.into());
             let (obs, _) = observer.observe(&pose, 0);
             let view = PanoramaView::from_observation(&obs, &observer.camera_info())?;
             O2m::from_panorama(config, &view)?

@@ -1,6 +1,7 @@
 //! `tlo2m record`: an outbound episode as a sequence.
 
-use crate::util::{parse_detector, parse_noise, progress};
+use crate::args::EpisodeArgs;
+use crate::util::progress;
 use anyhow::Result;
 use std::path::PathBuf;
 use tlo2m_sim::{EpisodeConfig, RecordConfig, World, record_episode};
@@ -21,22 +22,14 @@ pub struct Args {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// Actuation noise model: `rpf` or `locobot`.
-    #[arg(long, default_value = "rpf")]
-    noise: String,
-    /// Noise multiplier (0 = noise-free).
-    #[arg(long, default_value_t = 1.0)]
-    noise_multiplier: f64,
-    /// Object masks: `default` (detector model) or `oracle`.
-    #[arg(long, default_value = "default")]
-    detector: String,
+    #[command(flatten)]
+    episode: EpisodeArgs,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let noise = parse_noise(&a.noise, a.noise_multiplier)?;
     let config = RecordConfig {
-        episode: EpisodeConfig { noise, ..Default::default() },
-        detector: parse_detector(&a.detector)?,
+        episode: EpisodeConfig { noise: a.episode.noise(), ..Default::default() },
+        detector: a.episode.detector(),
         ..Default::default()
     };
     let world = World::load(&a.scene)?;

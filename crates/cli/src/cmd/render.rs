@@ -1,6 +1,7 @@
 //! `tlo2m render`: one panorama of a scene.
 
-use crate::util::{create_dir, parse_detector, scene_pose, write_json};
+use crate::args::DetectorArg;
+use crate::util::{create_dir, scene_pose, write_json};
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 use tlo2m_core::{Equirect, ObjectClass};
@@ -25,9 +26,9 @@ pub struct Args {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// Object masks: `default` (the Mask R-CNN-like detector model) or `oracle` (ground truth).
-    #[arg(long, default_value = "default")]
-    detector: String,
+    /// Object masks: the Mask R-CNN-like detector model, or ground truth.
+    #[arg(long, value_enum, default_value_t = DetectorArg::Default)]
+    detector: DetectorArg,
     /// Panorama width, pixels.
     #[arg(long, default_value_t = 256)]
     width: usize,
@@ -55,7 +56,7 @@ pub fn run(a: Args) -> Result<()> {
     if !(a.depth_noise.is_finite() && (0.0..0.5).contains(&a.depth_noise)) {
         bail!("--depth-noise {}: expected a value in [0, 0.5)", a.depth_noise);
     }
-    let detector = parse_detector(&a.detector)?;
+    let detector: tlo2m_sim::Detector = a.detector.into();
     let world = World::load(&a.scene)?;
     let pose = scene_pose(&world, a.pose.as_deref(), a.random)?;
     let render = RenderConfig {

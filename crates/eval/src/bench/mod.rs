@@ -15,6 +15,18 @@ use tlo2m_core::Rng;
 use tlo2m_nav::Method;
 use tlo2m_sim::World;
 
+mod figures;
+mod merge;
+mod output;
+mod sweep;
+mod table;
+
+pub use figures::write_figures;
+pub use merge::{MergeError, Merged, merge, merge_dirs, read_shard};
+pub use output::{episodes_jsonl, write_json, write_outputs};
+pub use sweep::{SweepKind, SweepReport, SweepSpec, SweepSpecError, run_sweep};
+pub use table::table;
+
 /// What to run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BenchConfig {
@@ -50,10 +62,17 @@ impl Default for Shard {
     }
 }
 
-impl Shard {
+/// A shard that is not `I/N` with `0 ≤ I < N`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0:?}: expected I/N with 0 ≤ I < N, e.g. 0/4")]
+pub struct ShardError(pub String);
+
+impl std::str::FromStr for Shard {
+    type Err = ShardError;
+
     /// Parses `I/N`.
-    pub fn parse(s: &str) -> Result<Self, String> {
-        let bad = || format!("shard {s:?}: expected I/N with 0 ≤ I < N, e.g. 0/4");
+    fn from_str(s: &str) -> Result<Self, ShardError> {
+        let bad = || ShardError(s.to_string());
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let index: usize = i.trim().parse().map_err(|_| bad())?;
         let count: usize = n.trim().parse().map_err(|_| bad())?;
@@ -62,7 +81,9 @@ impl Shard {
         }
         Ok(Self { index, count })
     }
+}
 
+impl Shard {
     /// Whether job `job` is in this shard.
     pub fn contains(&self, job: usize) -> bool {
         job % self.count.max(1) == self.index
@@ -300,56 +321,4 @@ pub fn rerun_episode(
     r.scene_index = scene_index;
     r.episode = episode;
     Ok((r, memory))
-}
-
-/// Why shards cannot be merged.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct MergeError(pub String);
-
-/// Merges the reports of the shards of one benchmark into the report of the whole: the shards
-/// must share every setting but the shard, and together hold each shard `0..N` once.
-pub fn merge(parts: Vec<BenchReport>) -> Result<BenchReport, MergeError> {
-    let first = parts.first().ok_or_else(|| MergeError("nothing to merge".into()))?;
-    let count = first.config.shard.count;
-    let mut whole = first.config.clone();
-    whole.shard = Shard::default();
-    let mut seen = vec![false; count];
-    for p in &parts {
-        let mut c = p.config.clone();
-        if c.shard.count != count {
-            return Err(MergeError(format!(
-                "shard {} is of a {}-way split, shard {} of a {count}-way one",
-                c.shard, c.shard.count, first.config.shard
-            )));
-        }
-        let i = c.shard.index;
-        if std::mem::replace(&mut seen[i], true) {
-            return Err(MergeError(format!("shard {} is given twice", c.shard)));
-        }
-        c.shard = Shard::default();
-        if c != whole {
-            return Err(MergeError(format!(
-                "shard {} ran other settings than shard {} (scenes, episodes, methods, seed or episode settings differ)",
-                p.config.shard, first.config.shard
-            )));
-        }
-    }
-    if let Some(i) = seen.iter().position(|s| !s) {
-        return Err(MergeError(format!("shard {i}/{count} is missing")));
-    }
-    let order: BTreeMap<&str, usize> = whole.methods.iter().enumerate().map(|(k, m)| (m.name(), k)).collect();
-    let mut episodes: Vec<EpisodeResult> = parts.into_iter().flat_map(|p| p.episodes).collect();
-    episodes.sort_by_key(|e| {
-        (e.scene_index, e.episode, order.get(e.method.as_str()).copied().unwrap_or(usize::MAX))
-    });
-    let expected = whole.scenes.len() * whole.episodes_per_scene * whole.methods.len();
-    if episodes.len() != expected {
-        return Err(MergeError(format!(
-            "the shards hold {} episode results, the benchmark has {expected}",
-            episodes.len()
-        )));
-    }
-    let methods = summarize(&whole.methods, &episodes);
-    Ok(BenchReport { config: whole, methods, episodes })
 }

@@ -1,0 +1,111 @@
+//! Shards back into one benchmark: a shard's output folder read back ([`read_shard`]), and the
+//! shards' reports merged into the report a single run would have given ([`merge`]).
+
+use super::{BenchConfig, BenchReport, Shard, summarize};
+use crate::EvalError;
+use crate::homing::EpisodeResult;
+use std::collections::BTreeMap;
+use std::io::BufRead;
+use std::path::{Path, PathBuf};
+
+/// Why shards cannot be merged.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct MergeError(pub String);
+
+/// Merges the reports of the shards of one benchmark into the report of the whole: the shards
+/// must share every setting but the shard, and together hold each shard `0..N` once.
+pub fn merge(parts: Vec<BenchReport>) -> Result<BenchReport, MergeError> {
+    let first = parts.first().ok_or_else(|| MergeError("nothing to merge".into()))?;
+    let count = first.config.shard.count;
+    let mut whole = first.config.clone();
+    whole.shard = Shard::default();
+    let mut seen = vec![false; count];
+    for p in &parts {
+        let mut c = p.config.clone();
+        if c.shard.count != count {
+            return Err(MergeError(format!(
+                "shard {} is of a {}-way split, shard {} of a {count}-way one",
+                c.shard, c.shard.count, first.config.shard
+            )));
+        }
+        let i = c.shard.index;
+        if std::mem::replace(&mut seen[i], true) {
+            return Err(MergeError(format!("shard {} is given twice", c.shard)));
+        }
+        c.shard = Shard::default();
+        if c != whole {
+            return Err(MergeError(format!(
+                "shard {} ran other settings than shard {} (scenes, episodes, methods, seed or episode settings differ)",
+                p.config.shard, first.config.shard
+            )));
+        }
+    }
+    if let Some(i) = seen.iter().position(|s| !s) {
+        return Err(MergeError(format!("shard {i}/{count} is missing")));
+    }
+    let order: BTreeMap<&str, usize> = whole.methods.iter().enumerate().map(|(k, m)| (m.name(), k)).collect();
+    let mut episodes: Vec<EpisodeResult> = parts.into_iter().flat_map(|p| p.episodes).collect();
+    episodes.sort_by_key(|e| {
+        (e.scene_index, e.episode, order.get(e.method.as_str()).copied().unwrap_or(usize::MAX))
+    });
+    let expected = whole.scenes.len() * whole.episodes_per_scene * whole.methods.len();
+    if episodes.len() != expected {
+        return Err(MergeError(format!(
+            "the shards hold {} episode results, the benchmark has {expected}",
+            episodes.len()
+        )));
+    }
+    let methods = summarize(&whole.methods, &episodes);
+    Ok(BenchReport { config: whole, methods, episodes })
+}
+
+/// Reads one shard's output folder (its `config.json` and `episodes.jsonl`).
+pub fn read_shard(dir: &Path) -> Result<BenchReport, EvalError> {
+    let path = dir.join("config.json");
+    let bytes = std::fs::read(&path).map_err(EvalError::io(&path))?;
+    let config: BenchConfig = serde_json::from_slice(&bytes).map_err(|e| EvalError::Format {
+        path: path.clone(),
+        message: format!("not a bench configuration: {e}"),
+    })?;
+    let path = dir.join("episodes.jsonl");
+    let file = std::fs::File::open(&path).map_err(EvalError::io(&path))?;
+    let mut episodes = Vec::new();
+    for (k, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line.map_err(EvalError::io(&path))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let e: EpisodeResult = serde_json::from_str(&line).map_err(|e| EvalError::Format {
+            path: path.clone(),
+            message: format!("line {}: not an episode result: {e}", k + 1),
+        })?;
+        episodes.push(e);
+    }
+    let methods = summarize(&config.methods, &episodes);
+    Ok(BenchReport { config, methods, episodes })
+}
+
+/// The shards' folders merged.
+#[derive(Clone, Debug)]
+pub struct Merged {
+    /// The report of the whole benchmark.
+    pub report: BenchReport,
+    /// The shards' wall times added up (from each folder's `results.json`, 0 where it has none).
+    pub wall_s_sum: f64,
+}
+
+/// Reads the output folders of the shards of one benchmark and merges them.
+pub fn merge_dirs(dirs: &[PathBuf]) -> Result<Merged, EvalError> {
+    let mut parts = Vec::with_capacity(dirs.len());
+    let mut wall_s_sum = 0.0;
+    for d in dirs {
+        parts.push(read_shard(d)?);
+        let timing = std::fs::read(d.join("results.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .and_then(|v| v["timing"]["wall_s"].as_f64());
+        wall_s_sum += timing.unwrap_or(0.0);
+    }
+    Ok(Merged { report: merge(parts)?, wall_s_sum })
+}

@@ -1,0 +1,548 @@
+//! Homing by nodes ([`NodeHoming`], paper §III-D): the belief in the target node's frame, its
+//! localisation against the target's map (or the node last reached), the reached, search and
+//! give-up decisions, and A* plans on the target's map overlaid with the current view and the
+//! bump marks (the homing module's docs describe each decision).
+
+use super::{Homer, HomingConfig, HomingEvent, Sensor};
+use crate::error::{NavError, Result};
+use crate::memory::Memory;
+use crate::planner::{CellState, PlannerConfig, plan};
+use std::collections::VecDeque;
+use tlo2m_core::{Action, FORWARD_STEP_M, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
+use tlo2m_mapping::{Channel, FeatureMode, O2m, O2mBuilder, PanoramaView};
+use tlo2m_matching::{Matcher, PreparedMap};
+use tlo2m_sequence::Observation;
+
+/// Bumps in a row after which the agent turns away instead of following its plan.
+const ESCAPE_AFTER_BUMPS: usize = 2;
+
+/// Radius factors of the later planning attempts when the first finds no path: the agent
+/// pressed against an obstacle after a bump starts inside the inflated obstacle, and a door can
+/// be narrowed by noisy cells or bump marks; a plan through a gap too narrow ends in a bump that
+/// marks it, which beats heading straight for the goal through a wall.
+const TIGHT_RADIUS_FACTORS: [f64; 2] = [0.6, 0.3];
+
+/// Bumps whose marks are kept (the oldest go first): marks are placed at the belief of their
+/// time, and old ones, placed by an older and worse belief, can close a door.
+const MAX_BUMP_MARKS: usize = 12;
+
+/// The target node's map, decoded, with what the planner and matcher need of it.
+struct TargetMap {
+    node: usize,
+    map: O2m,
+    prepared: PreparedMap,
+}
+
+/// Homing through the nodes of a TLO2M (see the module docs).
+pub struct NodeHoming<'m> {
+    memory: &'m Memory,
+    config: HomingConfig,
+    features: FeatureMode,
+    budget: usize,
+    matcher: Matcher,
+    builder: O2mBuilder,
+    grid: LocalGrid,
+    /// The node heading for, and the one reached last (the fallback for matching).
+    target: TargetMap,
+    previous: Option<TargetMap>,
+    /// Pose of the agent in the target's frame, the standard deviation of its position (metres)
+    /// and the variance of its heading (radians²).
+    belief: Se2,
+    sigma_m: f64,
+    yaw_var: f64,
+    localized_on_target: bool,
+    cycles_on_target: usize,
+    /// The start was searched for and not found: the agent stops at its believed centre.
+    searched_home: bool,
+    /// Sub-goals of a search around the target (target frame), when searching.
+    search: Option<VecDeque<(f64, f64)>>,
+    /// Where the bumper fired, target frame.
+    bumps: Vec<(f64, f64)>,
+    queue: VecDeque<Action>,
+    last: Option<Action>,
+    /// Bumps in a row (reset by a forward step that moved).
+    bumps_in_row: usize,
+    escapes: usize,
+    /// Heading of the last forward step that moved (target frame).
+    last_free_yaw: f64,
+    steps: usize,
+    events: Vec<HomingEvent>,
+}
+
+fn occupancy_planes(map: &O2m, mode: FeatureMode) -> (Vec<Vec<f32>>, Vec<f32>) {
+    let f = map.matching_channels(mode);
+    (f.channels, f.weights)
+}
+
+impl<'m> NodeHoming<'m> {
+    /// An agent standing where `memory`'s walk ended.
+    pub fn new(memory: &'m Memory, config: HomingConfig) -> Result<Self> {
+        let last = memory
+            .nodes
+            .len()
+            .checked_sub(1)
+            .ok_or_else(|| NavError::Config("the memory has no nodes: nothing to home with".into()))?;
+        let grid = memory.config.o2m.grid;
+        let mut matcher = Matcher::new(grid, config.matcher.clone()).map_err(NavError::mapping)?;
+        let features = memory.method.features();
+        let target = Self::load_target(memory, last, features, &mut matcher)?;
+        let belief = memory.nodes[last].pose.inverse().compose(&memory.end_pose);
+        let budget = if config.budget_actions > 0 {
+            config.budget_actions
+        } else {
+            3 * memory.outbound_actions().max(1)
+        };
+        Ok(Self {
+            memory,
+            features,
+            budget,
+            matcher,
+            builder: O2mBuilder::new(),
+            grid,
+            target,
+            previous: None,
+            belief,
+            sigma_m: config.sigma_fix_m,
+            yaw_var: config.yaw_sigma_fix_rad.powi(2),
+            localized_on_target: false,
+            cycles_on_target: 0,
+            searched_home: false,
+            search: None,
+            bumps: Vec::new(),
+            queue: VecDeque::new(),
+            last: None,
+            bumps_in_row: 0,
+            escapes: 0,
+            last_free_yaw: belief.yaw,
+            steps: 0,
+            events: Vec::new(),
+            config,
+        })
+    }
+
+    fn load_target(
+        memory: &Memory,
+        node: usize,
+        features: FeatureMode,
+        matcher: &mut Matcher,
+    ) -> Result<TargetMap> {
+        let map = memory.nodes[node].map.to_o2m().map_err(NavError::mapping)?;
+        let (planes, weights) = occupancy_planes(&map, features);
+        let slices: Vec<&[f32]> = planes.iter().map(Vec::as_slice).collect();
+        let prepared = matcher.prepare(&slices, &weights).map_err(NavError::mapping)?;
+        Ok(TargetMap { node, map, prepared })
+    }
+
+    /// The node the agent is heading for.
+    pub fn target_node(&self) -> usize {
+        self.target.node
+    }
+
+    /// The belief: pose in the target node's frame.
+    pub fn belief_in_target(&self) -> Se2 {
+        self.belief
+    }
+
+    /// `from` → `to` where `to = from − 1`: the pose of `from`'s centre in `to`'s frame.
+    fn edge_to_prev(&self, from: usize) -> Se2 {
+        let nodes = &self.memory.nodes;
+        self.memory
+            .edges
+            .iter()
+            .find(|e| e.from + 1 == from && e.to == from)
+            .map(|e| e.from_to)
+            .unwrap_or_else(|| nodes[from - 1].pose.inverse().compose(&nodes[from].pose))
+    }
+
+    /// The standard deviations (translation, heading) of the edge into `from`.
+    fn edge_sigma(&self, from: usize) -> (f64, f64) {
+        self.memory.edges.iter().find(|e| e.to == from).map_or((0.0, 0.0), |e| (e.sigma_m, e.yaw_sigma_rad))
+    }
+
+    fn stop(&mut self, reason: &str) -> Action {
+        self.events.push(HomingEvent::Stop { step: self.steps, reason: reason.into() });
+        self.last = Some(Action::Stop);
+        self.steps += 1;
+        Action::Stop
+    }
+
+    /// Matches `query` against `target` (or the fallback), returning the agent's pose in the
+    /// *target's* frame when accepted.
+    fn localize(&mut self, query: &[Vec<f32>], fallback: bool) -> Result<Option<Se2>> {
+        let (map, to_target) = match (fallback, &self.previous) {
+            (false, _) => (&self.target, Se2::IDENTITY),
+            (true, Some(prev)) => (prev, self.edge_to_prev(prev.node)),
+            (true, None) => return Ok(None),
+        };
+        let slices: Vec<&[f32]> = query.iter().map(Vec::as_slice).collect();
+        let m = self.matcher.match_prepared(&slices, &map.prepared).map_err(NavError::mapping)?;
+        let pose_in_target = to_target.compose(&m.reference_from_query);
+        let innovation = pose_in_target.distance_to(&self.belief);
+        let yaw_innovation = wrap_angle(pose_in_target.yaw - self.belief.yaw).abs();
+        let gate = self.config.gate_m + self.config.gate_sigmas * self.sigma_m;
+        let strong_gate = self.config.strong_gate_m + self.config.gate_sigmas * self.sigma_m;
+        let yaw_gate = self.config.yaw_gate_rad + self.config.gate_sigmas * self.yaw_var.sqrt();
+        let accepted = m.score > 0.0
+            && yaw_innovation <= yaw_gate
+            && ((m.confidence >= self.config.weak_confidence && innovation <= self.config.weak_gate_m)
+                || (m.confidence >= self.config.min_confidence && innovation <= gate)
+                || (m.confidence >= self.config.strong_confidence && innovation <= strong_gate));
+        self.events.push(HomingEvent::Match {
+            step: self.steps,
+            node: map.node,
+            fallback,
+            score: m.score,
+            confidence: m.confidence,
+            pose: m.reference_from_query,
+            innovation_m: innovation,
+            accepted,
+        });
+        Ok(accepted.then_some(pose_in_target))
+    }
+
+    fn localize_any(&mut self, query: &[Vec<f32>]) -> Result<bool> {
+        let (sigma_fix, yaw_var_fix) = (self.config.sigma_fix_m, self.config.yaw_sigma_fix_rad.powi(2));
+        if let Some(p) = self.localize(query, false)? {
+            self.localized_on_target = true;
+            self.belief = p;
+            self.sigma_m = sigma_fix;
+            self.yaw_var = yaw_var_fix;
+            return Ok(true);
+        }
+        let Some(p) = self.localize(query, true)? else { return Ok(false) };
+        // A fix on the node last reached reaches the target through their edge, and keeps its
+        // uncertainty (the heading's swinging the belief about that node's centre).
+        let (edge_sigma, edge_yaw_sigma) =
+            self.previous.as_ref().map_or((0.0, 0.0), |prev| self.edge_sigma(prev.node));
+        let in_previous = self
+            .previous
+            .as_ref()
+            .map_or(Se2::IDENTITY, |prev| self.edge_to_prev(prev.node).inverse().compose(&p));
+        self.belief = p;
+        self.sigma_m = sigma_fix + edge_sigma + in_previous.x.hypot(in_previous.z) * edge_yaw_sigma;
+        self.yaw_var = yaw_var_fix + edge_yaw_sigma.powi(2);
+        Ok(true)
+    }
+
+    /// Moves the target to the next node towards the start.
+    fn advance_target(&mut self) -> Result<()> {
+        let from = self.target.node;
+        let to = from - 1;
+        let t_from = self.edge_to_prev(from);
+        let next = Self::load_target(self.memory, to, self.features, &mut self.matcher)?;
+        // The edge's heading error swings the belief about the node just reached.
+        let (edge_sigma, edge_yaw_sigma) = self.edge_sigma(from);
+        self.sigma_m += edge_sigma + self.belief.x.hypot(self.belief.z) * edge_yaw_sigma;
+        self.yaw_var += edge_yaw_sigma.powi(2);
+        self.belief = t_from.compose(&self.belief);
+        self.last_free_yaw = wrap_angle(self.last_free_yaw + t_from.yaw);
+        self.bumps = self
+            .bumps
+            .iter()
+            .map(|&(x, z)| {
+                let p = t_from.transform_point([x, z]);
+                (p[0], p[1])
+            })
+            .collect();
+        self.previous = Some(std::mem::replace(&mut self.target, next));
+        self.localized_on_target = false;
+        self.cycles_on_target = 0;
+        self.search = None;
+        Ok(())
+    }
+
+    /// The planning grid: the target's map, overlaid with the current map at the belief and the
+    /// bump marks.
+    fn planning_cells(&self, current: &O2m) -> Vec<CellState> {
+        let thr = self.config.occupied_log_odds;
+        let state = |l: f32| {
+            if l > thr {
+                CellState::Occupied
+            } else if l < -thr {
+                CellState::Free
+            } else {
+                CellState::Unknown
+            }
+        };
+        let g = self.grid;
+        let occ = self.target.map.plane(Channel::Occupancy);
+        let mut cells: Vec<CellState> = occ.iter().map(|&l| state(l)).collect();
+        // What the agent sees now is fresher than the node's memory.
+        let cur = current.plane(Channel::Occupancy);
+        let cg = *current.grid();
+        for r in 0..cg.height {
+            for c in 0..cg.width {
+                let s = state(cur[r * cg.width + c]);
+                if s == CellState::Unknown {
+                    continue;
+                }
+                let (x, z) = cg.center(c, r);
+                let p = self.belief.transform_point([x, z]);
+                if let Some((tc, tr)) = g.cell_of(p[0], p[1]) {
+                    let i = tr * g.width + tc;
+                    if s == CellState::Occupied || cells[i] == CellState::Unknown {
+                        cells[i] = s;
+                    }
+                }
+            }
+        }
+        for &(x, z) in &self.bumps {
+            if let Some((c, r)) = g.cell_of(x, z) {
+                cells[r * g.width + c] = CellState::Occupied;
+            }
+        }
+        cells
+    }
+
+    /// Turns a path (target frame) into actions from the belief: face a point `LOOKAHEAD_M`
+    /// along the path within 15°, else turn towards it; stop after `forward_steps_per_plan`
+    /// forward steps or at the goal.
+    fn actions_along(&self, waypoints: &[(f64, f64)], goal: (f64, f64)) -> Vec<Action> {
+        const LOOKAHEAD_M: f64 = 0.5;
+        let mut pose = self.belief;
+        let mut out = Vec::new();
+        let mut forwards = 0;
+        let reach = self.reach_now() * 0.5;
+        while forwards < self.config.forward_steps_per_plan && out.len() < 16 {
+            let here = (pose.x, pose.z);
+            let d_goal = (goal.0 - here.0).hypot(goal.1 - here.1);
+            if d_goal < reach.max(0.5 * FORWARD_STEP_M) {
+                break;
+            }
+            // The nearest waypoint, then the first one LOOKAHEAD_M beyond it (or the goal).
+            let nearest = waypoints
+                .iter()
+                .enumerate()
+                .min_by(|a, b| {
+                    let da = (a.1.0 - here.0).hypot(a.1.1 - here.1);
+                    let db = (b.1.0 - here.0).hypot(b.1.1 - here.1);
+                    da.total_cmp(&db)
+                })
+                .map_or(0, |(i, _)| i);
+            let aim = waypoints[nearest..]
+                .iter()
+                .find(|p| (p.0 - here.0).hypot(p.1 - here.1) >= LOOKAHEAD_M.min(d_goal))
+                .copied()
+                .unwrap_or(goal);
+            let want = (-(aim.0 - here.0)).atan2(-(aim.1 - here.1));
+            let diff = wrap_angle(want - pose.yaw);
+            let action = if diff.abs() <= TURN_STEP_RAD / 2.0 {
+                forwards += 1;
+                Action::MoveForward
+            } else if diff > 0.0 {
+                Action::TurnLeft
+            } else {
+                Action::TurnRight
+            };
+            let (fwd, dyaw) = action.nominal();
+            pose = pose.advanced(fwd, dyaw);
+            out.push(action);
+        }
+        out
+    }
+
+    /// Marks what the bumper hit: an arc of cells ahead (±40°) just beyond the agent's radius,
+    /// in the target's frame, kept while the target is.
+    fn mark_bump(&mut self) {
+        const PER_BUMP: usize = 9;
+        if self.bumps.len() >= MAX_BUMP_MARKS * PER_BUMP {
+            self.bumps.drain(..PER_BUMP);
+        }
+        let r = self.config.planner.agent_radius_m + 0.05;
+        for k in -4..=4 {
+            let a = self.belief.yaw + (k as f64) * 10f64.to_radians();
+            let p = Se2::new(self.belief.x, self.belief.z, a).advanced(r, 0.0);
+            self.bumps.push((p.x, p.z));
+        }
+    }
+
+    fn reach_now(&self) -> f64 {
+        if self.target.node == 0 { self.config.home_reach_m } else { self.config.reach_m }
+    }
+
+    /// One localise–decide–plan cycle; returns the first action of the new plan.
+    fn cycle(&mut self, obs: &Observation) -> Result<Action> {
+        let view = PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
+        let current = self.builder.from_panorama(self.memory.config.o2m, &view).map_err(NavError::mapping)?;
+        let (query, _) = occupancy_planes(&current, self.features);
+        self.localize_any(&query)?;
+        // Reached nodes (several at once with dense nodes), the start last.
+        loop {
+            let goal = self.current_goal();
+            let d = (self.belief.x - goal.0).hypot(self.belief.z - goal.1);
+            if self.search.is_some() {
+                if d >= self.config.reach_m {
+                    break;
+                }
+                // A search sub-goal reached without a fix: the next one.
+                if let Some(s) = self.search.as_mut() {
+                    s.pop_front();
+                }
+                if self.search.as_ref().is_some_and(VecDeque::is_empty) {
+                    self.end_search(&query)?;
+                }
+                continue;
+            }
+            if d >= self.reach_now() {
+                break;
+            }
+            let searched = self.target.node == 0 && self.searched_home;
+            if !self.localized_on_target && !searched && self.config.search_radius_m > 0.0 {
+                let r = self.config.search_radius_m;
+                let ring: VecDeque<(f64, f64)> = (0..4)
+                    .map(|k| {
+                        let a = std::f64::consts::FRAC_PI_2 * k as f64;
+                        (r * a.cos(), r * a.sin())
+                    })
+                    .collect();
+                self.events.push(HomingEvent::Search { step: self.steps, node: self.target.node });
+                self.search = Some(ring);
+                continue;
+            }
+            self.events.push(HomingEvent::Reached {
+                step: self.steps,
+                node: self.target.node,
+                localized: self.localized_on_target,
+            });
+            if self.target.node == 0 {
+                return Ok(self.stop(if self.localized_on_target {
+                    "home"
+                } else {
+                    "home_by_dead_reckoning"
+                }));
+            }
+            self.advance_target()?;
+            self.localize_any(&query)?;
+        }
+        self.cycles_on_target += 1;
+        if self.cycles_on_target > self.config.max_cycles_per_node {
+            if self.target.node == 0 && self.searched_home {
+                // The start, searched for already: keep trying from a clean slate until the
+                // budget says stop (stopping here would fail just the same).
+                self.cycles_on_target = 0;
+                self.bumps.clear();
+            }
+            self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
+            self.search = None;
+            self.give_up_target()?;
+        }
+        let goal = self.current_goal();
+        let cells = self.planning_cells(&current);
+        let start = (self.belief.x, self.belief.z);
+        // No path with the agent's radius (pressed against an obstacle after a bump, or a door
+        // narrowed by noisy cells): try again with a smaller disc before heading straight.
+        let path = plan(&self.grid, &cells, start, goal, &self.config.planner).or_else(|| {
+            TIGHT_RADIUS_FACTORS.iter().find_map(|f| {
+                let tight = PlannerConfig {
+                    agent_radius_m: self.config.planner.agent_radius_m * f,
+                    ..self.config.planner
+                };
+                plan(&self.grid, &cells, start, goal, &tight)
+            })
+        });
+        let actions = if self.bumps_in_row >= ESCAPE_AFTER_BUMPS {
+            // Stuck against something the map does not explain (the belief is off by a few cm
+            // at a door frame, or the obstacle is too low to see up close): face back the way
+            // the last free step came (then 90° either side of it on later tries), step twice,
+            // and look again.
+            self.escapes += 1;
+            self.bumps_in_row = 0;
+            let offsets = [0.0, 90f64.to_radians(), -90f64.to_radians()];
+            let want =
+                self.last_free_yaw + std::f64::consts::PI + offsets[(self.escapes - 1) % offsets.len()];
+            let k = (wrap_angle(want - self.belief.yaw) / TURN_STEP_RAD).round() as i64;
+            let turn = if k > 0 { Action::TurnLeft } else { Action::TurnRight };
+            std::iter::repeat_n(turn, k.unsigned_abs() as usize)
+                .chain([Action::MoveForward, Action::MoveForward])
+                .collect()
+        } else {
+            match &path {
+                Some(p) => self.actions_along(&p.waypoints, goal),
+                None => self.actions_along(&[goal], goal),
+            }
+        };
+        let length_m = path.as_ref().map_or(0.0, |p| p.length_m);
+        self.events.push(HomingEvent::Plan {
+            step: self.steps,
+            node: self.target.node,
+            length_m,
+            actions: actions.len(),
+        });
+        self.queue = actions.into();
+        Ok(self.queue.pop_front().unwrap_or(Action::TurnLeft))
+    }
+
+    /// A search ended without a fix: the node is given up.
+    fn end_search(&mut self, query: &[Vec<f32>]) -> Result<()> {
+        self.search = None;
+        self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
+        self.give_up_target()?;
+        if self.target.node != 0 || !self.searched_home {
+            self.localize_any(query)?;
+        }
+        Ok(())
+    }
+
+    /// Gives the target up: moves on to the next node by dead reckoning; at the start, which has
+    /// no next node, the agent heads for its believed centre and stops there unlocalised.
+    fn give_up_target(&mut self) -> Result<()> {
+        if self.target.node == 0 {
+            self.searched_home = true;
+            self.cycles_on_target = 0;
+            return Ok(());
+        }
+        self.advance_target()
+    }
+
+    fn current_goal(&self) -> (f64, f64) {
+        self.search.as_ref().and_then(|s| s.front().copied()).unwrap_or((0.0, 0.0))
+    }
+}
+
+impl Homer for NodeHoming<'_> {
+    fn act_with(&mut self, sensor: &mut dyn Sensor, bumped: bool) -> Result<Action> {
+        if let Some(a) = self.last {
+            let (fwd, dyaw) = a.nominal();
+            let moved = if bumped { 0.0 } else { fwd };
+            self.belief = self.belief.advanced(moved, dyaw);
+            self.yaw_var += self.config.yaw_sigma_per_action_rad.powi(2);
+            if moved > 0.0 {
+                self.sigma_m += self.config.sigma_per_step_m;
+                self.bumps_in_row = 0;
+                self.last_free_yaw = self.belief.yaw;
+            }
+            // A turn's drift may touch what the agent stands against; the turn itself happened,
+            // so only a blocked forward step counts as hitting something.
+            if bumped && a == Action::MoveForward {
+                self.events.push(HomingEvent::Bump { step: self.steps });
+                self.queue.clear();
+                self.bumps_in_row += 1;
+                self.mark_bump();
+            }
+        }
+        if self.steps + 1 >= self.budget {
+            return Ok(self.stop("budget"));
+        }
+        let action = match self.queue.pop_front() {
+            Some(a) => a,
+            None => self.cycle(sensor.observe()?)?,
+        };
+        if action != Action::Stop {
+            self.last = Some(action);
+            self.steps += 1;
+        }
+        Ok(action)
+    }
+
+    fn believed_pose(&self) -> Se2 {
+        self.memory.nodes[self.target.node].pose.compose(&self.belief)
+    }
+
+    fn believed_in_node(&self) -> Option<(usize, Se2)> {
+        Some((self.target.node, self.belief))
+    }
+
+    fn events(&self) -> &[HomingEvent] {
+        &self.events
+    }
+}

@@ -1,0 +1,456 @@
+//! Algorithm 1 online: [`MemoryBuilder`] takes the walk's observations (panoramas, pinhole
+//! frames or prebuilt frame maps) and its actions or odometry increments, selects the nodes,
+//! fuses each observation into its node's map at its dead-reckoned pose, registers it against
+//! the node being grown when asked, and gives the [`Memory`] at the end (the memory module's docs
+//! say how frames other than panoramas are taken).
+
+use super::{Memory, MemoryConfig, ModelsIdentity, Node, PlaceJudge, RegistrationConfig};
+use crate::error::{NavError, Result};
+use crate::graph::{Assignment, NodeRule, Selector};
+use crate::method::Method;
+use tlo2m_core::Equirect;
+use tlo2m_core::{Action, Se2};
+use tlo2m_mapping::{MatchingFeatures, O2m, O2mBuilder, O2mConfig, PanoramaView, PinholeView, QuantizedO2m};
+use tlo2m_matching::{MatchConfig, Matcher};
+use tlo2m_sequence::{CameraInfo, Observation, PinholeCameraInfo, PinholeObservation};
+
+/// Matches `query` (a map's matching features) against `reference` (another's) and returns the
+/// pose found when the registration accepts it: confident, and within the gates around `prior`
+/// (the dead-reckoned pose in the reference's frame) of `sigma` (the prior's standard deviations
+/// of position, metres, and heading, radians).
+fn try_register(
+    matcher: &mut Matcher,
+    reference: &MatchingFeatures,
+    query: &[&[f32]],
+    prior: Se2,
+    (sigma, yaw_sigma): (f64, f64),
+    cfg: &RegistrationConfig,
+) -> Result<Option<Se2>> {
+    let rs = reference.channel_slices();
+    let m = matcher.match_maps(&rs, query, &reference.weights).map_err(NavError::mapping)?;
+    let found = m.reference_from_query;
+    let innovation = found.distance_to(&prior);
+    let yaw_ok =
+        tlo2m_core::wrap_angle(found.yaw - prior.yaw).abs() <= cfg.yaw_gate_rad + cfg.gate_sigmas * yaw_sigma;
+    let accepted = m.score > 0.0
+        && yaw_ok
+        && ((m.confidence >= cfg.near_confidence && innovation <= cfg.near_gate_m)
+            || (m.confidence >= cfg.min_confidence && innovation <= cfg.gate_m + cfg.gate_sigmas * sigma));
+    Ok(accepted.then_some(found))
+}
+
+/// The previous observation, for registering the next one when the node map does not reach.
+struct PreviousObservation {
+    /// Its (registered) pose, walk frame.
+    pose: Se2,
+    /// Its uncertainty relative to the node then grown (metres, radians).
+    uncertainty: (f64, f64),
+    /// Its map's matching features (computed once, when it was the query).
+    features: MatchingFeatures,
+}
+
+/// One frame as the builder maps it.
+enum Frame<'a> {
+    /// A panorama: mapped with the panorama path, judged by φ/ψ.
+    Panorama { view: PanoramaView<'a>, obs: &'a Observation },
+    /// A pinhole RGB-D frame: mapped with the pinhole path.
+    Pinhole(PinholeView<'a>),
+    /// A prebuilt local O2M of a frame: fused with [`O2m::integrate_map`].
+    Map(O2m),
+}
+
+impl Frame<'_> {
+    /// The frame's own map (its body frame).
+    fn own_map(&self, builder: &mut O2mBuilder, config: O2mConfig) -> Result<O2m> {
+        match self {
+            Frame::Panorama { view, .. } => builder.from_panorama(config, view).map_err(NavError::mapping),
+            Frame::Pinhole(view) => builder.from_pinhole(config, view).map_err(NavError::mapping),
+            Frame::Map(m) => Ok(m.clone()),
+        }
+    }
+
+    /// Integrates the frame into `map` at `map_from_body`.
+    fn integrate_into(&self, builder: &mut O2mBuilder, map: &mut O2m, map_from_body: Se2) -> Result<()> {
+        match self {
+            Frame::Panorama { view, .. } => builder.integrate_panorama(map, view, map_from_body),
+            Frame::Pinhole(view) => builder.integrate_pinhole(map, view, map_from_body),
+            Frame::Map(m) => map.integrate_map(m, map_from_body),
+        }
+        .map_err(NavError::mapping)
+    }
+
+    /// What φ and ψ may be asked of (panoramas only).
+    fn judge_input(&self) -> Option<&Observation> {
+        match self {
+            Frame::Panorama { obs, .. } => Some(obs),
+            _ => None,
+        }
+    }
+}
+
+/// Algorithm 1 online: feed it each observation ([`MemoryBuilder::observe`]) and the action
+/// commanded after it ([`MemoryBuilder::moved`]); [`MemoryBuilder::finish`] gives the memory.
+/// Frames of other cameras and odometry increments: see the module docs.
+pub struct MemoryBuilder<'j> {
+    method: Method,
+    config: MemoryConfig,
+    camera: CameraInfo,
+    pinhole: Option<PinholeCameraInfo>,
+    selector: Selector,
+    judge: Option<&'j mut dyn PlaceJudge>,
+    builder: O2mBuilder,
+    /// The node being grown (`o_c`) and the nodes closed before it.
+    nodes: Vec<(Node, O2m)>,
+    /// The last observation's map while it is dropped (it becomes a node if the walk ends there).
+    last_dropped: Option<O2m>,
+    last_node_embedding: Option<Vec<f32>>,
+    actions: Vec<Action>,
+    bumped: Vec<bool>,
+    odometry_moves: usize,
+    /// The deviations of the last odometry increment (`None` after an action): the step the
+    /// registration against the previous observation allows.
+    last_step_sigma: Option<(f64, f64)>,
+    /// The registration's matcher (made on first use).
+    matcher: Option<Matcher>,
+    previous: Option<PreviousObservation>,
+    registered: usize,
+}
+
+impl<'j> MemoryBuilder<'j> {
+    /// A builder for `method`. A learned rule without `judge` falls back to the distance rule
+    /// (recorded in the memory's config).
+    pub fn new(
+        method: Method,
+        config: MemoryConfig,
+        camera: CameraInfo,
+        judge: Option<&'j mut dyn PlaceJudge>,
+    ) -> Result<Self> {
+        config.o2m.validate().map_err(|e| NavError::Config(e.to_string()))?;
+        let mut selection = method.selection(&config.selection);
+        if judge.is_none() && selection.rule != NodeRule::DistanceOnly {
+            selection.rule = NodeRule::DistanceOnly;
+        }
+        let config = MemoryConfig { selection, ..config };
+        Ok(Self {
+            method,
+            config,
+            camera,
+            pinhole: None,
+            selector: Selector::new(selection),
+            judge,
+            builder: O2mBuilder::new(),
+            nodes: Vec::new(),
+            last_dropped: None,
+            last_node_embedding: None,
+            actions: Vec::new(),
+            bumped: Vec::new(),
+            odometry_moves: 0,
+            last_step_sigma: None,
+            matcher: None,
+            previous: None,
+            registered: 0,
+        })
+    }
+
+    /// A builder for a walk of pinhole RGB-D frames taken with `camera`
+    /// ([`MemoryBuilder::observe_pinhole`], [`MemoryBuilder::moved_by`]): no judge, so the
+    /// distance rule (recorded in the memory's config); the memory's panoramic camera is a
+    /// placeholder and its [`Memory::pinhole`] is `camera`.
+    pub fn for_pinhole(method: Method, config: MemoryConfig, camera: PinholeCameraInfo) -> Result<Self> {
+        let placeholder = CameraInfo {
+            equirect: Equirect { width: 0, height: 0, elev_top_rad: 0.0, elev_bottom_rad: 0.0 },
+            height_m: camera.height_m,
+            depth_units_per_m: camera.depth_units_per_m,
+            min_depth_m: 0.0,
+            max_depth_m: 0.0,
+        };
+        let mut b = Self::new(method, config, placeholder, None)?;
+        b.pinhole = Some(camera);
+        Ok(b)
+    }
+
+    /// Registers `query` (the current observation's O2M) against the node being grown, else
+    /// against the previous observation's map, and, when a match is accepted (see
+    /// [`RegistrationConfig`]), corrects dead reckoning. Returns the query's matching features.
+    fn register(&mut self, query: &O2m) -> Result<MatchingFeatures> {
+        let cfg = self.config.registration;
+        let features = self.method.features();
+        // The query's features once, for both references and for the next observation.
+        let q = query.matching_channels(features);
+        let Some((node, map)) = self.nodes.last() else { return Ok(q) };
+        let grid = *map.grid();
+        let matcher = match &mut self.matcher {
+            Some(m) => m,
+            None => {
+                let reach = 0.5 * (grid.width.min(grid.height) as f64) * grid.cell_m();
+                let config = MatchConfig { max_translation_m: Some(reach), ..MatchConfig::default() };
+                self.matcher.insert(Matcher::new(grid, config).map_err(NavError::mapping)?)
+            }
+        };
+        let qs = q.channel_slices();
+        let pose = self.selector.pose();
+        let (sigma, yaw_sigma) = self.selector.uncertainty();
+        let in_node = node.pose.inverse().compose(&pose);
+        let node_features = map.matching_channels(features);
+        if let Some(found) = try_register(matcher, &node_features, &qs, in_node, (sigma, yaw_sigma), &cfg)? {
+            self.selector.correct(node.pose.compose(&found), cfg.sigma_fix_m, cfg.yaw_sigma_fix_rad);
+            self.registered += 1;
+            return Ok(q);
+        }
+        // Out of the node map's reach (another room, or behind the agent's own earlier view):
+        // one step from the previous observation, whose map sees nearly the same.
+        let Some(prev) = &self.previous else { return Ok(q) };
+        let step = self.last_step_sigma.unwrap_or((
+            self.config.selection.edge_sigma_per_m * tlo2m_core::FORWARD_STEP_M,
+            self.config.selection.yaw_sigma_per_action_rad,
+        ));
+        let in_prev = prev.pose.inverse().compose(&pose);
+        if let Some(found) = try_register(matcher, &prev.features, &qs, in_prev, step, &cfg)? {
+            let (s0, y0) = prev.uncertainty;
+            let yaw = (y0 * y0 + cfg.step_yaw_sigma_rad.powi(2)).sqrt();
+            self.selector.correct(prev.pose.compose(&found), s0 + cfg.step_sigma_m, yaw);
+            self.registered += 1;
+        }
+        Ok(q)
+    }
+
+    /// The believed pose now (frame of the first observation).
+    pub fn pose(&self) -> Se2 {
+        self.selector.pose()
+    }
+
+    /// Nodes so far.
+    pub fn nodes(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Takes the observation made at the current pose and decides its fate.
+    pub fn observe(&mut self, obs: &Observation) -> Result<Assignment> {
+        if !self.method.uses_maps() {
+            // `reverse_replay` remembers actions only.
+            return Ok(Assignment::Dropped);
+        }
+        let view = PanoramaView::from_observation(obs, &self.camera).map_err(NavError::mapping)?;
+        self.observe_any(Frame::Panorama { view, obs })
+    }
+
+    /// Takes a pinhole RGB-D frame made at the current pose (camera: the builder's, see
+    /// [`MemoryBuilder::for_pinhole`]) and decides its fate; it is mapped and fused with the
+    /// pinhole path. φ and ψ are not asked (see the module docs).
+    pub fn observe_pinhole(&mut self, obs: &PinholeObservation) -> Result<Assignment> {
+        let Some(camera) = self.pinhole else {
+            return Err(NavError::Config(
+                "a pinhole frame given to a memory without a pinhole camera (use MemoryBuilder::for_pinhole)"
+                    .into(),
+            ));
+        };
+        if !self.method.uses_maps() {
+            return Ok(Assignment::Dropped);
+        }
+        self.without_judge()?;
+        let view = PinholeView::from_observation(obs, &camera).map_err(NavError::mapping)?;
+        self.observe_any(Frame::Pinhole(view))
+    }
+
+    /// Takes a prebuilt local O2M of a frame made at the current pose (its body frame; the
+    /// memory's map settings) and decides its fate; a fused frame is integrated with
+    /// [`O2m::integrate_map`]. φ and ψ are not asked (see the module docs).
+    pub fn observe_map(&mut self, frame_map: O2m) -> Result<Assignment> {
+        if *frame_map.config() != self.config.o2m {
+            return Err(NavError::Config(
+                "the frame's map has other settings (grid, classes, sensor model) than the memory's".into(),
+            ));
+        }
+        if !self.method.uses_maps() {
+            return Ok(Assignment::Dropped);
+        }
+        self.without_judge()?;
+        self.observe_any(Frame::Map(frame_map))
+    }
+
+    /// Before a frame φ and ψ cannot judge: falls back to the distance rule if the walk has not
+    /// started, else refuses.
+    fn without_judge(&mut self) -> Result<()> {
+        if self.selector.config().rule == NodeRule::DistanceOnly {
+            return Ok(());
+        }
+        if !self.selector.use_distance_rule() {
+            return Err(NavError::Config(
+                "φ and ψ judge panoramas only: a walk whose node rule is learned takes no other frames"
+                    .into(),
+            ));
+        }
+        self.config.selection.rule = NodeRule::DistanceOnly;
+        self.judge = None;
+        Ok(())
+    }
+
+    fn observe_any(&mut self, frame: Frame<'_>) -> Result<Assignment> {
+        // This observation's own map: registered first (when on), then a node's or dropped.
+        let mut own = None;
+        let mut own_features = None;
+        if self.config.registration.enabled {
+            let map = frame.own_map(&mut self.builder, self.config.o2m)?;
+            own_features = Some(self.register(&map)?);
+            own = Some(map);
+        }
+        let rule = self.selector.config().rule;
+        let th_sim = self.selector.config().th_sim;
+        // φ and ψ are asked only beyond th_dist (inside the selector's closure); their errors
+        // are carried out of it.
+        let mut judge_error = None;
+        let mut embedding = None;
+        let judge = &mut self.judge;
+        let last_emb = &self.last_node_embedding;
+        let judge_input = frame.judge_input();
+        let assignment = self.selector.observe(|| {
+            let (Some(j), Some(obs)) = (judge.as_deref_mut(), judge_input) else { return true };
+            let mut open = false;
+            if rule.uses_phi() {
+                match j.localizable(obs) {
+                    Ok(v) => open |= v,
+                    Err(e) => judge_error = Some(e),
+                }
+            }
+            if !open && rule.uses_psi() {
+                match j.embed(obs) {
+                    Ok(e) => {
+                        if let Some(last) = last_emb {
+                            open |= j.similarity(&e, last) < th_sim;
+                        }
+                        embedding = Some(e);
+                    }
+                    Err(e) => judge_error = Some(e),
+                }
+            }
+            open
+        });
+        if let Some(e) = judge_error {
+            return Err(e);
+        }
+        let pose = self.selector.pose();
+        self.last_dropped = None;
+        if let Some(features) = own_features {
+            self.previous = Some(PreviousObservation { pose, uncertainty: (0.0, 0.0), features });
+        }
+        match assignment {
+            Assignment::Opens(id) => {
+                let map = match own {
+                    Some(m) => m,
+                    None => frame.own_map(&mut self.builder, self.config.o2m)?,
+                };
+                self.open_node(id, pose, map, judge_input, embedding)?;
+            }
+            Assignment::FusedInto(id) => {
+                let (node, map) = &mut self.nodes[id];
+                let node_from_body = node.pose.inverse().compose(&pose);
+                frame.integrate_into(&mut self.builder, map, node_from_body)?;
+                node.observations += 1;
+            }
+            Assignment::Dropped => {
+                self.last_dropped = Some(match own {
+                    Some(m) => m,
+                    None => frame.own_map(&mut self.builder, self.config.o2m)?,
+                });
+            }
+        }
+        let uncertainty = self.selector.uncertainty();
+        if let Some(p) = self.previous.as_mut().filter(|_| self.config.registration.enabled) {
+            p.uncertainty = uncertainty;
+        }
+        Ok(assignment)
+    }
+
+    fn open_node(
+        &mut self,
+        id: usize,
+        pose: Se2,
+        map: O2m,
+        obs: Option<&Observation>,
+        embedding: Option<Vec<f32>>,
+    ) -> Result<()> {
+        debug_assert_eq!(id, self.nodes.len());
+        let frame = self.selector.selection().assignments.len().saturating_sub(1);
+        if self.config.selection.rule.uses_psi() {
+            self.last_node_embedding = match (embedding, self.judge.as_deref_mut(), obs) {
+                (Some(e), _, _) => Some(e),
+                (None, Some(j), Some(obs)) => Some(j.embed(obs)?),
+                _ => None,
+            };
+        }
+        let node = Node { pose, frame, observations: 1, map: QuantizedO2m::from_o2m(&map) };
+        self.nodes.push((node, map));
+        Ok(())
+    }
+
+    /// The action commanded after the last observation, and whether the bumper fired on it.
+    pub fn moved(&mut self, action: Action, bumped: bool) {
+        self.selector.moved(action, bumped);
+        self.actions.push(action);
+        self.bumped.push(bumped);
+        self.last_step_sigma = None;
+    }
+
+    /// Moves by an odometry increment instead of an action: `delta` is the pose of the next
+    /// frame in the frame of the last one (e.g. `odo[k].inverse().compose(&odo[k + 1])`),
+    /// `sigma` its standard deviations (position, metres; heading, radians), e.g.
+    /// [`MemoryBuilder::odometry_sigma`]. A non-finite or negative value is refused.
+    pub fn moved_by(&mut self, delta: Se2, sigma: (f64, f64)) -> Result<()> {
+        let (s, y) = sigma;
+        if !(delta.is_finite() && s.is_finite() && y.is_finite() && s >= 0.0 && y >= 0.0) {
+            return Err(NavError::Config(format!(
+                "odometry increment {delta:?} ± ({s}, {y}): expected finite values and deviations ≥ 0"
+            )));
+        }
+        self.selector.moved_by(delta, s, y);
+        self.odometry_moves += 1;
+        self.last_step_sigma = Some(sigma);
+        Ok(())
+    }
+
+    /// The deviations the actions' noise model gives an odometry increment (see
+    /// [`Selector::odometry_sigma`]).
+    pub fn odometry_sigma(&self, delta: &Se2) -> (f64, f64) {
+        self.selector.odometry_sigma(delta)
+    }
+
+    /// Ends the walk (see [`Selector::finish`] for the end rule).
+    pub fn finish(mut self) -> Result<Memory> {
+        let end_pose = self.selector.pose();
+        let pending = self.last_dropped.take();
+        let (selection, reopened) = self.selector.finish();
+        if reopened && let (Some(map), Some(&pose)) = (pending, selection.node_poses.last()) {
+            let frame = selection.node_frames.last().copied().unwrap_or(0);
+            let node = Node { pose, frame, observations: 1, map: QuantizedO2m::from_o2m(&map) };
+            self.nodes.push((node, map));
+        }
+        let models = self.judge.as_ref().map(|j| j.identity()).unwrap_or_default();
+        let models = ModelsIdentity {
+            phi: models.phi.filter(|_| self.config.selection.rule.uses_phi()),
+            psi: models.psi.filter(|_| self.config.selection.rule.uses_psi()),
+        };
+        let nodes = self
+            .nodes
+            .into_iter()
+            .map(|(mut node, map)| {
+                node.map = QuantizedO2m::from_o2m(&map);
+                node
+            })
+            .collect();
+        Ok(Memory {
+            method: self.method,
+            config: self.config,
+            camera: self.camera,
+            pinhole: self.pinhole,
+            nodes,
+            edges: selection.edges,
+            assignments: selection.assignments,
+            actions: self.actions,
+            bumped: self.bumped,
+            odometry_moves: self.odometry_moves,
+            end_pose,
+            models,
+            registered: self.registered,
+        })
+    }
+}
