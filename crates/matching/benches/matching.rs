@@ -172,3 +172,11 @@ fn rustfft_floor_real_rows(bencher: Bencher) {
         fft.process_with_scratch(divan::black_box(&mut cols), &mut scratch);
     });
 }
+
+/// One 128 × 128 plane turned by 0.3 rad (bilinear, the matcher's rotation of a reference).
+#[divan::bench]
+fn rotate_plane_128(bencher: Bencher) {
+    let plane: Vec<f32> = (0..SIZE * SIZE).map(|i| ((i * 7919) % 13) as f32).collect();
+    let mut out = vec![0.0; SIZE * SIZE];
+    bencher.bench_local(|| tlo2m_matching::rotate_plane(divan::black_box(&plane), SIZE, SIZE, 0.3, &mut out));
+}

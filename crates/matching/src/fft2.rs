@@ -445,35 +445,3 @@ mod tests {
         }
     }
 }
-
-#[cfg(test)]
-mod timing {
-    use super::*;
-    use std::time::Instant;
-
-    #[test]
-    #[ignore]
-    fn fft_and_rotate_timing() {
-        let n = 128;
-        let plane: Vec<f32> = (0..n * n).map(|i| ((i * 7919) % 13) as f32).collect();
-        let mut f = Fft2::new(n, n);
-        let mut spec = vec![Complex::new(0.0, 0.0); f.spectrum_len()];
-        let mut out = vec![0.0; n * n];
-        let reps = 2000;
-        let t = Instant::now();
-        for _ in 0..reps {
-            f.forward(&plane, n, n, None, &mut spec).unwrap();
-        }
-        println!("forward {:.1} µs", t.elapsed().as_secs_f64() * 1e6 / reps as f64);
-        let t = Instant::now();
-        for _ in 0..reps {
-            f.inverse(&mut spec, &mut out).unwrap();
-        }
-        println!("inverse {:.1} µs", t.elapsed().as_secs_f64() * 1e6 / reps as f64);
-        let t = Instant::now();
-        for _ in 0..reps {
-            crate::rotate::rotate_plane(&plane, n, n, 0.3, &mut out);
-        }
-        println!("rotate {:.1} µs", t.elapsed().as_secs_f64() * 1e6 / reps as f64);
-    }
-}

@@ -59,18 +59,31 @@ fn identity_match_is_exact() {
     assert!((m.score - energy).abs() < 1e-3 * energy);
 }
 
-/// Prints accuracy per refinement level (`cargo test -p tlo2m-matching --release -- --ignored
-/// --nocapture accuracy_report`); asserts nothing beyond the regular tests.
+/// Each refinement level keeps or lowers the mean translation error of the one before, and the
+/// finest ends with both mean errors below the coarse stage's (level 0) and well within a cell
+/// and a degree. Level 1 alone raises the mean yaw error (1.04° → 1.38° on these trials, 40
+/// maps of seed 1234); levels 2 and 3 bring it to 0.46°.
 #[test]
-#[ignore]
-fn accuracy_report() {
-    for levels in 0..=3 {
-        let config = MatchConfig { refine_levels: levels, ..MatchConfig::default() };
-        let (t, yaw, conf) = recovery_errors_stats(config, 40, 1234);
-        println!(
-            "refine_levels {levels}: translation cells {t:?}; yaw deg {yaw:?}; min confidence {conf:.3}"
-        );
+fn refinement_lowers_the_mean_error() {
+    let stats: Vec<_> = (0..=3)
+        .map(|levels| {
+            let config = MatchConfig { refine_levels: levels, ..MatchConfig::default() };
+            recovery_errors_stats(config, 40, 1234)
+        })
+        .collect();
+    let report: Vec<String> = stats
+        .iter()
+        .enumerate()
+        .map(|(l, (t, yaw, conf))| {
+            format!("levels {l}: cells {t:.3?}, yaw deg {yaw:.3?}, min confidence {conf:.3}")
+        })
+        .collect();
+    for w in stats.windows(2) {
+        assert!((w[1].0).0 <= (w[0].0).0 * 1.05 + 1e-3, "{report:#?}");
     }
+    let ((t0, _), (y0, _), _) = stats[0];
+    let ((t, _), (yaw, _), _) = stats[3];
+    assert!(t < t0 && yaw < y0 && t < 0.5 && yaw < 1.0, "{report:#?}");
 }
 
 /// (mean, max) translation error in cells, (mean, max) yaw error in degrees, min confidence.
