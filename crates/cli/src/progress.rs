@@ -96,7 +96,9 @@ impl Progress {
         let Ok(mut s) = lines.lock() else { return };
         change(&mut s);
         let now = Instant::now();
-        if !s.done && s.last.is_none_or(|t| now.duration_since(t) >= LINE_INTERVAL) {
+        // The last item's line is the `done` one that `finish_and_clear` prints.
+        let last_item = s.len > 0 && s.pos >= s.len;
+        if !s.done && !last_item && s.last.is_none_or(|t| now.duration_since(t) >= LINE_INTERVAL) {
             s.last = Some(now);
             let line = s.line(now);
             emit(&line);
