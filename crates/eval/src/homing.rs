@@ -229,7 +229,7 @@ pub fn build_memory(
 /// The judge `method` gets under `config`: the shipped networks when its rule asks for them and
 /// `use_models` is set, else none (the distance rule).
 pub fn judge_for(method: Method, config: &HomingRunConfig) -> tlo2m_nav::Result<Option<LearnedJudge>> {
-    if config.use_models && method.rule() != tlo2m_nav::NodeRule::DistanceOnly {
+    if config.use_models && method.rule().uses_networks() {
         LearnedJudge::shipped(config.phi_threshold).map(Some)
     } else {
         Ok(None)

@@ -14,9 +14,11 @@
 //! change, never the true pose). Edges hold the dead-reckoned relative pose between consecutive
 //! nodes and a standard deviation that grows with the distance walked between them.
 //!
-//! The learned rules (φ: localizability, ψ: similarity) enter through [`NodeRule`];
-//! [`NodeRule::DistanceOnly`] opens a node whenever `dist ≥ th_dist` (the `distance_only` variant).
+//! The learned rules (φ: localizability, ψ: similarity) enter through [`NodeRule`] (the rules in
+//! `rule.rs`); [`NodeRule::DISTANCE_ONLY`] opens a node whenever `dist ≥ th_dist` (the
+//! `distance_only` variant).
 
+pub use crate::rule::NodeRule;
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{Action, Se2};
 
@@ -37,33 +39,6 @@ impl DeadReckoning {
         let fwd = if bumped { 0.0 } else { fwd };
         self.pose = self.pose.advanced(fwd, dyaw);
         self.walked_m += fwd;
-    }
-}
-
-/// How a new node is decided once `dist ≥ th_dist` (Algorithm 1's inner `if`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum NodeRule {
-    /// Always open a node (φ ≡ 1): the `distance_only` variant, and the rule of every method
-    /// until the learned networks are loaded.
-    DistanceOnly,
-    /// `φ(I(t_k)) = 1` (the `phi_only` ablation).
-    Localizability,
-    /// `S(t_k, LastNode) < th_sim` (the `psi_only` ablation).
-    Similarity,
-    /// `φ(I(t_k)) = 1 or S(t_k, LastNode) < th_sim`: Algorithm 1 as printed (`tlo2m`).
-    LocalizabilityOrSimilarity,
-}
-
-impl NodeRule {
-    /// Whether the rule asks φ.
-    pub fn uses_phi(self) -> bool {
-        matches!(self, NodeRule::Localizability | NodeRule::LocalizabilityOrSimilarity)
-    }
-
-    /// Whether the rule asks ψ.
-    pub fn uses_psi(self) -> bool {
-        matches!(self, NodeRule::Similarity | NodeRule::LocalizabilityOrSimilarity)
     }
 }
 
@@ -99,7 +74,7 @@ impl Default for SelectionConfig {
     fn default() -> Self {
         Self {
             th_dist_m: 1.5,
-            rule: NodeRule::DistanceOnly,
+            rule: NodeRule::DISTANCE_ONLY,
             th_sim: 0.85,
             max_gap_m: 3.0,
             edge_sigma_per_m: 0.1,
@@ -264,7 +239,7 @@ impl Selector {
             // Paper: `else if L̂(I(t_k)) == 1 or S(t_k, LastNode) < th_sim then N ← N ∪ o_c,
             // LastNode ← t_k`.
             Some(d) => {
-                if self.config.rule == NodeRule::DistanceOnly || d >= self.config.max_gap_m || rule_opens() {
+                if self.config.rule == NodeRule::DISTANCE_ONLY || d >= self.config.max_gap_m || rule_opens() {
                     self.open()
                 } else {
                     Assignment::Dropped
@@ -316,7 +291,7 @@ impl Selector {
         if !self.sel.assignments.is_empty() {
             return false;
         }
-        self.config.rule = NodeRule::DistanceOnly;
+        self.config.rule = NodeRule::DISTANCE_ONLY;
         true
     }
 
@@ -441,7 +416,7 @@ mod tests {
         let mut actions = vec![Action::MoveForward; 20];
         actions.push(Action::Stop);
         let bumped = vec![false; actions.len()];
-        let cfg = SelectionConfig { rule: NodeRule::Localizability, ..Default::default() };
+        let cfg = SelectionConfig { rule: NodeRule::LOCALIZABILITY, ..Default::default() };
         // φ says yes only at observation 9: observations 6..=8 are dropped (far, not unique),
         // 9 opens node 1, 10..=14 are fused into it, 15.. are dropped, and the end (20), dropped
         // too, becomes node 2 so that homing can start from a node.

@@ -87,6 +87,7 @@ mod memory;
 mod method;
 mod planner;
 mod recording;
+pub mod rule;
 
 pub use error::{MapFormatError, NavError, Result};
 pub use graph::{

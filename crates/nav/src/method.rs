@@ -71,10 +71,10 @@ impl Method {
     /// The node rule it asks for (before knowing whether the networks are there).
     pub fn rule(self) -> NodeRule {
         match self {
-            Method::ReverseReplay | Method::O2mDense | Method::DistanceOnly => NodeRule::DistanceOnly,
-            Method::Tlo2m | Method::Tlo2mNoClass => NodeRule::LocalizabilityOrSimilarity,
-            Method::PhiOnly => NodeRule::Localizability,
-            Method::PsiOnly => NodeRule::Similarity,
+            Method::ReverseReplay | Method::O2mDense | Method::DistanceOnly => NodeRule::DISTANCE_ONLY,
+            Method::Tlo2m | Method::Tlo2mNoClass => NodeRule::LOCALIZABILITY_OR_SIMILARITY,
+            Method::PhiOnly => NodeRule::LOCALIZABILITY,
+            Method::PsiOnly => NodeRule::SIMILARITY,
         }
     }
 

@@ -113,7 +113,7 @@ fn dead_reckoning_only() -> MemoryConfig {
 #[test]
 fn pinhole_frames_with_odometry_make_nodes_every_th_dist_with_the_distance_rule_recorded() {
     let m = build(Method::Tlo2m, dead_reckoning_only(), &truth());
-    assert_eq!(m.config.selection.rule, NodeRule::DistanceOnly, "learned rules need panoramas");
+    assert_eq!(m.config.selection.rule, NodeRule::DISTANCE_ONLY, "learned rules need panoramas");
     assert_eq!(m.models, Default::default());
     let frames: Vec<usize> = m.nodes.iter().map(|n| n.frame).collect();
     // 1.5 m at 0.1 m per frame (15 steps add up to a hair under 1.5 m): nodes at frames 0, 16,

@@ -87,7 +87,7 @@ fn walk(method: Method, judge: Option<&mut dyn PlaceJudge>) -> Memory {
 fn phi_rule_opens_nodes_where_phi_says_and_fuses_the_neighbours() {
     let mut judge = Scripted { localizable: vec![9], alike_within: 0.0, asked_phi: Vec::new() };
     let m = walk(Method::PhiOnly, Some(&mut judge));
-    assert_eq!(m.config.selection.rule, NodeRule::Localizability);
+    assert_eq!(m.config.selection.rule, NodeRule::LOCALIZABILITY);
     let frames: Vec<usize> = m.nodes.iter().map(|n| n.frame).collect();
     assert_eq!(frames, vec![0, 9, 20], "start, φ's place, and the end");
     // Node 0 fuses 1..=5 (closer than 1.5 m), node 1 fuses 10..=14, the end stands alone.
@@ -117,7 +117,7 @@ fn psi_rule_opens_a_node_where_the_view_stops_looking_like_the_last_node() {
 #[test]
 fn distance_rule_is_the_fallback_without_networks_and_dense_makes_every_step_a_node() {
     let m = walk(Method::Tlo2m, None);
-    assert_eq!(m.config.selection.rule, NodeRule::DistanceOnly);
+    assert_eq!(m.config.selection.rule, NodeRule::DISTANCE_ONLY);
     assert_eq!(m.models, ModelsIdentity::default());
     let frames: Vec<usize> = m.nodes.iter().map(|n| n.frame).collect();
     assert_eq!(frames, vec![0, 6, 12, 18]);

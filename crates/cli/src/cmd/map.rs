@@ -201,7 +201,7 @@ pub fn run(c: Command) -> Result<()> {
                 bail!("--stride, --register and --segmenter: apply to TUM RGB-D folders only");
             }
             let Some(reader) = any.as_native() else { bail!("{}: not a tlo2m sequence", seq.display()) };
-            let mut judge = if no_models || method.rule() == tlo2m_nav::NodeRule::DistanceOnly {
+            let mut judge = if no_models || !method.rule().uses_networks() {
                 None
             } else {
                 Some(tlo2m_nav::LearnedJudge::shipped(tlo2m_nav::DEFAULT_PHI_THRESHOLD)?)
@@ -241,7 +241,7 @@ fn write_and_report(memory: &Memory, out: &Path, unit: &str) -> Result<()> {
         "{}: {} ({} rule), {} nodes for {} {unit} (sparsity {:.3}), {} of {} frames registered, {} bytes",
         out.display(),
         memory.method,
-        serde_json::to_value(memory.config.selection.rule)?.as_str().unwrap_or("?"),
+        memory.config.selection.rule,
         memory.nodes.len(),
         memory.outbound_actions(),
         memory.nodes.len() as f64 / memory.outbound_actions().max(1) as f64,
@@ -280,7 +280,7 @@ fn build_tum(
             poses.display()
         );
     }
-    if method.uses_maps() && method.rule() != tlo2m_nav::NodeRule::DistanceOnly {
+    if method.uses_maps() && method.rule().uses_networks() {
         eprintln!("note: φ and ψ judge 64 × 256 panoramas only: {method} selects nodes by distance here");
     }
     if let (Some(_), Some(masks)) = (&segmenter, seq.masks_dir()) {

@@ -8,6 +8,7 @@ use super::{Memory, MemoryConfig, ModelsIdentity, Node, PlaceJudge, Registration
 use crate::error::{NavError, Result};
 use crate::graph::{Assignment, NodeRule, Selector};
 use crate::method::Method;
+use crate::rule::Place;
 use tlo2m_core::Equirect;
 use tlo2m_core::{Action, Se2};
 use tlo2m_mapping::{MatchingFeatures, O2m, O2mBuilder, O2mConfig, PanoramaView, PinholeView, QuantizedO2m};
@@ -37,6 +38,40 @@ fn try_register(
         && ((m.confidence >= cfg.near_confidence && innovation <= cfg.near_gate_m)
             || (m.confidence >= cfg.min_confidence && innovation <= cfg.gate_m + cfg.gate_sigmas * sigma));
     Ok(accepted.then_some(found))
+}
+
+/// The place a node rule judges: φ and ψ asked through the judge when the rule asks, ψ's
+/// embedding kept for the node the place may open.
+struct JudgedPlace<'a, 'j> {
+    judge: &'a mut (dyn PlaceJudge + 'j),
+    obs: &'a Observation,
+    /// ψ's embedding of the last node.
+    last_node: Option<&'a [f32]>,
+    /// φ's verdict on this place, once asked.
+    localizable: Option<bool>,
+    /// ψ's embedding of this place, once asked.
+    embedding: Option<Vec<f32>>,
+}
+
+impl Place for JudgedPlace<'_, '_> {
+    fn localizable(&mut self) -> Result<bool> {
+        if let Some(v) = self.localizable {
+            return Ok(v);
+        }
+        let v = self.judge.localizable(self.obs)?;
+        self.localizable = Some(v);
+        Ok(v)
+    }
+
+    fn similarity_to_last_node(&mut self) -> Result<Option<f32>> {
+        let embedding = match self.embedding.take() {
+            Some(e) => e,
+            None => self.judge.embed(self.obs)?,
+        };
+        let similarity = self.last_node.map(|last| self.judge.similarity(&embedding, last));
+        self.embedding = Some(embedding);
+        Ok(similarity)
+    }
 }
 
 /// The previous observation, for registering the next one when the node map does not reach.
@@ -127,8 +162,8 @@ impl<'j> MemoryBuilder<'j> {
     ) -> Result<Self> {
         config.o2m.validate().map_err(|e| NavError::Config(e.to_string()))?;
         let mut selection = method.selection(&config.selection);
-        if judge.is_none() && selection.rule != NodeRule::DistanceOnly {
-            selection.rule = NodeRule::DistanceOnly;
+        if judge.is_none() && selection.rule != NodeRule::DISTANCE_ONLY {
+            selection.rule = NodeRule::DISTANCE_ONLY;
         }
         let config = MemoryConfig { selection, ..config };
         Ok(Self {
@@ -271,7 +306,7 @@ impl<'j> MemoryBuilder<'j> {
     /// Before a frame φ and ψ cannot judge: falls back to the distance rule if the walk has not
     /// started, else refuses.
     fn without_judge(&mut self) -> Result<()> {
-        if self.selector.config().rule == NodeRule::DistanceOnly {
+        if self.selector.config().rule == NodeRule::DISTANCE_ONLY {
             return Ok(());
         }
         if !self.selector.use_distance_rule() {
@@ -280,7 +315,7 @@ impl<'j> MemoryBuilder<'j> {
                     .into(),
             ));
         }
-        self.config.selection.rule = NodeRule::DistanceOnly;
+        self.config.selection.rule = NodeRule::DISTANCE_ONLY;
         self.judge = None;
         Ok(())
     }
@@ -304,26 +339,20 @@ impl<'j> MemoryBuilder<'j> {
         let last_emb = &self.last_node_embedding;
         let judge_input = frame.judge_input();
         let assignment = self.selector.observe(|| {
-            let (Some(j), Some(obs)) = (judge.as_deref_mut(), judge_input) else { return true };
-            let mut open = false;
-            if rule.uses_phi() {
-                match j.localizable(obs) {
-                    Ok(v) => open |= v,
-                    Err(e) => judge_error = Some(e),
-                }
-            }
-            if !open && rule.uses_psi() {
-                match j.embed(obs) {
-                    Ok(e) => {
-                        if let Some(last) = last_emb {
-                            open |= j.similarity(&e, last) < th_sim;
-                        }
-                        embedding = Some(e);
-                    }
-                    Err(e) => judge_error = Some(e),
-                }
-            }
-            open
+            let (Some(judge), Some(obs)) = (judge.as_deref_mut(), judge_input) else { return true };
+            let mut place = JudgedPlace {
+                judge,
+                obs,
+                last_node: last_emb.as_deref(),
+                localizable: None,
+                embedding: None,
+            };
+            let opens = rule.rule().opens(&mut place, th_sim);
+            embedding = place.embedding;
+            opens.unwrap_or_else(|e| {
+                judge_error = Some(e);
+                false
+            })
         });
         if let Some(e) = judge_error {
             return Err(e);
