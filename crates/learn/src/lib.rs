@@ -36,6 +36,7 @@
 
 pub mod dataset;
 mod error;
+mod from_dataset;
 mod input;
 mod metrics;
 mod model;
@@ -44,6 +45,7 @@ mod train;
 
 pub use dataset::{LabelSummary, localizability};
 pub use error::{LearnError, Result};
+pub use from_dataset::{SplitConfig, Trained, TrainingSet, train_phi_on, train_psi_on};
 pub use input::{DEPTH_CLIP_M, INPUT_CHANNELS, input_planes, roll_columns};
 pub use metrics::{BinaryMetrics, binary_metrics, roc_auc};
 pub use model::{Embedding, Phi, Psi, cpu};

@@ -1,10 +1,9 @@
 //! `tlo2m train`: trains the learned networks on a localizability dataset.
 
 use crate::progress::clock;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
-use tlo2m_learn::dataset::{Manifest, read_label_summary, read_samples, read_scores};
-use tlo2m_learn::{EpochLog, NetConfig, TrainConfig, input_planes, localizability, train_phi, train_psi};
+use tlo2m_learn::{EpochLog, SplitConfig, TrainConfig, TrainingSet, train_phi_on, train_psi_on};
 
 /// Training.
 #[derive(clap::Subcommand)]
@@ -89,35 +88,6 @@ fn epoch_printer(epochs: usize) -> impl FnMut(&EpochLog) {
     }
 }
 
-/// Samples' planes with their scene index, split into training and validation by scene.
-struct Split {
-    train: Vec<(Vec<f32>, usize)>,
-    val: Vec<(Vec<f32>, usize)>,
-    val_scenes: Vec<String>,
-}
-
-fn load(data: &Path, net: &NetConfig, common: &Common) -> Result<(Manifest, Split)> {
-    let manifest = Manifest::read(data)?;
-    if common.val_scenes >= manifest.scenes.len() {
-        bail!("--val-scenes {} leaves no training scene of {}", common.val_scenes, manifest.scenes.len());
-    }
-    let first_val = manifest.scenes.len() - common.val_scenes;
-    let mut train = Vec::new();
-    let mut val = Vec::new();
-    let planes = read_samples(data, &manifest, |i, s| {
-        input_planes(&s.observation, net.pool).map(|p| (i, s.scene as usize, p))
-    })?;
-    for r in planes {
-        let (i, scene, p) = r?;
-        if scene >= first_val { val.push((p, i)) } else { train.push((p, i)) }
-    }
-    if common.limit > 0 {
-        train.truncate(common.limit);
-    }
-    let val_scenes = manifest.scenes[first_val..].to_vec();
-    Ok((manifest, Split { train, val, val_scenes }))
-}
-
 fn write_model(out: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         crate::util::create_dir(dir)?;
@@ -125,88 +95,64 @@ fn write_model(out: &Path, bytes: &[u8]) -> Result<()> {
     tlo2m_sequence::write_atomically(out, bytes).with_context(|| format!("cannot write {}", out.display()))
 }
 
+/// The training set's line on stderr.
+fn report_set(what: &'static str) -> impl FnMut(&TrainingSet) {
+    move |s: &TrainingSet| match s.label {
+        Some((threshold, temperature)) => eprintln!(
+            "{what}: {} training samples ({} positive), {} validation ({:?}); L ≥ {threshold:.4} at T = {temperature}",
+            s.train, s.positives, s.validation, s.val_scenes
+        ),
+        None => eprintln!(
+            "{what}: {} training panoramas, spread probed on {} validation ones",
+            s.train, s.validation
+        ),
+    }
+}
+
 pub fn run(c: Command) -> Result<()> {
     match c {
         Command::Localizability { data, out, common } => {
-            let config = TrainConfig {
-                epochs: common.epochs,
-                batch: common.batch,
-                lr: common.lr.unwrap_or(TrainConfig::phi().lr),
-                seed: common.seed,
-                max_steps: common.max_steps,
-                ..TrainConfig::phi()
-            };
-            let (manifest, split) = load(&data, &config.net, &common)?;
-            let summary = read_label_summary(&data)?;
-            let scores = read_scores(&data, &manifest)?;
-            let label = |i: usize| {
-                localizability(&scores[i], 0, summary.temperature).is_some_and(|l| l >= summary.threshold)
-            };
-            let train: Vec<(Vec<f32>, bool)> = split.train.into_iter().map(|(p, i)| (p, label(i))).collect();
-            let val: Vec<(Vec<f32>, bool)> = split.val.into_iter().map(|(p, i)| (p, label(i))).collect();
-            let pos = train.iter().filter(|e| e.1).count();
-            eprintln!(
-                "φ: {} training samples ({pos} positive), {} validation ({:?}); L ≥ {:.4} at T = {}",
-                train.len(),
-                val.len(),
-                split.val_scenes,
-                summary.threshold,
-                summary.temperature
-            );
-            let t0 = std::time::Instant::now();
-            let (phi, logs) = train_phi(&train, &val, &config, &mut epoch_printer(config.epochs))?;
-            let seconds = t0.elapsed().as_secs_f64();
-            let notes = serde_json::json!({
-                "data": data.display().to_string(),
-                "scenes": manifest.scenes,
-                "samples": manifest.samples,
-                "refs": manifest.refs,
-                "dataset_seed": manifest.seed,
-                "temperature": summary.temperature,
-                "threshold": summary.threshold,
-                "val_scenes": split.val_scenes,
-                "train": config,
-                "training_seconds": seconds,
-                "threads": rayon::current_num_threads(),
-                "epochs": logs,
-            });
-            write_model(&out, &phi.to_bytes(&notes)?)?;
-            println!("wrote {} after {:.0} s of training", out.display(), seconds);
+            let config = common.config(TrainConfig::phi());
+            let trained = train_phi_on(
+                &data,
+                &config,
+                common.split(),
+                &mut report_set("φ"),
+                &mut epoch_printer(config.epochs),
+            )?;
+            write_model(&out, &trained.net.to_bytes(&trained.notes)?)?;
+            println!("wrote {} after {:.0} s of training", out.display(), trained.seconds);
         }
         Command::Similarity { data, out, common } => {
-            let config = TrainConfig {
-                epochs: common.epochs,
-                batch: common.batch,
-                lr: common.lr.unwrap_or(TrainConfig::psi().lr),
-                seed: common.seed,
-                max_steps: common.max_steps,
-                ..TrainConfig::psi()
-            };
-            let (manifest, split) = load(&data, &config.net, &common)?;
-            let train: Vec<Vec<f32>> = split.train.into_iter().map(|(p, _)| p).collect();
-            let probe: Vec<Vec<f32>> = split.val.into_iter().take(256).map(|(p, _)| p).collect();
-            eprintln!(
-                "ψ: {} training panoramas, spread probed on {} validation ones",
-                train.len(),
-                probe.len()
-            );
-            let t0 = std::time::Instant::now();
-            let (psi, logs) = train_psi(&train, &probe, &config, &mut epoch_printer(config.epochs))?;
-            let seconds = t0.elapsed().as_secs_f64();
-            let notes = serde_json::json!({
-                "data": data.display().to_string(),
-                "scenes": manifest.scenes,
-                "samples": manifest.samples,
-                "dataset_seed": manifest.seed,
-                "val_scenes": split.val_scenes,
-                "train": config,
-                "training_seconds": seconds,
-                "threads": rayon::current_num_threads(),
-                "epochs": logs,
-            });
-            write_model(&out, &psi.to_bytes(&notes)?)?;
-            println!("wrote {} after {:.0} s of training", out.display(), seconds);
+            let config = common.config(TrainConfig::psi());
+            let trained = train_psi_on(
+                &data,
+                &config,
+                common.split(),
+                &mut report_set("ψ"),
+                &mut epoch_printer(config.epochs),
+            )?;
+            write_model(&out, &trained.net.to_bytes(&trained.notes)?)?;
+            println!("wrote {} after {:.0} s of training", out.display(), trained.seconds);
         }
     }
     Ok(())
+}
+
+impl Common {
+    /// The training settings: `base` (φ's or ψ's) with the flags.
+    fn config(&self, base: TrainConfig) -> TrainConfig {
+        TrainConfig {
+            epochs: self.epochs,
+            batch: self.batch,
+            lr: self.lr.unwrap_or(base.lr),
+            seed: self.seed,
+            max_steps: self.max_steps,
+            ..base
+        }
+    }
+
+    fn split(&self) -> SplitConfig {
+        SplitConfig { val_scenes: self.val_scenes, limit: self.limit }
+    }
 }
