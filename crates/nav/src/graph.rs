@@ -22,6 +22,23 @@ pub use crate::rule::NodeRule;
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{Action, Se2};
 
+/// Standard deviations of a pose or of a motion: of the position, metres, and of the heading,
+/// radians.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseSigma {
+    /// Of the position, metres.
+    pub position_m: f64,
+    /// Of the heading, radians.
+    pub heading_rad: f64,
+}
+
+impl PoseSigma {
+    /// Deviations of `position_m` metres and `heading_rad` radians.
+    pub const fn new(position_m: f64, heading_rad: f64) -> Self {
+        Self { position_m, heading_rad }
+    }
+}
+
 /// Dead reckoning: the pose the agent believes it has, composed from the nominal motion of the
 /// actions it commanded (the bumper stops the believed motion of a blocked step).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -173,15 +190,15 @@ impl Selector {
     /// Replaces the believed pose by one registered against the last node's map (the
     /// registration's corrections of dead reckoning), with the standard deviations of that fix
     /// (metres, radians); the edge to the next node then carries them.
-    pub fn correct(&mut self, pose: Se2, sigma_m: f64, yaw_sigma_rad: f64) {
+    pub fn correct(&mut self, pose: Se2, sigma: PoseSigma) {
         self.dr.pose = pose;
-        self.since_node = (sigma_m, yaw_sigma_rad * yaw_sigma_rad);
+        self.since_node = (sigma.position_m, sigma.heading_rad * sigma.heading_rad);
     }
 
     /// The standard deviations (position, metres; heading, radians) of the believed pose
     /// relative to the last node's centre.
-    pub fn uncertainty(&self) -> (f64, f64) {
-        (self.since_node.0, self.since_node.1.sqrt())
+    pub fn uncertainty(&self) -> PoseSigma {
+        PoseSigma::new(self.since_node.0, self.since_node.1.sqrt())
     }
 
     /// The settings.
@@ -266,11 +283,11 @@ impl Selector {
     /// position (metres, added like the actions' per-metre deviation) and of the heading (radians,
     /// added in quadrature). See [`Selector::odometry_sigma`] for the deviations the actions'
     /// model gives.
-    pub fn moved_by(&mut self, delta: Se2, sigma_m: f64, yaw_sigma_rad: f64) {
+    pub fn moved_by(&mut self, delta: Se2, sigma: PoseSigma) {
         self.dr.pose = self.dr.pose.compose(&delta);
         self.dr.walked_m += delta.x.hypot(delta.z);
-        self.since_node.0 += sigma_m;
-        self.since_node.1 += yaw_sigma_rad * yaw_sigma_rad;
+        self.since_node.0 += sigma.position_m;
+        self.since_node.1 += sigma.heading_rad * sigma.heading_rad;
     }
 
     /// The standard deviations (position, metres; heading, radians) the actions' noise model
@@ -278,11 +295,11 @@ impl Selector {
     /// one action per forward step's length or turn step's angle moved (so that an increment equal
     /// to an action's nominal motion gets that action's deviation, and many small increments add
     /// up to the same as the actions they make up).
-    pub fn odometry_sigma(&self, delta: &Se2) -> (f64, f64) {
+    pub fn odometry_sigma(&self, delta: &Se2) -> PoseSigma {
         let d = delta.x.hypot(delta.z);
         let steps = d / tlo2m_core::FORWARD_STEP_M
             + tlo2m_core::wrap_angle(delta.yaw).abs() / tlo2m_core::TURN_STEP_RAD;
-        (self.config.edge_sigma_per_m * d, self.config.yaw_sigma_per_action_rad * steps.sqrt())
+        PoseSigma::new(self.config.edge_sigma_per_m * d, self.config.yaw_sigma_per_action_rad * steps.sqrt())
     }
 
     /// Switches to the distance rule before the first observation (for frames the learned rules
@@ -347,12 +364,12 @@ mod tests {
             s.moved(Action::MoveForward, false);
             s.observe(|| true);
         }
-        let (sigma, yaw) = s.uncertainty();
+        let PoseSigma { position_m: sigma, heading_rad: yaw } = s.uncertainty();
         assert!((sigma - 4.0 * cfg.edge_sigma_per_m * FORWARD_STEP_M).abs() < 1e-9);
         assert!((yaw - 2.0 * cfg.yaw_sigma_per_action_rad).abs() < 1e-9);
         // The matcher says the agent is 0.9 m ahead and turned by 0.1 rad.
         let fixed = Se2::new(0.0, -0.9, 0.1);
-        s.correct(fixed, 0.05, 0.02);
+        s.correct(fixed, PoseSigma::new(0.05, 0.02));
         assert_eq!(s.pose(), fixed);
         // Three more steps: 1.15 and 1.4 m from node 0 are fused, 1.65 m opens node 1.
         for _ in 0..3 {

@@ -91,7 +91,7 @@ pub mod rule;
 
 pub use error::{MapFormatError, NavError, Result};
 pub use graph::{
-    Assignment, DeadReckoning, Edge, NodeRule, Selection, SelectionConfig, Selector, select_nodes,
+    Assignment, DeadReckoning, Edge, NodeRule, PoseSigma, Selection, SelectionConfig, Selector, select_nodes,
     select_nodes_with,
 };
 pub use homing::{Homer, HomingConfig, HomingEvent, NodeHoming, ReverseReplay, Sensor, homer_for};

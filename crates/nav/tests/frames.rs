@@ -3,7 +3,7 @@
 
 use tlo2m_core::{FORWARD_STEP_M, Pinhole, Se2};
 use tlo2m_mapping::O2m;
-use tlo2m_nav::{Assignment, Memory, MemoryBuilder, MemoryConfig, Method, NavError, NodeRule};
+use tlo2m_nav::{Assignment, Memory, MemoryBuilder, MemoryConfig, Method, NavError, NodeRule, PoseSigma};
 use tlo2m_sequence::{PinholeCameraInfo, PinholeObservation};
 
 fn camera() -> PinholeCameraInfo {
@@ -158,7 +158,7 @@ fn prebuilt_frame_maps_are_fused_with_integrate_map() {
     for (k, p) in poses.iter().take(10).enumerate() {
         if k > 0 {
             let delta = poses[k - 1].inverse().compose(p);
-            b.moved_by(delta, (0.01, 0.001)).unwrap();
+            b.moved_by(delta, PoseSigma::new(0.01, 0.001)).unwrap();
         }
         let obs = frame(*p);
         let view = tlo2m_mapping::PinholeView::from_observation(&obs, &camera()).unwrap();
@@ -177,18 +177,19 @@ fn prebuilt_frame_maps_are_fused_with_integrate_map() {
     other.grid = tlo2m_core::LocalGrid::new(16, 16, 0.05);
     let e = b.observe_map(O2m::new(other).unwrap()).unwrap_err();
     assert!(matches!(e, NavError::Config(_)), "{e}");
-    assert!(b.moved_by(Se2::new(f64::NAN, 0.0, 0.0), (0.0, 0.0)).is_err());
-    assert!(b.moved_by(Se2::new(0.0, -FORWARD_STEP_M, 0.0), (-1.0, 0.0)).is_err());
+    assert!(b.moved_by(Se2::new(f64::NAN, 0.0, 0.0), PoseSigma::default()).is_err());
+    assert!(b.moved_by(Se2::new(0.0, -FORWARD_STEP_M, 0.0), PoseSigma::new(-1.0, 0.0)).is_err());
 }
 
 #[test]
 fn odometry_sigma_of_a_nominal_step_is_one_actions_and_panorama_builders_refuse_pinhole_frames() {
     let b = MemoryBuilder::for_pinhole(Method::Tlo2m, MemoryConfig::default(), camera()).unwrap();
     let sel = MemoryConfig::default().selection;
-    let (s, y) = b.odometry_sigma(&Se2::new(0.0, -FORWARD_STEP_M, 0.0));
+    let PoseSigma { position_m: s, heading_rad: y } = b.odometry_sigma(&Se2::new(0.0, -FORWARD_STEP_M, 0.0));
     assert!((s - sel.edge_sigma_per_m * FORWARD_STEP_M).abs() < 1e-12);
     assert!((y - sel.yaw_sigma_per_action_rad).abs() < 1e-12);
-    let (s, y) = b.odometry_sigma(&Se2::new(0.0, 0.0, tlo2m_core::TURN_STEP_RAD));
+    let PoseSigma { position_m: s, heading_rad: y } =
+        b.odometry_sigma(&Se2::new(0.0, 0.0, tlo2m_core::TURN_STEP_RAD));
     assert!(s == 0.0 && (y - sel.yaw_sigma_per_action_rad).abs() < 1e-12);
     let pano = tlo2m_sequence::CameraInfo {
         equirect: tlo2m_core::Equirect::default(),

@@ -6,7 +6,7 @@
 
 use super::{Memory, MemoryConfig, ModelsIdentity, Node, PlaceJudge, RegistrationConfig};
 use crate::error::{NavError, Result};
-use crate::graph::{Assignment, NodeRule, Selector};
+use crate::graph::{Assignment, NodeRule, PoseSigma, Selector};
 use crate::method::Method;
 use crate::rule::Place;
 use tlo2m_core::Equirect;
@@ -79,7 +79,7 @@ struct PreviousObservation {
     /// Its (registered) pose, walk frame.
     pose: Se2,
     /// Its uncertainty relative to the node then grown (metres, radians).
-    uncertainty: (f64, f64),
+    uncertainty: PoseSigma,
     /// Its map's matching features (computed once, when it was the query).
     features: MatchingFeatures,
 }
@@ -144,7 +144,7 @@ pub struct MemoryBuilder<'j> {
     odometry_moves: usize,
     /// The deviations of the last odometry increment (`None` after an action): the step the
     /// registration against the previous observation allows.
-    last_step_sigma: Option<(f64, f64)>,
+    last_step_sigma: Option<PoseSigma>,
     /// The registration's matcher (made on first use).
     matcher: Option<Matcher>,
     previous: Option<PreviousObservation>,
@@ -224,26 +224,30 @@ impl<'j> MemoryBuilder<'j> {
         };
         let qs = q.channel_slices();
         let pose = self.selector.pose();
-        let (sigma, yaw_sigma) = self.selector.uncertainty();
+        let PoseSigma { position_m: sigma, heading_rad: yaw_sigma } = self.selector.uncertainty();
         let in_node = node.pose.inverse().compose(&pose);
         let node_features = map.matching_channels(features);
         if let Some(found) = try_register(matcher, &node_features, &qs, in_node, (sigma, yaw_sigma), &cfg)? {
-            self.selector.correct(node.pose.compose(&found), cfg.sigma_fix_m, cfg.yaw_sigma_fix_rad);
+            self.selector
+                .correct(node.pose.compose(&found), PoseSigma::new(cfg.sigma_fix_m, cfg.yaw_sigma_fix_rad));
             self.registered += 1;
             return Ok(q);
         }
         // Out of the node map's reach (another room, or behind the agent's own earlier view):
         // one step from the previous observation, whose map sees nearly the same.
         let Some(prev) = &self.previous else { return Ok(q) };
-        let step = self.last_step_sigma.unwrap_or((
-            self.config.selection.edge_sigma_per_m * tlo2m_core::FORWARD_STEP_M,
-            self.config.selection.yaw_sigma_per_action_rad,
-        ));
+        let step = self.last_step_sigma.map_or(
+            (
+                self.config.selection.edge_sigma_per_m * tlo2m_core::FORWARD_STEP_M,
+                self.config.selection.yaw_sigma_per_action_rad,
+            ),
+            |s| (s.position_m, s.heading_rad),
+        );
         let in_prev = prev.pose.inverse().compose(&pose);
         if let Some(found) = try_register(matcher, &prev.features, &qs, in_prev, step, &cfg)? {
-            let (s0, y0) = prev.uncertainty;
+            let PoseSigma { position_m: s0, heading_rad: y0 } = prev.uncertainty;
             let yaw = (y0 * y0 + cfg.step_yaw_sigma_rad.powi(2)).sqrt();
-            self.selector.correct(prev.pose.compose(&found), s0 + cfg.step_sigma_m, yaw);
+            self.selector.correct(prev.pose.compose(&found), PoseSigma::new(s0 + cfg.step_sigma_m, yaw));
             self.registered += 1;
         }
         Ok(q)
@@ -360,7 +364,7 @@ impl<'j> MemoryBuilder<'j> {
         let pose = self.selector.pose();
         self.last_dropped = None;
         if let Some(features) = own_features {
-            self.previous = Some(PreviousObservation { pose, uncertainty: (0.0, 0.0), features });
+            self.previous = Some(PreviousObservation { pose, uncertainty: PoseSigma::default(), features });
         }
         match assignment {
             Assignment::Opens(id) => {
@@ -424,14 +428,14 @@ impl<'j> MemoryBuilder<'j> {
     /// frame in the frame of the last one (e.g. `odo[k].inverse().compose(&odo[k + 1])`),
     /// `sigma` its standard deviations (position, metres; heading, radians), e.g.
     /// [`MemoryBuilder::odometry_sigma`]. A non-finite or negative value is refused.
-    pub fn moved_by(&mut self, delta: Se2, sigma: (f64, f64)) -> Result<()> {
-        let (s, y) = sigma;
+    pub fn moved_by(&mut self, delta: Se2, sigma: PoseSigma) -> Result<()> {
+        let (s, y) = (sigma.position_m, sigma.heading_rad);
         if !(delta.is_finite() && s.is_finite() && y.is_finite() && s >= 0.0 && y >= 0.0) {
             return Err(NavError::Config(format!(
                 "odometry increment {delta:?} ± ({s}, {y}): expected finite values and deviations ≥ 0"
             )));
         }
-        self.selector.moved_by(delta, s, y);
+        self.selector.moved_by(delta, sigma);
         self.odometry_moves += 1;
         self.last_step_sigma = Some(sigma);
         Ok(())
@@ -439,7 +443,7 @@ impl<'j> MemoryBuilder<'j> {
 
     /// The deviations the actions' noise model gives an odometry increment (see
     /// [`Selector::odometry_sigma`]).
-    pub fn odometry_sigma(&self, delta: &Se2) -> (f64, f64) {
+    pub fn odometry_sigma(&self, delta: &Se2) -> PoseSigma {
         self.selector.odometry_sigma(delta)
     }
 
