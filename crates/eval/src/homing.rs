@@ -348,3 +348,23 @@ pub fn run_method(
     drop(homer);
     Ok((result, memory))
 }
+
+/// An episode's plan view, `m_per_px` metres a pixel: the outbound walk in grey, the true homing
+/// path in blue, the believed one in orange, the node centres in cyan where they truly are, the
+/// start in green (`tlo2m home`'s `home.png`).
+pub fn episode_plan(world: &World, result: &EpisodeResult, m_per_px: f64) -> tlo2m_sim::TopDown {
+    let mut img = tlo2m_sim::TopDown::render(world, m_per_px);
+    img.draw_path(&result.outbound, [150, 150, 150]);
+    let believed: Vec<_> = result.steps.iter().map(|s| s.believed_pose).collect();
+    img.draw_path(&believed, [240, 140, 20]);
+    let mut truth: Vec<_> = result.steps.iter().map(|s| s.true_pose).collect();
+    truth.push(result.final_pose);
+    img.draw_path(&truth, [20, 60, 230]);
+    for p in &result.node_true_poses {
+        img.dot(p.x, p.z, 3, [0, 200, 220]);
+    }
+    if let Some(start) = result.outbound.first() {
+        img.dot(start.x, start.z, 5, [0, 160, 0]);
+    }
+    img
+}

@@ -254,6 +254,15 @@ impl Phi {
         &self.notes
     }
 
+    /// The eq. 1 label threshold φ was trained at (`L ≥ threshold` is localizable), from its
+    /// training notes; `None` for weights without them.
+    pub fn label_threshold(&self) -> Option<f32> {
+        serde_json::from_str::<serde_json::Value>(&self.notes)
+            .ok()
+            .and_then(|v| v.get("threshold").and_then(|t| t.as_f64()))
+            .map(|t| t as f32)
+    }
+
     /// The probability that `obs`'s place is localizable, in [0, 1].
     pub fn localizability(&self, obs: &Observation) -> Result<f32> {
         Ok(self.localizability_batch(&[obs])?.first().copied().unwrap_or(0.0))

@@ -122,10 +122,7 @@ pub fn run(c: Command) -> Result<()> {
         }
         Command::Localizability { scenes, model, data, samples, refs, seed, json } => {
             let phi = tlo2m_learn::Phi::load(&model)?;
-            let threshold = serde_json::from_str::<serde_json::Value>(phi.notes())
-                .ok()
-                .and_then(|v| v.get("threshold").and_then(|t| t.as_f64()))
-                .map(|t| t as f32);
+            let threshold = phi.label_threshold();
             let config = tlo2m_eval::dataset::DatasetConfig {
                 scenes: parse_scenes(&scenes)?,
                 samples,

@@ -2,12 +2,12 @@
 
 use crate::args::{EpisodeArgs, MethodArg};
 use crate::util::{create_dir, write_json};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::PathBuf;
-use tlo2m_eval::homing::{HomingRunConfig, judge_for, outbound, run_method};
+use tlo2m_eval::homing::{HomingRunConfig, episode_plan, judge_for, outbound, run_method};
 use tlo2m_nav::Method;
 use tlo2m_sequence::write_png_rgb8;
-use tlo2m_sim::{EpisodeConfig, TopDown, World};
+use tlo2m_sim::{EpisodeConfig, World};
 
 /// Walk out and home in one scene: the noisy expert walks the outbound episode of a seed, the
 /// method builds its memory from what the agent saw, then the agent homes from where the walk
@@ -54,18 +54,10 @@ pub fn run(a: Args) -> Result<()> {
     create_dir(&a.out)?;
     memory.write_file(&a.out.join("map.tlo2m"))?;
     write_json(&a.out.join("episode.json"), &serde_json::json!({ "config": config, "result": result }))?;
-    let mut img = TopDown::render(&world, 0.02);
-    img.draw_path(&result.outbound, [150, 150, 150]);
-    let believed: Vec<_> = result.steps.iter().map(|s| s.believed_pose).collect();
-    img.draw_path(&believed, [240, 140, 20]);
-    let mut truth: Vec<_> = result.steps.iter().map(|s| s.true_pose).collect();
-    truth.push(result.final_pose);
-    img.draw_path(&truth, [20, 60, 230]);
-    for p in &result.node_true_poses {
-        img.dot(p.x, p.z, 3, [0, 200, 220]);
+    if result.outbound.is_empty() {
+        anyhow::bail!("{} seed {}: an empty episode", world.scene.name, a.seed);
     }
-    let start = result.outbound.first().copied().context("empty episode")?;
-    img.dot(start.x, start.z, 5, [0, 160, 0]);
+    let img = episode_plan(&world, &result, 0.02);
     write_png_rgb8(&a.out.join("home.png"), img.spec.width, img.spec.height, &img.rgb)?;
     println!(
         "{} {} seed {}: {} — final distance {:.2} m, {} homing actions ({} collisions), {} nodes for {} \
