@@ -5,8 +5,7 @@ use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use tlo2m_nav::{DepthCheck, Memory, MemoryConfig, Method, TumMapping};
 use tlo2m_sequence::{
-    AnySequence, PinholeObservation, SequenceKind, TUM_DEPTH_FACTOR, TumCameraFile, TumIntrinsics,
-    TumOptions, TumPreset, TumSequence, write_png_rgb8,
+    AnySequence, PinholeObservation, SequenceKind, TUM_DEPTH_FACTOR, TumOptions, TumSequence, write_png_rgb8,
 };
 
 /// A segmenter's error, as the map builder carries it.
@@ -58,24 +57,7 @@ impl TumArgs {
             ..TumOptions::default()
         };
         if let Some(c) = &self.camera {
-            if let Some(p) = TumPreset::from_name(c) {
-                o.intrinsics = TumIntrinsics::Preset(p);
-            } else if c.ends_with(".json") {
-                let path = Path::new(c);
-                let bytes = std::fs::read(path).with_context(|| format!("--camera {c}"))?;
-                if let Ok(f) = serde_json::from_slice::<TumCameraFile>(&bytes) {
-                    o.intrinsics = TumIntrinsics::Explicit(f.camera.pinhole);
-                    o.camera_height_m = o.camera_height_m.or(Some(f.camera.height_m));
-                    o.pitch_rad = Some(f.camera.pitch_rad);
-                } else {
-                    let p = serde_json::from_slice::<tlo2m_core::Pinhole>(&bytes).map_err(|e| {
-                        anyhow::anyhow!("{c}: neither a camera.json nor width/height/fx/fy/cx/cy: {e}")
-                    })?;
-                    o.intrinsics = TumIntrinsics::Explicit(p);
-                }
-            } else {
-                bail!("--camera {c}: expected fr1, fr2, fr3, ros or a .json file");
-            }
+            o.set_camera(c).with_context(|| format!("--camera {c}"))?;
         }
         if let Some(f) = self.depth_factor
             && !(f.is_finite() && f > 0.0)

@@ -50,3 +50,38 @@ pub fn read_camera_file(dir: &Path) -> Result<Option<TumCameraFile>> {
     }
     Ok(Some(file))
 }
+
+impl crate::TumOptions {
+    /// Sets the camera from a command line's `--camera`: a preset name (`fr1`, `fr2`, `fr3`,
+    /// `ros`), a `camera.json` as [`crate::TumWriter`] writes (its intrinsics, pitch and — unless
+    /// one is set already — height), or a JSON file of bare intrinsics
+    /// (`{"width":…,"height":…,"fx":…,"fy":…,"cx":…,"cy":…}`).
+    pub fn set_camera(&mut self, spec: &str) -> Result<()> {
+        if let Some(p) = crate::TumPreset::from_name(spec) {
+            self.intrinsics = crate::TumIntrinsics::Preset(p);
+            return Ok(());
+        }
+        let path = Path::new(spec);
+        if !spec.ends_with(".json") {
+            return Err(SequenceError::Format {
+                path: path.to_path_buf(),
+                message: "expected fr1, fr2, fr3, ros or a .json file".into(),
+            });
+        }
+        let bytes =
+            std::fs::read(path).map_err(|source| SequenceError::Io { path: path.to_path_buf(), source })?;
+        if let Ok(f) = serde_json::from_slice::<TumCameraFile>(&bytes) {
+            self.intrinsics = crate::TumIntrinsics::Explicit(f.camera.pinhole);
+            self.camera_height_m = self.camera_height_m.or(Some(f.camera.height_m));
+            self.pitch_rad = Some(f.camera.pitch_rad);
+        } else {
+            let p =
+                serde_json::from_slice::<tlo2m_core::Pinhole>(&bytes).map_err(|e| SequenceError::Format {
+                    path: path.to_path_buf(),
+                    message: format!("neither a camera.json nor width/height/fx/fy/cx/cy: {e}"),
+                })?;
+            self.intrinsics = crate::TumIntrinsics::Explicit(p);
+        }
+        Ok(())
+    }
+}
