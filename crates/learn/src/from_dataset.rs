@@ -104,21 +104,10 @@ pub fn train_phi_on(
     let t0 = Instant::now();
     let (phi, logs) = train_phi(&train, &val, config, log)?;
     let seconds = t0.elapsed().as_secs_f64();
-    let m = &s.manifest;
-    let notes = serde_json::json!({
-        "data": data.display().to_string(),
-        "scenes": m.scenes,
-        "samples": m.samples,
-        "refs": m.refs,
-        "dataset_seed": m.seed,
-        "temperature": summary.temperature,
-        "threshold": summary.threshold,
-        "val_scenes": s.val_scenes,
-        "train": config,
-        "training_seconds": seconds,
-        "threads": rayon::current_num_threads(),
-        "epochs": logs,
-    });
+    let mut notes = notes(data, &s.manifest, &s.val_scenes, config, seconds, &logs);
+    notes["refs"] = serde_json::json!(s.manifest.refs);
+    notes["temperature"] = serde_json::json!(summary.temperature);
+    notes["threshold"] = serde_json::json!(summary.threshold);
     Ok(Trained { net: phi, notes, seconds })
 }
 
@@ -147,17 +136,29 @@ pub fn train_psi_on(
     let t0 = Instant::now();
     let (psi, logs) = train_psi(&train, &probe, config, log)?;
     let seconds = t0.elapsed().as_secs_f64();
-    let m = &s.manifest;
-    let notes = serde_json::json!({
+    let notes = notes(data, &s.manifest, &s.val_scenes, config, seconds, &logs);
+    Ok(Trained { net: psi, notes, seconds })
+}
+
+/// The notes both networks' weights keep of their training: the dataset, the held-out scenes,
+/// the settings, the time and threads, every epoch's log.
+fn notes(
+    data: &Path,
+    m: &Manifest,
+    val_scenes: &[String],
+    config: &TrainConfig,
+    seconds: f64,
+    logs: &[EpochLog],
+) -> serde_json::Value {
+    serde_json::json!({
         "data": data.display().to_string(),
         "scenes": m.scenes,
         "samples": m.samples,
         "dataset_seed": m.seed,
-        "val_scenes": s.val_scenes,
+        "val_scenes": val_scenes,
         "train": config,
         "training_seconds": seconds,
         "threads": rayon::current_num_threads(),
         "epochs": logs,
-    });
-    Ok(Trained { net: psi, notes, seconds })
+    })
 }

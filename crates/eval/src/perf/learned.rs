@@ -22,39 +22,13 @@ pub(super) fn learned_kernels(a: &PerfConfig, frames: &[tlo2m_sim::Frame]) -> Re
     let mut out = Vec::new();
     if a.phi.exists() {
         let phi = tlo2m_learn::Phi::load(&a.phi).or_fail()?;
-        let times: Result<Vec<f64>, EvalError> = pool.install(|| {
-            let _ = phi.localizability(&observations[0]).or_fail()?;
-            observations.iter().map(|o| Ok(time(|| phi.localizability(o)).1)).collect()
-        });
-        let (m, min) = median_min(times?);
-        out.push(Kernel {
-            name: "phi_localizability",
-            median_ms: m,
-            min_ms: min,
-            runs: observations.len(),
-            threads: 1,
-            mean_ms: None,
-            max_ms: None,
-            note: format!("φ on one 64 × 256 panorama ({})", a.phi.display()),
-        });
+        let note = format!("φ on one 64 × 256 panorama ({})", a.phi.display());
+        out.push(per_panorama(&pool, &observations, "phi_localizability", note, |o| phi.localizability(o))?);
     }
     if a.psi.exists() {
         let psi = tlo2m_learn::Psi::load(&a.psi).or_fail()?;
-        let times: Result<Vec<f64>, EvalError> = pool.install(|| {
-            let _ = psi.embed(&observations[0]).or_fail()?;
-            observations.iter().map(|o| Ok(time(|| psi.embed(o)).1)).collect()
-        });
-        let (m, min) = median_min(times?);
-        out.push(Kernel {
-            name: "psi_embed",
-            median_ms: m,
-            min_ms: min,
-            runs: observations.len(),
-            threads: 1,
-            mean_ms: None,
-            max_ms: None,
-            note: format!("ψ embedding of one 64 × 256 panorama ({})", a.psi.display()),
-        });
+        let note = format!("ψ embedding of one 64 × 256 panorama ({})", a.psi.display());
+        out.push(per_panorama(&pool, &observations, "psi_embed", note, |o| psi.embed(o))?);
     }
     // Eq. 1's pair score: 12 rotations, 64 × 64 cells of 10 cm, 16 cells of padding.
     let scoring = crate::dataset::ScoringConfig::default();
@@ -94,4 +68,29 @@ pub(super) fn learned_kernels(a: &PerfConfig, frames: &[tlo2m_sim::Frame]) -> Re
         });
     }
     Ok(out)
+}
+
+/// `f` on each observation on `pool`'s one thread, after one run to warm up.
+fn per_panorama<T, E: std::fmt::Display>(
+    pool: &rayon::ThreadPool,
+    observations: &[tlo2m_sequence::Observation],
+    name: &'static str,
+    note: String,
+    f: impl Fn(&tlo2m_sequence::Observation) -> Result<T, E> + Sync,
+) -> Result<Kernel, EvalError> {
+    let times: Result<Vec<f64>, EvalError> = pool.install(|| {
+        let _ = f(&observations[0]).or_fail()?;
+        Ok(observations.iter().map(|o| time(|| f(o)).1).collect())
+    });
+    let (median_ms, min_ms) = median_min(times?);
+    Ok(Kernel {
+        name,
+        median_ms,
+        min_ms,
+        runs: observations.len(),
+        threads: 1,
+        mean_ms: None,
+        max_ms: None,
+        note,
+    })
 }
