@@ -4,8 +4,10 @@
 
 use clap::ValueEnum;
 use clap::builder::PossibleValue;
-use tlo2m_nav::Method;
-use tlo2m_sim::{Detector, NoiseKind, NoiseModel};
+use tlo2m_core::Se2;
+use tlo2m_eval::homing::HomingRunConfig;
+use tlo2m_nav::{MemoryConfig, Method};
+use tlo2m_sim::{Detector, EpisodeConfig, NoiseKind, NoiseModel};
 
 /// Actuation noise models (docs/protocol.md, "Agent and actions").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -32,6 +34,15 @@ pub enum DetectorArg {
     Default,
     /// Ground-truth masks.
     Oracle,
+}
+
+impl From<DetectorArg> for tlo2m_learn::DatasetMasks {
+    fn from(d: DetectorArg) -> Self {
+        match d {
+            DetectorArg::Default => Self::Default,
+            DetectorArg::Oracle => Self::Oracle,
+        }
+    }
 }
 
 impl From<DetectorArg> for Detector {
@@ -84,14 +95,66 @@ pub struct EpisodeArgs {
 }
 
 impl EpisodeArgs {
-    /// The noise model.
-    pub fn noise(&self) -> NoiseModel {
-        NoiseModel { kind: self.noise.into(), multiplier: self.noise_multiplier }
+    /// The outbound episode's settings.
+    pub fn episode(&self) -> EpisodeConfig {
+        let noise = NoiseModel { kind: self.noise.into(), multiplier: self.noise_multiplier };
+        EpisodeConfig { noise, ..Default::default() }
     }
 
     /// The detector.
     pub fn detector(&self) -> Detector {
         self.detector.into()
+    }
+
+    /// A walk out and home with these flags and `memory`'s.
+    pub fn run_config(&self, memory: &MemoryArgs) -> HomingRunConfig {
+        let mut config = HomingRunConfig {
+            episode: self.episode(),
+            detector: self.detector(),
+            use_models: !memory.no_models,
+            ..Default::default()
+        };
+        memory.apply(&mut config.memory);
+        config
+    }
+}
+
+/// How the memory selects its nodes and places its observations: the flags of `home`, `bench`
+/// and `map build`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct MemoryArgs {
+    /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
+    #[arg(long)]
+    pub no_models: bool,
+    /// `th_dist`: least dead-reckoned distance between nodes, metres.
+    #[arg(long, value_parser = non_negative)]
+    pub th_dist: Option<f64>,
+    /// `th_sim`: ψ opens a node where the similarity to the last node falls below this.
+    #[arg(long, value_parser = unit_interval)]
+    pub th_sim: Option<f32>,
+    /// Integrate observations at their dead-reckoned poses, as the paper does, instead of
+    /// registering each against the node being grown first (see docs/benchmark.md).
+    #[arg(long)]
+    pub no_registration: bool,
+}
+
+impl MemoryArgs {
+    /// Sets the flags given in `config`.
+    pub fn apply(&self, config: &mut MemoryConfig) {
+        if let Some(t) = self.th_dist {
+            config.selection.th_dist_m = t;
+        }
+        if let Some(t) = self.th_sim {
+            config.selection.th_sim = t;
+        }
+        config.registration.enabled &= !self.no_registration;
+    }
+
+    /// The memory's settings: the defaults with the flags.
+    pub fn config(&self) -> MemoryConfig {
+        let mut config = MemoryConfig::default();
+        self.apply(&mut config);
+        config
     }
 }
 
@@ -103,6 +166,37 @@ pub fn non_negative(s: &str) -> Result<f64, ValueError> {
     match s.parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
         _ => Err(format!("{s:?}: expected a finite number ≥ 0").into()),
+    }
+}
+
+/// The scenes of a `--scenes` list, in order.
+#[derive(Clone, Debug)]
+pub struct Scenes(pub Vec<String>);
+
+/// A scene list: `test`, `train`, `sh3d`, a folder of scene files, or names and files separated
+/// by commas ([`tlo2m_sim::scene_list`]).
+pub fn scenes(s: &str) -> Result<Scenes, ValueError> {
+    Ok(Scenes(tlo2m_sim::scene_list(s)?))
+}
+
+/// A pose `X,Z,YAW_DEG`: metres, metres, degrees.
+pub fn pose(s: &str) -> Result<Se2, ValueError> {
+    let v: Vec<f64> = s.split(',').filter_map(|p| p.trim().parse::<f64>().ok()).collect();
+    match v[..] {
+        [x, z, yaw] if v.iter().all(|c| c.is_finite()) && s.split(',').count() == 3 => {
+            Ok(Se2::new(x, z, tlo2m_core::wrap_angle(yaw.to_radians())))
+        }
+        _ => {
+            Err(format!("{s:?}: expected three finite numbers X,Z,YAW_DEG (metres, metres, degrees)").into())
+        }
+    }
+}
+
+/// A finite number > 0.
+pub fn positive<T: std::str::FromStr + Into<f64> + Copy>(s: &str) -> Result<T, ValueError> {
+    match s.parse::<T>() {
+        Ok(x) if x.into().is_finite() && x.into() > 0.0 => Ok(x),
+        _ => Err(format!("{s:?}: expected a finite number > 0").into()),
     }
 }
 

@@ -60,6 +60,31 @@ impl Progress {
         Self { inner: Inner::Lines(Mutex::new(lines)) }
     }
 
+    /// Ends the count so far (as lines, with its `done` line) and counts `len` items of `what`
+    /// from zero: the next phase of a job.
+    pub fn phase(&self, len: u64, what: &str) {
+        match &self.inner {
+            Inner::Bar(pb) => {
+                pb.reset();
+                pb.set_length(len);
+                pb.set_message(what.to_string());
+            }
+            Inner::Lines(l) => {
+                let Ok(mut s) = l.lock() else { return };
+                let now = Instant::now();
+                if !s.done && s.last.is_some() {
+                    s.done = true;
+                    emit(&s.line(now));
+                }
+                *s = Lines { what: what.to_string(), len, pos: 0, start: now, last: None, done: false };
+                if len > 0 {
+                    emit(&s.line(now));
+                    s.last = Some(now);
+                }
+            }
+        }
+    }
+
     /// Sets the total.
     pub fn set_length(&self, len: u64) {
         match &self.inner {

@@ -92,7 +92,10 @@ fn bad_input_gives_one_line_and_exit_code_1() {
         &["render", "--scene", "house:test/0", "--pose", "-50,-50,0", "--out", o],
         &["not navigable", "outside"],
     );
-    assert_clean_failure(&["render", "--scene", "house:test/0", "--pose", "1,2", "--out", o], &["--pose"]);
+    assert_usage_error(
+        &["render", "--scene", "house:test/0", "--pose", "1,2", "--out", o],
+        &["--pose", "X,Z,YAW_DEG"],
+    );
     assert_usage_error(
         &["record", "--scene", "house:test/0", "--noise", "gauss", "--out", o],
         &["--noise", "gauss", "rpf", "locobot"],
@@ -326,7 +329,7 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
     assert_usage_error(&["bench", "--methods", "tlo2m,slam"], &["--methods", "slam"]);
     assert_clean_failure(&["bench", "merge", &d("nothing")], &["config.json"]);
     std::fs::create_dir_all(dir.join("empty")).unwrap();
-    assert_clean_failure(&["bench", "--scenes", &d("empty")], &["empty", "no scene files"]);
+    assert_usage_error(&["bench", "--scenes", &d("empty")], &["--scenes", "empty", "no scene files"]);
     assert_usage_error(&["bench", "--sweep", "colour"], &["--sweep", "colour", "`length` or `noise`"]);
     assert_usage_error(&["bench", "--sweep", "length=200,x"], &["--sweep", "\"x\" is not a number"]);
     assert_usage_error(&["bench", "--sweep", "length=2.5"], &["--sweep", "out of range"]);
@@ -523,6 +526,6 @@ fn map_build_runs_a_segmenter_model_on_a_tum_folder_and_refuses_bad_models() {
 fn map_build_without_the_onnx_feature_refuses_a_segmenter() {
     assert_clean_failure(
         &["map", "build", "--seq", "no/such/walk", "--segmenter", "model.onnx", "--out", "m.tlo2m"],
-        &["--segmenter model.onnx", "--features onnx", "--masks DIR"],
+        &["--segmenter model.onnx", "--features onnx", "masks as PNGs"],
     );
 }

@@ -38,8 +38,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{LocalGrid, Rng, Se2};
 use tlo2m_learn::dataset::{
-    LabelSummary, MANIFEST_FORMAT, Manifest, PanoramaShard, Sample, ScoreShard, panorama_shard_path,
-    read_scores, score_shard_path, summarize_labels, write_file,
+    DatasetMasks, LabelSummary, MANIFEST_FORMAT, Manifest, PanoramaShard, Sample, ScoreShard,
+    panorama_shard_path, read_scores, score_shard_path, summarize_labels, write_file,
 };
 use tlo2m_mapping::{FeatureMode, O2mBuilder, O2mConfig, PanoramaView};
 use tlo2m_matching::{BatchScorer, MapSpectrum, MatchConfig};
@@ -119,10 +119,26 @@ pub struct DatasetConfig {
     pub seed: u64,
     /// Samples per shard.
     pub shard_size: usize,
-    /// `default` (the Mask R-CNN-like model, what the agent sees) or `oracle`.
-    pub detector: String,
+    /// Where the masks come from.
+    pub detector: DatasetMasks,
     /// Scores and labels.
     pub scoring: ScoringConfig,
+}
+
+impl Default for DatasetConfig {
+    /// No scenes yet; the paper's 13,566 samples × 1,024 references, seed 0, 128 samples a
+    /// shard, the detector model's masks, the default scoring.
+    fn default() -> Self {
+        Self {
+            scenes: Vec::new(),
+            samples: 13566,
+            refs: 1024,
+            seed: 0,
+            shard_size: 128,
+            detector: DatasetMasks::Default,
+            scoring: ScoringConfig::default(),
+        }
+    }
 }
 
 impl DatasetConfig {
@@ -135,7 +151,7 @@ impl DatasetConfig {
             refs: self.refs.min(self.samples),
             seed: self.seed,
             shard_size: self.shard_size,
-            detector: self.detector.clone(),
+            detector: self.detector,
             scoring: serde_json::to_value(&self.scoring).map_err(err)?,
         })
     }
@@ -152,6 +168,17 @@ pub enum Phase {
     Scores,
 }
 
+impl Phase {
+    /// What the phase counts: `panoramas`, `spectra` or `scores`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Panoramas => "panoramas",
+            Phase::Spectra => "spectra",
+            Phase::Scores => "scores",
+        }
+    }
+}
+
 /// Timings and counts of a run.
 #[derive(Clone, Debug, Serialize)]
 pub struct GenerateReport {
@@ -159,6 +186,8 @@ pub struct GenerateReport {
     pub samples: usize,
     /// References per sample.
     pub refs: usize,
+    /// Samples per shard.
+    pub shard_size: usize,
     /// Panorama shards made by this run (the others existed).
     pub panorama_shards_made: usize,
     /// Score shards made by this run.
@@ -179,11 +208,49 @@ pub struct GenerateReport {
     pub labels: LabelSummary,
 }
 
-fn detector(name: &str) -> Result<Detector, EvalError> {
-    match name {
-        "default" => Ok(Detector::default()),
-        "oracle" => Ok(Detector::Oracle),
-        _ => Err(EvalError::Invalid(format!("detector {name:?}: expected default or oracle"))),
+impl std::fmt::Display for GenerateReport {
+    /// What was made and how fast, what the paper's scale (13,566 samples × 1,024 references)
+    /// would take at this rate, and the labels' distribution; four lines.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{} samples × {} refs: panoramas {:.1} s ({} shards made), spectra {:.1} s, scores {:.1} s ({} \
+             shards made, {:.0} pairs/s on {} threads)",
+            self.samples,
+            self.refs,
+            self.panorama_seconds,
+            self.panorama_shards_made,
+            self.spectra_seconds,
+            self.score_seconds,
+            self.score_shards_made,
+            self.pairs_per_second,
+            self.threads
+        )?;
+        if self.pairs_per_second > 0.0 {
+            let scores = 13566.0 * 1024.0 / self.pairs_per_second;
+            let shard_s = self.panorama_seconds / self.panorama_shards_made.max(1) as f64;
+            let panoramas = shard_s * 13566.0 / self.shard_size.max(1) as f64;
+            writeln!(
+                f,
+                "paper scale (13,566 × 1,024) at this rate: scores {scores:.0} s, panoramas about {panoramas:.0} s"
+            )?;
+        }
+        let l = &self.labels;
+        let median = l.quantiles.iter().find(|q| q[0] == 0.5).map_or(f64::NAN, |q| q[1]);
+        let quantiles: Vec<String> = l.quantiles.iter().map(|q| format!("{:.2}:{:.4}", q[0], q[1])).collect();
+        writeln!(
+            f,
+            "L at T = {}: median {median:.4}, threshold {:.4} ({} positive), quantiles {quantiles:?}",
+            l.temperature, l.threshold, l.positive_share
+        )?;
+        write!(f, "histogram of L (20 bins over [0, 1]): {:?}", l.histogram)
+    }
+}
+
+fn detector(masks: DatasetMasks) -> Detector {
+    match masks {
+        DatasetMasks::Default => Detector::default(),
+        DatasetMasks::Oracle => Detector::Oracle,
     }
 }
 
@@ -221,7 +288,7 @@ fn make_panorama_shard(
     progress: &(dyn Fn(Phase, usize, usize) + Sync),
 ) -> Result<PanoramaShard, EvalError> {
     let range = manifest.shard_range(s);
-    let det = detector(&manifest.detector)?;
+    let det = detector(manifest.detector);
     let mut samples = Vec::with_capacity(range.len());
     let mut i = range.start;
     while i < range.end {
@@ -440,6 +507,7 @@ pub fn generate_dataset(
     Ok(GenerateReport {
         samples: manifest.samples,
         refs: manifest.refs,
+        shard_size: manifest.shard_size,
         panorama_shards_made,
         score_shards_made: missing.len(),
         panorama_seconds,
@@ -483,7 +551,7 @@ mod tests {
             refs: 4,
             seed: 3,
             shard_size: 2,
-            detector: "default".into(),
+            detector: DatasetMasks::Default,
             scoring: ScoringConfig::default(),
         };
         let report = generate_dataset(&a, &config, &|_, _, _| {}).unwrap();

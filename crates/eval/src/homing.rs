@@ -149,6 +149,31 @@ pub struct EpisodeResult {
     pub events: Vec<HomingEvent>,
 }
 
+impl std::fmt::Display for EpisodeResult {
+    /// One line: `house:test/0 tlo2m seed 1: SUCCESS — final distance 0.12 m, 57 homing actions
+    /// (2 collisions), 9 nodes for 61 outbound actions (sparsity 0.148), map 81234 bytes, agent
+    /// 4.1 ms/step`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} seed {}: {} — final distance {:.2} m, {} homing actions ({} collisions), {} nodes for {} \
+             outbound actions (sparsity {:.3}), map {} bytes, agent {:.1} ms/step",
+            self.scene,
+            self.method,
+            self.seed,
+            if self.success { "SUCCESS" } else { "failure" },
+            self.final_distance_m,
+            self.homing_actions,
+            self.collisions,
+            self.nodes,
+            self.outbound_actions,
+            self.sparsity,
+            self.map_bytes,
+            self.ms_per_step,
+        )
+    }
+}
+
 /// Errors of a homing run, naming the scene and episode.
 #[derive(Debug, thiserror::Error)]
 #[error("{scene}, episode {seed}: {message}")]

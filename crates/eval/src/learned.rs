@@ -77,6 +77,27 @@ pub fn spearman(a: &[f32], b: &[f32]) -> f64 {
     if saa == 0.0 || sbb == 0.0 { 0.0 } else { sab / (saa * sbb).sqrt() }
 }
 
+impl std::fmt::Display for PhiReport {
+    /// `φ on 1200 panoramas of 12 scenes (labels: L ≥ …, … positive): accuracy …, balanced
+    /// accuracy …, ROC-AUC …, Spearman(φ, L) …`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let m = &self.metrics;
+        write!(
+            f,
+            "φ on {} panoramas of {} scenes (labels: L ≥ {:.4}, {:.3} positive): accuracy {:.3}, balanced \
+             accuracy {:.3}, ROC-AUC {:.3}, Spearman(φ, L) {:.3}",
+            m.n,
+            self.scenes.len(),
+            self.label_threshold,
+            m.positives as f64 / m.n.max(1) as f64,
+            m.accuracy,
+            m.balanced_accuracy,
+            m.roc_auc,
+            self.spearman_vs_l
+        )
+    }
+}
+
 /// Evaluates φ on the dataset in `dir` (made by [`crate::dataset::generate_dataset`]), with
 /// labels thresholded at `threshold` (φ's training threshold) or, when `None`, at the dataset's
 /// own threshold.
@@ -170,6 +191,26 @@ fn pose_at(world: &World, from: &Se2, lo: f64, hi: f64, rng: &mut Rng) -> Option
         }
     }
     None
+}
+
+impl std::fmt::Display for SimilarityReport {
+    /// The two ROC-AUCs, the mean similarity of each kind of pair and the embeddings' spread.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "ψ on {} pairs of each kind: ROC-AUC near (<{} m) vs far (>{} m) {:.3}, same place other heading \
+             vs far {:.3}; mean S near {:.3}, same place {:.3}, far {:.3}; embedding std {:.4}",
+            self.pairs,
+            self.config.near_m,
+            self.config.far_m,
+            self.auc_near_vs_far,
+            self.auc_same_place_vs_far,
+            self.mean_near,
+            self.mean_same_place,
+            self.mean_far,
+            self.embedding_std
+        )
+    }
 }
 
 /// Evaluates ψ in `scenes`: per anchor one near, one same-place and one far pair.

@@ -39,10 +39,21 @@ pub struct Manifest {
     pub seed: u64,
     /// Samples per shard.
     pub shard_size: usize,
-    /// Detector model of the panoramas (`default` or `oracle`).
-    pub detector: String,
+    /// Where the panoramas' masks came from.
+    pub detector: DatasetMasks,
     /// Free-form settings of the scores (grid, rotations, padding, normalisation).
     pub scoring: serde_json::Value,
+}
+
+/// Where a dataset's masks come from: written as `default` or `oracle` in `dataset.json`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DatasetMasks {
+    /// The simulator's Mask R-CNN-like detector model: what the agent sees.
+    #[default]
+    Default,
+    /// The ground-truth masks.
+    Oracle,
 }
 
 /// The format name in [`Manifest::format`].

@@ -66,6 +66,25 @@ pub struct TrainingSet {
     pub label: Option<(f32, f32)>,
 }
 
+impl std::fmt::Display for TrainingSet {
+    /// φ: `N training samples (P positive), V validation ([scenes]); L ≥ t at T = …`; ψ: `N
+    /// training panoramas, spread probed on V validation ones`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.label {
+            Some((threshold, temperature)) => write!(
+                f,
+                "{} training samples ({} positive), {} validation ({:?}); L ≥ {threshold:.4} at T = {temperature}",
+                self.train, self.positives, self.validation, self.val_scenes
+            ),
+            None => write!(
+                f,
+                "{} training panoramas, spread probed on {} validation ones",
+                self.train, self.validation
+            ),
+        }
+    }
+}
+
 /// A trained network, its weights file's notes (dataset, settings, time, the epochs' logs) and
 /// what it trained on.
 #[derive(Debug)]

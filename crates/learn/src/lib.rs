@@ -43,7 +43,7 @@ mod model;
 pub mod net;
 mod train;
 
-pub use dataset::{LabelSummary, localizability};
+pub use dataset::{DatasetMasks, LabelSummary, localizability};
 pub use error::{LearnError, Result};
 pub use from_dataset::{SplitConfig, Trained, TrainingSet, train_phi_on, train_psi_on};
 pub use input::{DEPTH_CLIP_M, INPUT_CHANNELS, input_planes, roll_columns};

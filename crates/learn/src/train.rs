@@ -83,6 +83,22 @@ pub struct EpochLog {
     pub embedding_std: Option<f64>,
 }
 
+impl std::fmt::Display for EpochLog {
+    /// `loss 0.5123 (41 s), validation acc … bal … auc … (n=…)` (φ) or `loss …, embedding std
+    /// 0.0712` (ψ); the epoch's number is the caller's to print.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "loss {:.4} ({:.0} s)", self.loss, self.seconds)?;
+        if let Some(m) = &self.validation {
+            let (acc, bal, auc, n) = (m.accuracy, m.balanced_accuracy, m.roc_auc, m.n);
+            write!(f, ", validation acc {acc:.3} bal {bal:.3} auc {auc:.3} (n={n})")?;
+        }
+        match self.embedding_std {
+            Some(s) => write!(f, ", embedding std {s:.4}"),
+            None => Ok(()),
+        }
+    }
+}
+
 /// An example of φ: input planes and the binary target.
 pub type PhiExample = (Vec<f32>, bool);
 

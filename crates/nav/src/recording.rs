@@ -61,6 +61,8 @@ pub struct TumMapping<'a> {
 /// What a TUM build used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TumMapped {
+    /// The stride the frames were taken with.
+    pub stride: usize,
     /// Frames mapped: those of the stride with a pose in the poses file.
     pub frames: usize,
     /// Frames of the stride, with a pose or without.
@@ -132,5 +134,19 @@ pub fn map_tum(
         depth.check(dir, hint)?;
     }
     let memory = builder.finish()?;
-    Ok((memory, TumMapped { frames: frames.len(), taken, instances }))
+    Ok((memory, TumMapped { stride: mapping.stride, frames: frames.len(), taken, instances }))
+}
+
+impl std::fmt::Display for TumMapped {
+    /// `N frames (every K-th, all with a pose)` or `… M without a pose skipped)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} frames (", self.frames)?;
+        if self.stride > 1 {
+            write!(f, "every {}-th, ", self.stride)?;
+        }
+        match self.taken - self.frames {
+            0 => write!(f, "all with a pose)"),
+            n => write!(f, "{n} without a pose skipped)"),
+        }
+    }
 }

@@ -36,6 +36,16 @@ pub enum SegmentError {
         /// The runtime's message, with its causes.
         message: String,
     },
+    /// This build cannot run ONNX models: `tlo2m-segment` was built without its `onnx` feature.
+    #[error(
+        "{}: this build cannot run ONNX models (tlo2m-segment without its `onnx` feature); rebuild with it \
+         (`cargo build --release -p tlo2m-cli --features onnx`), or run the model elsewhere and pass its masks as PNGs",
+        model.display()
+    )]
+    NoRuntime {
+        /// The model file.
+        model: PathBuf,
+    },
     /// An image handed to the segmenter does not match its stated size, or is empty.
     #[error("image of {width} × {height}: {message}")]
     Image {

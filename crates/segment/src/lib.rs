@@ -11,7 +11,8 @@
 //!   decoding is tested without a runtime. [`SegmentConfig`] holds the thresholds (Ultralytics'
 //!   defaults), [`ClassMap`] the model's classes as ours (COCO by default).
 //! - [`Letterbox`] fits an image into the model's input and maps points back.
-//! - `Segmenter` (feature `onnx`) runs a model file with tract, pure Rust.
+//! - [`Segmenter`] runs a model file with tract, pure Rust, in a build with the `onnx` feature;
+//!   without it the type is still there and its `open` says which feature would run the model.
 //!
 //! ```
 //! use std::path::Path;
@@ -41,6 +42,8 @@ mod classes;
 mod decode;
 mod error;
 mod letterbox;
+#[cfg(not(feature = "onnx"))]
+mod no_runtime;
 #[cfg(feature = "onnx")]
 mod onnx;
 
@@ -51,5 +54,7 @@ pub use decode::{
 };
 pub use error::{Result, SegmentError};
 pub use letterbox::{Letterbox, PAD_GREY};
+#[cfg(not(feature = "onnx"))]
+pub use no_runtime::Segmenter;
 #[cfg(feature = "onnx")]
 pub use onnx::{DEFAULT_INPUT_SIZE, Segmenter};

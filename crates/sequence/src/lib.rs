@@ -39,6 +39,7 @@ mod error;
 mod io;
 mod observation;
 mod pinhole;
+mod preview;
 mod sequence;
 mod tum;
 mod tum_export;

@@ -35,6 +35,24 @@ pub enum SimError {
         "unknown scene {0:?}: expected house:train/0..19, house:test/0..11, house:seed/N, sh3d:NAME[@LEVEL], or a path to an .obj, .gltf, .glb, .sh3d or Home.xml file"
     )]
     UnknownScene(String),
+    /// A setting out of its range.
+    #[error("{name} = {value}: {message}")]
+    Setting {
+        /// The setting.
+        name: &'static str,
+        /// Its value, as given.
+        value: String,
+        /// The range it must be in.
+        message: &'static str,
+    },
+    /// A list of scenes that names none.
+    #[error("scene list {spec:?}: {message}")]
+    SceneList {
+        /// The list as written.
+        spec: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// A pose the agent cannot stand at.
     #[error("pose ({x_m:.3}, {z_m:.3}) is not navigable in scene {scene}: {reason}")]
     NotNavigable {

@@ -44,6 +44,6 @@ pub use scene::{
     Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
     linear_to_srgb, srgb_to_linear,
 };
-pub use scenes::{Split, house_seed, load_scene, sh3d_scene_names, two_rooms};
+pub use scenes::{Split, house_seed, load_scene, scene_list, sh3d_scene_names, two_rooms};
 pub use topdown::TopDown;
 pub use world::{SceneInfo, World};

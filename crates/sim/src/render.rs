@@ -2,6 +2,7 @@
 //! light and a headlight, procedural textures, range depth, class and instance ids.
 
 use crate::bvh::{Bvh, CastRay, FAN_PACKET, Hit, Ray};
+use crate::error::{Result, SimError};
 use crate::scene::{Scene, Texture, linear_to_srgb};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -39,6 +40,37 @@ impl Default for RenderConfig {
             far_m: 100.0,
             depth_noise_rel: 0.0,
         }
+    }
+}
+
+impl RenderConfig {
+    /// Checks that a renderer can be made with these settings: a panorama of at least 8 × 2 and
+    /// at most 16 Mpixel whose elevations lie strictly between −90° and 90°, depth limits with
+    /// 0 < min < max ≤ far, and a depth noise in [0, 0.5).
+    pub fn validate(&self) -> Result<()> {
+        let fail = |name, value: String, message| Err(SimError::Setting { name, value, message });
+        let c = &self.camera;
+        if c.width < 8 || c.height < 2 || c.width.saturating_mul(c.height) > 16_000_000 {
+            return fail(
+                "panorama size",
+                format!("{} × {}", c.width, c.height),
+                "expected 8 × 2 to 16 Mpixel",
+            );
+        }
+        let half = std::f32::consts::FRAC_PI_2;
+        if !(c.elev_top_rad < half && c.elev_bottom_rad > -half && c.elev_top_rad > c.elev_bottom_rad) {
+            let fov =
+                format!("{:.1}° to {:.1}°", c.elev_bottom_rad.to_degrees(), c.elev_top_rad.to_degrees());
+            return fail("panorama elevations", fov, "expected a range strictly between −90° and 90°");
+        }
+        let (near, max, far) = (self.min_depth_m, self.max_depth_m, self.far_m);
+        if !(near > 0.0 && near < max && max <= far && far.is_finite()) {
+            return fail("depth limits", format!("{near} / {max} / {far} m"), "expected 0 < min < max ≤ far");
+        }
+        if !(self.depth_noise_rel.is_finite() && (0.0..0.5).contains(&self.depth_noise_rel)) {
+            return fail("depth noise", self.depth_noise_rel.to_string(), "expected a value in [0, 0.5)");
+        }
+        Ok(())
     }
 }
 
@@ -319,6 +351,18 @@ mod tests {
     use crate::scene::{Material, ObjectKind, SceneBuilder};
     use glam::Affine3A;
     use tlo2m_core::ObjectClass;
+
+    #[test]
+    fn settings_out_of_range_are_refused_by_name() {
+        assert!(RenderConfig::default().validate().is_ok());
+        let mut c = RenderConfig::default();
+        c.camera.width = 4;
+        assert!(c.validate().unwrap_err().to_string().contains("panorama size = 4 × 64"));
+        let c = RenderConfig { depth_noise_rel: f32::NAN, ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("depth noise"));
+        let c = RenderConfig { min_depth_m: 11.0, ..Default::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("depth limits"));
+    }
 
     /// A 4 m × 4 m room with a chair-sized box 1.5 m ahead of the origin.
     fn room_with_box() -> Scene {

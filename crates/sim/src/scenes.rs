@@ -79,6 +79,41 @@ pub fn sh3d_scene_names() -> Vec<String> {
     EXAMPLE_HOMES.iter().map(|h| format!("sh3d:{h}")).collect()
 }
 
+/// The scene names of a list: `test` (the 12 held-out houses), `train` (the 20 training houses),
+/// `sh3d` (Sweet Home 3D's nine example homes), a folder (its `.obj`, `.gltf`, `.glb` and `.sh3d`
+/// files, sorted by name), or names and files separated by commas. The names are not loaded
+/// here; a list that names no scene is an error.
+pub fn scene_list(spec: &str) -> Result<Vec<String>> {
+    let fail = |message: &str| SimError::SceneList { spec: spec.to_string(), message: message.to_string() };
+    let names: Vec<String> = match spec {
+        "test" => Split::Test.scene_names(),
+        "train" => Split::Train.scene_names(),
+        "sh3d" => sh3d_scene_names(),
+        _ if Path::new(spec).is_dir() => {
+            let entries = std::fs::read_dir(spec)
+                .map_err(|source| SimError::Io { path: Path::new(spec).to_path_buf(), source })?;
+            let mut files: Vec<String> = entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+                    matches!(ext.as_deref(), Some("obj" | "gltf" | "glb" | "sh3d"))
+                })
+                .map(|p| p.display().to_string())
+                .collect();
+            files.sort();
+            if files.is_empty() {
+                return Err(fail("the folder holds no scene files (.obj, .gltf, .glb, .sh3d)"));
+            }
+            files
+        }
+        _ => spec.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect(),
+    };
+    if names.is_empty() {
+        return Err(fail("no scenes named"));
+    }
+    Ok(names)
+}
+
 /// Two 3 m × 3 m rooms side by side along X, joined by a door `door_m` wide (0 = no door).
 #[allow(clippy::expect_used)] // built from constants: it cannot fail
 pub fn two_rooms(door_m: f32) -> Scene {
@@ -124,6 +159,10 @@ mod tests {
         assert!(e.contains("unknown scene \"castle\""), "{e}");
         let e = load_scene("/no/such/file.obj").unwrap_err().to_string();
         assert!(e.contains("/no/such/file.obj"), "{e}");
+        assert_eq!(scene_list("test").unwrap().len(), TEST_HOUSES);
+        assert_eq!(scene_list(" house:test/1, a.obj ,").unwrap(), ["house:test/1", "a.obj"]);
+        let e = scene_list(" , ").unwrap_err().to_string();
+        assert!(e.contains("no scenes named"), "{e}");
         // Train and test seeds never overlap.
         for i in 0..TRAIN_HOUSES {
             for j in 0..TEST_HOUSES {

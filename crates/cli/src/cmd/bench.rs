@@ -1,17 +1,15 @@
 //! `tlo2m bench`: the homing benchmark (paper Table I) on held-out scenes, its sweeps, and the
 //! merging of shards run apart. The runs, tables and figures are [`tlo2m_eval::bench`]'s.
 
-use crate::args::{EpisodeArgs, MethodArg, unit_interval};
-use crate::util::{parse_scenes, progress, write_json};
+use crate::args::{EpisodeArgs, MemoryArgs, MethodArg, Scenes};
+use crate::util::{progress, write_json};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use tlo2m_eval::bench::{
     BenchConfig, BenchReport, Shard, SweepSpec, merge_dirs, run_bench, run_sweep, table, write_figures,
     write_outputs,
 };
-use tlo2m_eval::homing::HomingRunConfig;
 use tlo2m_nav::Method;
-use tlo2m_sim::EpisodeConfig;
 
 /// Run the homing benchmark: seeded outbound episodes in each scene, every method homing on
 /// each, and a Table-I-style table (success at 0.36 m, SPL, path length, sparsity, …).
@@ -52,8 +50,8 @@ enum Sub {
 struct RunArgs {
     /// `test`, `train`, `sh3d` (Sweet Home 3D's example homes), a folder of scene files (.obj,
     /// .gltf, .glb, .sh3d), or a comma-separated list of scene names or files.
-    #[arg(long, default_value = "test")]
-    scenes: String,
+    #[arg(long, default_value = "test", value_parser = crate::args::scenes)]
+    scenes: Scenes,
     /// Episodes per scene (default 10; 2 per sweep point with --sweep; 100 with --full).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     episodes: Option<u64>,
@@ -68,19 +66,8 @@ struct RunArgs {
     /// Base seed of the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
-    #[arg(long)]
-    no_models: bool,
-    /// `th_dist`: least dead-reckoned distance between nodes, metres.
-    #[arg(long, value_parser = crate::args::non_negative)]
-    th_dist: Option<f64>,
-    /// `th_sim`: ψ opens a node where the similarity to the last node falls below this.
-    #[arg(long, value_parser = unit_interval)]
-    th_sim: Option<f32>,
-    /// Integrate observations at their dead-reckoned poses, as the paper does, instead of
-    /// registering each against the node being grown first (see docs/benchmark.md).
-    #[arg(long)]
-    no_registration: bool,
+    #[command(flatten)]
+    memory: MemoryArgs,
     /// Run only shard I of N (`I/N`, 0-based): jobs (scene, episode) whose index is I mod N.
     #[arg(long)]
     shard: Option<Shard>,
@@ -113,34 +100,17 @@ pub fn run(a: Args) -> Result<()> {
     }
 }
 
-fn config_from(a: &RunArgs, default_episodes: usize) -> Result<BenchConfig> {
-    let episodes = if a.full { 100 } else { a.episodes.map_or(default_episodes, |e| e as usize) };
+fn config_from(a: &RunArgs, default_episodes: usize) -> BenchConfig {
     let methods =
         if a.methods.is_empty() { Method::TABLE.to_vec() } else { a.methods.iter().map(|m| m.0).collect() };
-    let mut config = BenchConfig {
-        scenes: parse_scenes(&a.scenes)?,
-        episodes_per_scene: episodes,
+    BenchConfig {
+        scenes: a.scenes.0.clone(),
+        episodes_per_scene: if a.full { 100 } else { a.episodes.map_or(default_episodes, |e| e as usize) },
         methods,
         seed: a.seed,
-        run: HomingRunConfig {
-            episode: EpisodeConfig { noise: a.episode.noise(), ..Default::default() },
-            detector: a.episode.detector(),
-            use_models: !a.no_models,
-            ..Default::default()
-        },
+        run: a.episode.run_config(&a.memory),
         shard: a.shard.unwrap_or_default(),
-    };
-    let sel = &mut config.run.memory.selection;
-    if let Some(t) = a.th_dist {
-        sel.th_dist_m = t;
     }
-    if let Some(t) = a.th_sim {
-        sel.th_sim = t;
-    }
-    if a.no_registration {
-        config.run.memory.registration.enabled = false;
-    }
-    Ok(config)
 }
 
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
@@ -151,8 +121,24 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     pool.build().context("cannot start the worker threads")
 }
 
+/// Runs `work` on `pool` with a progress count of `total` episodes; returns its value, the
+/// timing fields of the results (`wall_s`, `threads`) and the same as words.
+fn timed<T: Send, E: std::error::Error + Send + Sync + 'static>(
+    pool: &rayon::ThreadPool,
+    total: usize,
+    work: impl FnOnce(&(dyn Fn(usize, usize) + Sync)) -> std::result::Result<T, E> + Send,
+) -> Result<(T, serde_json::Value, String)> {
+    let pb = progress(total as u64, "episodes");
+    let t0 = std::time::Instant::now();
+    let value = pool.install(|| work(&|d, _| pb.set_position(d as u64)))?;
+    pb.finish_and_clear();
+    let (wall_s, threads) = (t0.elapsed().as_secs_f64(), pool.current_num_threads());
+    let words = format!("{wall_s:.0} s wall on {threads} threads");
+    Ok((value, serde_json::json!({ "wall_s": wall_s, "threads": threads }), words))
+}
+
 fn run_one(a: &RunArgs) -> Result<()> {
-    let config = config_from(a, 10)?;
+    let config = config_from(a, 10);
     let pool = pool(a.threads)?;
     let total = tlo2m_eval::bench::jobs(&config).len();
     if total == 0 {
@@ -162,43 +148,26 @@ fn run_one(a: &RunArgs) -> Result<()> {
             config.scenes.len() * config.episodes_per_scene
         );
     }
-    let pb = progress(total as u64, "episodes");
-    let t0 = std::time::Instant::now();
-    let report = pool.install(|| run_bench(&config, &|d, _| pb.set_position(d as u64)))?;
-    pb.finish_and_clear();
-    let wall_s = t0.elapsed().as_secs_f64();
+    let (report, timing, words) = timed(&pool, total, |progress| run_bench(&config, progress))?;
     print!("{}", table(&report));
-    println!(
-        "{} episodes × {} methods in {} scenes{}, {:.0} s wall on {} threads",
-        total,
-        config.methods.len(),
-        config.scenes.len(),
-        if config.shard.is_whole() { String::new() } else { format!(" (shard {})", config.shard) },
-        wall_s,
-        pool.current_num_threads()
-    );
-    let results = report.results(serde_json::json!({
-        "wall_s": wall_s,
-        "threads": pool.current_num_threads(),
-    }));
-    println!("digest {}", results["digest"].as_str().unwrap_or("?"));
-    write_run(&report, &results, a.out.as_deref(), a.json.as_deref(), Some(&pool))
+    let shard = if config.shard.is_whole() { String::new() } else { format!(" (shard {})", config.shard) };
+    let (methods, scenes) = (config.methods.len(), config.scenes.len());
+    println!("{total} episodes × {methods} methods in {scenes} scenes{shard}, {words}");
+    write_run(&report, &report.results(timing), a.out.as_deref(), a.json.as_deref(), &pool)
 }
 
-/// Writes a run's folder and figures, and its results.json where `--json` says.
+/// Prints the digest, writes a run's folder and figures, and its results.json where `--json` says.
 fn write_run(
     report: &BenchReport,
     results: &serde_json::Value,
     out: Option<&Path>,
     json: Option<&Path>,
-    pool: Option<&rayon::ThreadPool>,
+    pool: &rayon::ThreadPool,
 ) -> Result<()> {
+    println!("digest {}", results["digest"].as_str().unwrap_or("?"));
     if let Some(dir) = out {
         write_outputs(dir, report, results)?;
-        match pool {
-            Some(pool) => pool.install(|| write_figures(dir, report))?,
-            None => write_figures(dir, report)?,
-        }
+        pool.install(|| write_figures(dir, report))?;
         println!("wrote {}", dir.display());
     }
     if let Some(path) = json {
@@ -213,29 +182,19 @@ fn run_merge(dirs: &[PathBuf], out: Option<&Path>, json: Option<&Path>) -> Resul
     print!("{}", table(report));
     let results = report
         .results(serde_json::json!({ "wall_s_sum_of_shards": merged.wall_s_sum, "shards": dirs.len() }));
-    println!(
-        "{} shards merged: {} episodes × {} methods; digest {}",
-        dirs.len(),
-        report.config.scenes.len() * report.config.episodes_per_scene,
-        report.config.methods.len(),
-        results["digest"].as_str().unwrap_or("?")
-    );
-    write_run(report, &results, out, json, None)
+    let episodes = report.config.scenes.len() * report.config.episodes_per_scene;
+    println!("{} shards merged: {episodes} episodes × {} methods", dirs.len(), report.config.methods.len());
+    write_run(report, &results, out, json, &pool(None)?)
 }
 
 fn run_sweep_cmd(a: &RunArgs, spec: &SweepSpec) -> Result<()> {
-    let base = config_from(a, 2)?;
-    let pool = pool(a.threads)?;
+    let base = config_from(a, 2);
     let total = base.scenes.len() * base.episodes_per_scene * spec.points.len();
-    let pb = progress(total as u64, "episodes");
-    let t0 = std::time::Instant::now();
-    let sweep = pool.install(|| run_sweep(&base, spec, &|d, _| pb.set_position(d as u64)))?;
-    pb.finish_and_clear();
-    let wall_s = t0.elapsed().as_secs_f64();
+    let (sweep, timing, words) =
+        timed(&pool(a.threads)?, total, |progress| run_sweep(&base, spec, progress))?;
     print!("{}", sweep.table());
-    println!("{:.0} s wall on {} threads", wall_s, pool.current_num_threads());
-    let json =
-        sweep.to_json(serde_json::json!({ "wall_s": wall_s, "threads": pool.current_num_threads() }))?;
+    println!("{words}");
+    let json = sweep.to_json(timing)?;
     if let Some(dir) = &a.out {
         sweep.write(dir, &json)?;
         println!("wrote {}", dir.display());

@@ -1,8 +1,11 @@
 //! `tlo2m eval`: evaluations against the simulator's ground truth.
 
-use crate::util::{parse_scenes, progress, write_json};
+use crate::args::Scenes;
+use crate::util::{progress, write_json};
 use anyhow::Result;
 use std::path::PathBuf;
+use tlo2m_eval::dataset::{DatasetConfig, generate_dataset};
+use tlo2m_eval::learned::{SimilarityConfig, evaluate_similarity};
 use tlo2m_eval::localization::{LocalizationConfig, evaluate_localization};
 
 /// Evaluations.
@@ -15,8 +18,8 @@ pub enum Command {
     /// Example: tlo2m eval localization --scenes test --pairs 240 --json loc.json
     Localization {
         /// `test`, `train`, or a comma-separated list of scene names or files.
-        #[arg(long, default_value = "test")]
-        scenes: String,
+        #[arg(long, default_value = "test", value_parser = crate::args::scenes)]
+        scenes: Scenes,
         /// Pose pairs over all scenes.
         #[arg(long, default_value_t = 240)]
         pairs: usize,
@@ -46,8 +49,8 @@ pub enum Command {
     /// Example: tlo2m eval localizability --scenes test --json phi-eval.json
     Localizability {
         /// `test`, `train`, or a comma-separated list of scene names or files.
-        #[arg(long, default_value = "test")]
-        scenes: String,
+        #[arg(long, default_value = "test", value_parser = crate::args::scenes)]
+        scenes: Scenes,
         /// The weights of φ.
         #[arg(long, default_value = tlo2m_learn::DEFAULT_PHI_PATH)]
         model: PathBuf,
@@ -73,8 +76,8 @@ pub enum Command {
     /// Example: tlo2m eval similarity --scenes test --json psi-eval.json
     Similarity {
         /// `test`, `train`, or a comma-separated list of scene names or files.
-        #[arg(long, default_value = "test")]
-        scenes: String,
+        #[arg(long, default_value = "test", value_parser = crate::args::scenes)]
+        scenes: Scenes,
         /// The weights of ψ.
         #[arg(long, default_value = tlo2m_learn::DEFAULT_PSI_PATH)]
         model: PathBuf,
@@ -102,7 +105,6 @@ pub fn run(c: Command) -> Result<()> {
             max_translation_m,
             pad_cells,
         } => {
-            let scenes = parse_scenes(&scenes)?;
             let matcher = tlo2m_matching::MatchConfig {
                 rotations,
                 refine_levels,
@@ -113,76 +115,30 @@ pub fn run(c: Command) -> Result<()> {
             matcher.validate()?;
             let config = LocalizationConfig { pairs, seed, matcher, ..Default::default() };
             let pb = progress(pairs as u64, "pairs");
-            let report = evaluate_localization(&scenes, &config, &|d, _| pb.set_position(d as u64))?;
+            let report = evaluate_localization(&scenes.0, &config, &|d, _| pb.set_position(d as u64))?;
             pb.finish_and_clear();
             print!("{}", report.table());
-            if let Some(path) = json {
-                write_json(&path, &report)?;
-            }
+            json.map_or(Ok(()), |path| write_json(&path, &report))
         }
         Command::Localizability { scenes, model, data, samples, refs, seed, json } => {
             let phi = tlo2m_learn::Phi::load(&model)?;
             let threshold = phi.label_threshold();
-            let config = tlo2m_eval::dataset::DatasetConfig {
-                scenes: parse_scenes(&scenes)?,
-                samples,
-                refs,
-                seed,
-                shard_size: 128,
-                detector: "default".into(),
-                scoring: tlo2m_eval::dataset::ScoringConfig::default(),
-            };
+            let config = DatasetConfig { scenes: scenes.0, samples, refs, seed, ..DatasetConfig::default() };
             let pb = progress(samples as u64, "labels");
-            tlo2m_eval::dataset::generate_dataset(&data, &config, &|_, d, _| pb.set_position(d as u64))?;
+            generate_dataset(&data, &config, &|_, d, _| pb.set_position(d as u64))?;
             pb.finish_and_clear();
             let report = tlo2m_eval::learned::evaluate_phi(&phi, &data, threshold)?;
-            let m = &report.metrics;
-            println!(
-                "φ on {} panoramas of {} scenes (labels: L ≥ {:.4}, {:.3} positive): accuracy {:.3}, \
-                 balanced accuracy {:.3}, ROC-AUC {:.3}, Spearman(φ, L) {:.3}",
-                m.n,
-                report.scenes.len(),
-                report.label_threshold,
-                m.positives as f64 / m.n.max(1) as f64,
-                m.accuracy,
-                m.balanced_accuracy,
-                m.roc_auc,
-                report.spearman_vs_l
-            );
-            if let Some(path) = json {
-                write_json(&path, &report)?;
-            }
+            println!("{report}");
+            json.map_or(Ok(()), |path| write_json(&path, &report))
         }
         Command::Similarity { scenes, model, anchors, seed, json } => {
             let psi = tlo2m_learn::Psi::load(&model)?;
-            let scenes = parse_scenes(&scenes)?;
-            let config = tlo2m_eval::learned::SimilarityConfig {
-                anchors_per_scene: anchors,
-                seed,
-                ..Default::default()
-            };
-            let pb = progress((anchors * scenes.len()) as u64, "anchors");
-            let report = tlo2m_eval::learned::evaluate_similarity(&psi, &scenes, &config, &|d, _| {
-                pb.set_position(d as u64)
-            })?;
+            let config = SimilarityConfig { anchors_per_scene: anchors, seed, ..Default::default() };
+            let pb = progress((anchors * scenes.0.len()) as u64, "anchors");
+            let report = evaluate_similarity(&psi, &scenes.0, &config, &|d, _| pb.set_position(d as u64))?;
             pb.finish_and_clear();
-            println!(
-                "ψ on {} pairs of each kind: ROC-AUC near (<{} m) vs far (>{} m) {:.3}, same place other \
-                 heading vs far {:.3}; mean S near {:.3}, same place {:.3}, far {:.3}; embedding std {:.4}",
-                report.pairs,
-                config.near_m,
-                config.far_m,
-                report.auc_near_vs_far,
-                report.auc_same_place_vs_far,
-                report.mean_near,
-                report.mean_same_place,
-                report.mean_far,
-                report.embedding_std
-            );
-            if let Some(path) = json {
-                write_json(&path, &report)?;
-            }
+            println!("{report}");
+            json.map_or(Ok(()), |path| write_json(&path, &report))
         }
     }
-    Ok(())
 }

@@ -1,6 +1,7 @@
 //! `tlo2m export-tum`: a recorded native sequence in TUM RGB-D layout.
 
 use anyhow::{Result, bail};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use std::path::PathBuf;
 use tlo2m_sequence::{ExportViews, SequenceReader, TumExportOptions, TumPreset, export_tum_reporting};
 
@@ -19,22 +20,17 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// `front`: one view per panorama; `ring`: twelve views at 30° steps.
-    #[arg(long, default_value = "front")]
-    views: String,
-    /// Intrinsics of the views (640 × 480): `ros`, `fr1`, `fr2` or `fr3`.
-    #[arg(long, default_value = "ros")]
-    camera: String,
+    #[arg(long, default_value = "front", value_parser = PossibleValuesParser::new(["front", "ring"])
+        .map(|v| if v == "ring" { ExportViews::Ring } else { ExportViews::Front }))]
+    views: ExportViews,
+    /// Intrinsics of the views (640 × 480).
+    #[arg(long, default_value = "ros", value_parser = PossibleValuesParser::new(TumPreset::ALL.map(TumPreset::name))
+        .map(|p| TumPreset::from_name(&p).unwrap_or(TumPreset::Ros)))]
+    camera: TumPreset,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let views = match a.views.as_str() {
-        "front" => ExportViews::Front,
-        "ring" => ExportViews::Ring,
-        v => bail!("--views {v}: expected front or ring"),
-    };
-    let Some(preset) = TumPreset::from_name(&a.camera) else {
-        bail!("--camera {}: expected ros, fr1, fr2 or fr3", a.camera);
-    };
+    let (views, preset) = (a.views, a.camera);
     let reader = SequenceReader::open(&a.seq)?;
     if reader.is_empty() {
         bail!("{}: the sequence has no frames", a.seq.display());

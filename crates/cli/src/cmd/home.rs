@@ -1,13 +1,13 @@
 //! `tlo2m home`: one outbound walk and its homing, with the episode log and a plan view.
 
-use crate::args::{EpisodeArgs, MethodArg};
+use crate::args::{EpisodeArgs, MemoryArgs, MethodArg};
 use crate::util::{create_dir, write_json};
-use anyhow::Result;
+use anyhow::{Result, bail};
 use std::path::PathBuf;
-use tlo2m_eval::homing::{HomingRunConfig, episode_plan, judge_for, outbound, run_method};
+use tlo2m_eval::homing::{episode_plan, judge_for, outbound, run_method};
 use tlo2m_nav::Method;
 use tlo2m_sequence::write_png_rgb8;
-use tlo2m_sim::{EpisodeConfig, World};
+use tlo2m_sim::World;
 
 /// Walk out and home in one scene: the noisy expert walks the outbound episode of a seed, the
 /// method builds its memory from what the agent saw, then the agent homes from where the walk
@@ -33,19 +33,13 @@ pub struct Args {
     out: PathBuf,
     #[command(flatten)]
     episode: EpisodeArgs,
-    /// Do not use the shipped φ and ψ: methods that ask for them select nodes by distance.
-    #[arg(long)]
-    no_models: bool,
+    #[command(flatten)]
+    memory: MemoryArgs,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let method = a.method.0;
-    let config = HomingRunConfig {
-        episode: EpisodeConfig { noise: a.episode.noise(), ..Default::default() },
-        detector: a.episode.detector(),
-        use_models: !a.no_models,
-        ..Default::default()
-    };
+    let config = a.episode.run_config(&a.memory);
     let world = World::load(&a.scene)?;
     let out = outbound(&world, &config, a.seed)?;
     let mut judge = judge_for(method, &config)?;
@@ -55,25 +49,10 @@ pub fn run(a: Args) -> Result<()> {
     memory.write_file(&a.out.join("map.tlo2m"))?;
     write_json(&a.out.join("episode.json"), &serde_json::json!({ "config": config, "result": result }))?;
     if result.outbound.is_empty() {
-        anyhow::bail!("{} seed {}: an empty episode", world.scene.name, a.seed);
+        bail!("{} seed {}: an empty episode", world.scene.name, a.seed);
     }
     let img = episode_plan(&world, &result, 0.02);
     write_png_rgb8(&a.out.join("home.png"), img.spec.width, img.spec.height, &img.rgb)?;
-    println!(
-        "{} {} seed {}: {} — final distance {:.2} m, {} homing actions ({} collisions), {} nodes for {} \
-         outbound actions (sparsity {:.3}), map {} bytes, agent {:.1} ms/step",
-        world.scene.name,
-        method,
-        a.seed,
-        if result.success { "SUCCESS" } else { "failure" },
-        result.final_distance_m,
-        result.homing_actions,
-        result.collisions,
-        result.nodes,
-        result.outbound_actions,
-        result.sparsity,
-        result.map_bytes,
-        result.ms_per_step,
-    );
+    println!("{result}");
     Ok(())
 }

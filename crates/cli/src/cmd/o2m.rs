@@ -20,8 +20,8 @@ pub struct Args {
     #[arg(long, conflicts_with = "seq", required_unless_present = "seq")]
     scene: Option<String>,
     /// Pose X,Z,YAW_DEG in the scene.
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "random")]
-    pose: Option<String>,
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "random", value_parser = crate::args::pose)]
+    pose: Option<tlo2m_core::Se2>,
     /// Draw a random navigable pose from this seed.
     #[arg(long)]
     random: Option<u64>,
@@ -53,7 +53,7 @@ pub fn run(a: Args) -> Result<()> {
     let map = match (&a.scene, &a.seq) {
         (Some(scene), _) => {
             let world = World::load(scene)?;
-            let pose = scene_pose(&world, a.pose.as_deref(), a.random)?;
+            let pose = scene_pose(&world, a.pose, a.random)?;
             let observer = Observer::new(&world, RenderConfig::default(), a.detector.into());
             let (obs, _) = observer.observe(&pose, 0);
             let view = PanoramaView::from_observation(&obs, &observer.camera_info())?;

@@ -63,23 +63,13 @@ pub struct Common {
     max_steps: usize,
 }
 
-/// The per-epoch line on stderr, a progress line too: `epoch 2/6: loss …, 1 min 20 s elapsed,
+/// The per-epoch line on stderr, a progress line too: `epoch  2/6: loss …; 1 min 20 s elapsed,
 /// about 2 min 40 s left`.
 fn epoch_printer(epochs: usize) -> impl FnMut(&EpochLog) {
     let start = std::time::Instant::now();
     move |l: &EpochLog| {
-        let mut line = format!("epoch {:>2}/{epochs}: loss {:.4} ({:.0} s)", l.epoch, l.loss, l.seconds);
-        if let Some(m) = &l.validation {
-            line += &format!(
-                ", validation acc {:.3} bal {:.3} auc {:.3} (n={})",
-                m.accuracy, m.balanced_accuracy, m.roc_auc, m.n
-            );
-        }
-        if let Some(s) = l.embedding_std {
-            line += &format!(", embedding std {s:.4}");
-        }
         let elapsed = start.elapsed();
-        line += &format!("; {} elapsed", clock(elapsed));
+        let mut line = format!("epoch {:>2}/{epochs}: {l}; {} elapsed", l.epoch, clock(elapsed));
         if l.epoch > 0 && epochs > l.epoch {
             let left = elapsed.as_secs_f64() * (epochs - l.epoch) as f64 / l.epoch as f64;
             line += &format!(", about {} left", clock(std::time::Duration::from_secs_f64(left)));
@@ -88,52 +78,29 @@ fn epoch_printer(epochs: usize) -> impl FnMut(&EpochLog) {
     }
 }
 
-fn write_model(out: &Path, bytes: &[u8]) -> Result<()> {
+fn write_model(out: &Path, bytes: &[u8], seconds: f64) -> Result<()> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         crate::util::create_dir(dir)?;
     }
-    tlo2m_sequence::write_atomically(out, bytes).with_context(|| format!("cannot write {}", out.display()))
-}
-
-/// The training set's line on stderr.
-fn report_set(what: &'static str) -> impl FnMut(&TrainingSet) {
-    move |s: &TrainingSet| match s.label {
-        Some((threshold, temperature)) => eprintln!(
-            "{what}: {} training samples ({} positive), {} validation ({:?}); L ≥ {threshold:.4} at T = {temperature}",
-            s.train, s.positives, s.validation, s.val_scenes
-        ),
-        None => eprintln!(
-            "{what}: {} training panoramas, spread probed on {} validation ones",
-            s.train, s.validation
-        ),
-    }
+    tlo2m_sequence::write_atomically(out, bytes)
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    println!("wrote {} after {seconds:.0} s of training", out.display());
+    Ok(())
 }
 
 pub fn run(c: Command) -> Result<()> {
     match c {
         Command::Localizability { data, out, common } => {
             let config = common.config(TrainConfig::phi());
-            let trained = train_phi_on(
-                &data,
-                &config,
-                common.split(),
-                &mut report_set("φ"),
-                &mut epoch_printer(config.epochs),
-            )?;
-            write_model(&out, &trained.net.to_bytes(&trained.notes)?)?;
-            println!("wrote {} after {:.0} s of training", out.display(), trained.seconds);
+            let on_set = &mut |s: &TrainingSet| eprintln!("φ: {s}");
+            let t = train_phi_on(&data, &config, common.split(), on_set, &mut epoch_printer(config.epochs))?;
+            write_model(&out, &t.net.to_bytes(&t.notes)?, t.seconds)?;
         }
         Command::Similarity { data, out, common } => {
             let config = common.config(TrainConfig::psi());
-            let trained = train_psi_on(
-                &data,
-                &config,
-                common.split(),
-                &mut report_set("ψ"),
-                &mut epoch_printer(config.epochs),
-            )?;
-            write_model(&out, &trained.net.to_bytes(&trained.notes)?)?;
-            println!("wrote {} after {:.0} s of training", out.display(), trained.seconds);
+            let on_set = &mut |s: &TrainingSet| eprintln!("ψ: {s}");
+            let t = train_psi_on(&data, &config, common.split(), on_set, &mut epoch_printer(config.epochs))?;
+            write_model(&out, &t.net.to_bytes(&t.notes)?, t.seconds)?;
         }
     }
     Ok(())

@@ -193,6 +193,22 @@ impl Memory {
         self.actions.iter().filter(|a| **a != Action::Stop).count() + self.odometry_moves
     }
 
+    /// One line about the memory: `tlo2m (localizability_or_similarity rule), 9 nodes for 61
+    /// UNIT (sparsity 0.148), 40 of 62 frames registered`, with `unit` naming what the sparsity
+    /// divides by (`actions`, `odometry steps`).
+    pub fn summary(&self, unit: &str) -> String {
+        format!(
+            "{} ({} rule), {} nodes for {} {unit} (sparsity {:.3}), {} of {} frames registered",
+            self.method,
+            self.config.selection.rule,
+            self.nodes.len(),
+            self.outbound_actions(),
+            self.nodes.len() as f64 / self.outbound_actions().max(1) as f64,
+            self.registered,
+            self.assignments.len(),
+        )
+    }
+
     /// The node maps fused into one O2M of the whole path (the paper's Fig. 1, left), on a grid
     /// of the nodes' cell size covering every node map (at most `max_cells` a side; farther
     /// parts are cut). The map's frame is centred on the nodes' bounding box, axes as the walk's
