@@ -3,7 +3,7 @@
 //! that several commands take as one flattened group.
 
 use clap::ValueEnum;
-use clap::builder::PossibleValue;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use tlo2m_core::Se2;
 use tlo2m_eval::homing::HomingRunConfig;
 use tlo2m_nav::{MemoryConfig, Method};
@@ -54,29 +54,11 @@ impl From<DetectorArg> for Detector {
     }
 }
 
-/// A method of node selection and homing, by its name in the tables (`tlo2m`, `reverse_replay`, …).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct MethodArg(pub Method);
-
-/// Every method, in [`Method::ALL`]'s order.
-const METHODS: [MethodArg; Method::ALL.len()] = {
-    let mut out = [MethodArg(Method::ALL[0]); Method::ALL.len()];
-    let mut k = 0;
-    while k < out.len() {
-        out[k] = MethodArg(Method::ALL[k]);
-        k += 1;
-    }
-    out
-};
-
-impl ValueEnum for MethodArg {
-    fn value_variants<'a>() -> &'a [Self] {
-        &METHODS
-    }
-
-    fn to_possible_value(&self) -> Option<PossibleValue> {
-        Some(PossibleValue::new(self.0.name()))
-    }
+/// A method of node selection and homing, by its name in the tables (`tlo2m`, `reverse_replay`,
+/// …): `--help` lists them all, and another name is refused.
+pub fn method() -> impl TypedValueParser<Value = Method> {
+    PossibleValuesParser::new(Method::ALL.map(Method::name))
+        .try_map(|m| Method::from_name(&m).ok_or("no such method"))
 }
 
 /// The outbound walk's actuation noise and the object masks: the flags of `record`, `home` and

@@ -10,6 +10,7 @@ use crate::o2m::O2m;
 use crate::points::{PanoramaView, PinholeView, PointCloud};
 use crate::sensor_model;
 use tlo2m_core::Se2;
+use tlo2m_sequence::FrameImage;
 
 impl O2m {
     /// The map of one observation's points, in the body frame of the pose it was taken from.
@@ -26,6 +27,19 @@ impl O2m {
     /// scratch and cell geometry.
     pub fn from_panorama(config: O2mConfig, view: &PanoramaView) -> Result<Self> {
         with_thread_builder(|b| b.from_panorama(config, view))
+    }
+
+    /// The map of one frame of a recording, panorama or pinhole, in the body frame of the pose
+    /// it was taken from ([`O2m::from_panorama`], [`O2m::from_pinhole`]).
+    pub fn from_frame(config: O2mConfig, image: &FrameImage) -> Result<Self> {
+        match image {
+            FrameImage::Panorama { obs, camera } => {
+                Self::from_panorama(config, &PanoramaView::from_observation(obs, camera)?)
+            }
+            FrameImage::Pinhole { obs, camera } => {
+                Self::from_pinhole(config, &PinholeView::from_observation(obs, camera)?)
+            }
+        }
     }
 
     /// Inserts an observation's points, taken at `map_from_body` relative to this map's reference

@@ -1,7 +1,7 @@
 //! `tlo2m bench`: the homing benchmark (paper Table I) on held-out scenes, its sweeps, and the
 //! merging of shards run apart. The runs, tables and figures are [`tlo2m_eval::bench`]'s.
 
-use crate::args::{EpisodeArgs, MemoryArgs, MethodArg, Scenes};
+use crate::args::{EpisodeArgs, MemoryArgs, Scenes};
 use crate::util::{progress, write_json};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -59,8 +59,8 @@ struct RunArgs {
     #[arg(long, conflicts_with = "episodes")]
     full: bool,
     /// Comma-separated methods (default: the four of Table I).
-    #[arg(long, value_enum, value_delimiter = ',')]
-    methods: Vec<MethodArg>,
+    #[arg(long, value_delimiter = ',', value_parser = crate::args::method())]
+    methods: Vec<Method>,
     #[command(flatten)]
     episode: EpisodeArgs,
     /// Base seed of the episodes.
@@ -101,8 +101,7 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 fn config_from(a: &RunArgs, default_episodes: usize) -> BenchConfig {
-    let methods =
-        if a.methods.is_empty() { Method::TABLE.to_vec() } else { a.methods.iter().map(|m| m.0).collect() };
+    let methods = if a.methods.is_empty() { Method::TABLE.to_vec() } else { a.methods.clone() };
     BenchConfig {
         scenes: a.scenes.0.clone(),
         episodes_per_scene: if a.full { 100 } else { a.episodes.map_or(default_episodes, |e| e as usize) },

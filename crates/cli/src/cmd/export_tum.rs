@@ -25,7 +25,7 @@ pub struct Args {
     views: ExportViews,
     /// Intrinsics of the views (640 × 480).
     #[arg(long, default_value = "ros", value_parser = PossibleValuesParser::new(TumPreset::ALL.map(TumPreset::name))
-        .map(|p| TumPreset::from_name(&p).unwrap_or(TumPreset::Ros)))]
+        .try_map(|p| TumPreset::from_name(&p).ok_or("no such preset")))]
     camera: TumPreset,
 }
 

@@ -1,6 +1,6 @@
 //! `tlo2m home`: one outbound walk and its homing, with the episode log and a plan view.
 
-use crate::args::{EpisodeArgs, MemoryArgs, MethodArg};
+use crate::args::{EpisodeArgs, MemoryArgs};
 use crate::util::{create_dir, write_json};
 use anyhow::{Result, bail};
 use std::path::PathBuf;
@@ -26,8 +26,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Method.
-    #[arg(long, value_enum, default_value_t = MethodArg(Method::Tlo2m))]
-    method: MethodArg,
+    #[arg(long, default_value = "tlo2m", value_parser = crate::args::method())]
+    method: Method,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -38,7 +38,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let method = a.method.0;
+    let method = a.method;
     let config = a.episode.run_config(&a.memory);
     let world = World::load(&a.scene)?;
     let out = outbound(&world, &config, a.seed)?;

@@ -1,6 +1,6 @@
 //! `tlo2m map`: build a TLO2M from a recorded sequence, and draw one.
 
-use crate::args::{MemoryArgs, MethodArg, positive};
+use crate::args::{MemoryArgs, positive};
 use anyhow::{Result, bail};
 use std::path::{Path, PathBuf};
 use tlo2m_nav::{DepthCheck, LearnedJudge, Memory, MemoryConfig, Method, PlaceJudge, TumMapping};
@@ -102,8 +102,8 @@ pub struct BuildArgs {
     #[arg(long, default_value_t = 1)]
     stride: usize,
     /// Method.
-    #[arg(long, value_enum, default_value_t = MethodArg(Method::Tlo2m))]
-    method: MethodArg,
+    #[arg(long, default_value = "tlo2m", value_parser = crate::args::method())]
+    method: Method,
     #[command(flatten)]
     memory: MemoryArgs,
     /// Output map file.
@@ -139,7 +139,7 @@ pub fn run(c: Command) -> Result<()> {
 }
 
 fn build(a: BuildArgs) -> Result<()> {
-    let method = a.method.0;
+    let method = a.method;
     // The model first: a binary without the `onnx` feature, or a model without the layout,
     // stops before any frame is read.
     let segmenter = a.segmenter.as_deref().map(|m| Segmenter::open(m, SegmentConfig::default())).transpose();
@@ -185,7 +185,7 @@ fn build_tum(
     segmenter: Option<&Segmenter>,
     config: MemoryConfig,
 ) -> Result<()> {
-    let (dir, method) = (seq.dir(), a.method.0);
+    let (dir, method) = (seq.dir(), a.method);
     let Some(poses) = &a.tum.poses else {
         bail!(
             "{}: a TUM folder needs --poses FILE (the robot's odometry as a TUM trajectory): the \

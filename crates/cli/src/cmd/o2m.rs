@@ -4,8 +4,8 @@ use crate::args::DetectorArg;
 use crate::util::scene_pose;
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
-use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, PinholeView, o2m_image};
-use tlo2m_sequence::{FrameImage, write_png_rgb8};
+use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, o2m_image};
+use tlo2m_sequence::write_png_rgb8;
 use tlo2m_sim::{Observer, RenderConfig, World};
 
 /// Build the O2M of one panorama and draw it: occupancy grey, free white, unknown pale, cells
@@ -60,19 +60,9 @@ pub fn run(a: Args) -> Result<()> {
             O2m::from_panorama(config, &view)?
         }
         (None, Some(dir)) => {
-            let seq = a.tum.open(dir)?;
-            let frame = seq.frame(a.frame)?;
-            let context = || format!("{}: frame {}", dir.display(), a.frame);
-            match &frame.image {
-                FrameImage::Panorama { obs, camera } => {
-                    let view = PanoramaView::from_observation(obs, camera).with_context(context)?;
-                    O2m::from_panorama(config, &view)?
-                }
-                FrameImage::Pinhole { obs, camera } => {
-                    let view = PinholeView::from_observation(obs, camera).with_context(context)?;
-                    O2m::from_pinhole(config, &view)?
-                }
-            }
+            let frame = a.tum.open(dir)?.frame(a.frame)?;
+            O2m::from_frame(config, &frame.image)
+                .with_context(|| format!("{}: frame {}", dir.display(), a.frame))?
         }
         (None, None) => bail!("give --scene or --seq"),
     };
