@@ -26,6 +26,7 @@ mod action;
 mod camera;
 mod class;
 mod grid;
+mod point;
 mod pose;
 mod rng;
 pub mod skip;
@@ -34,6 +35,7 @@ pub use action::{Action, FORWARD_STEP_M, TURN_STEP_RAD};
 pub use camera::{Equirect, Pinhole};
 pub use class::{NUM_CLASSES, ObjectClass, class_from_object_name};
 pub use grid::{GridSpec, LocalGrid};
+pub use point::FloorPoint;
 pub use pose::{Se2, Se3, wrap_angle};
 pub use rng::Rng;
 

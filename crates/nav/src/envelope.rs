@@ -13,6 +13,7 @@
 //! ```
 
 use crate::error::{MapFormatError, NavError, Result};
+use crc32fast::hash as crc32;
 use serde::{Serialize, de::DeserializeOwned};
 use std::path::Path;
 
@@ -20,9 +21,6 @@ use std::path::Path;
 pub const MAGIC: [u8; 8] = *b"TLO2MMAP";
 /// Header length in bytes.
 const HEADER_LEN: usize = 24;
-
-/// The envelope's checksum (shared with the zip reader of the simulator).
-pub use tlo2m_sequence::crc32;
 
 /// Encodes `body` in the envelope of format `version`.
 pub fn encode<T: Serialize>(version: u32, body: &T) -> Result<Vec<u8>, MapFormatError> {

@@ -7,11 +7,12 @@
 //! the agent cannot read ground truth even by mistake.
 //!
 //! ```
-//! use tlo2m_core::LocalGrid;
+//! use tlo2m_core::{FloorPoint, LocalGrid};
 //! use tlo2m_nav::{CellState, PlannerConfig, plan};
 //! let grid = LocalGrid::new(40, 40, 0.05);
 //! let cells = vec![CellState::Free; grid.len()];
-//! let path = plan(&grid, &cells, (-0.5, 0.0), (0.5, 0.0), &PlannerConfig::default()).unwrap();
+//! let (from, to) = (FloorPoint::new(-0.5, 0.0), FloorPoint::new(0.5, 0.0));
+//! let path = plan(&grid, &cells, from, to, &PlannerConfig::default()).unwrap();
 //! assert!((path.length_m - 1.0).abs() < 0.06);
 //! ```
 //!

@@ -10,7 +10,7 @@
 use serde::{Deserialize, Serialize};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use tlo2m_core::LocalGrid;
+use tlo2m_core::{FloorPoint, LocalGrid};
 
 /// What a cell of the planning grid is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -47,8 +47,8 @@ impl Default for PlannerConfig {
 /// A planned path.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Path {
-    /// Cell centres from start to goal, body-frame (x, z) of the map, metres.
-    pub waypoints: Vec<(f64, f64)>,
+    /// Cell centres from start to goal, in the map's body frame.
+    pub waypoints: Vec<FloorPoint>,
     /// Euclidean length along the waypoints, metres.
     pub length_m: f64,
     /// Accumulated cost (free metres count 1, unknown ones `unknown_cost`, …).
@@ -190,8 +190,8 @@ fn octile(a: (i64, i64), b: (i64, i64)) -> f64 {
 pub fn plan(
     grid: &LocalGrid,
     cells: &[CellState],
-    start: (f64, f64),
-    goal: (f64, f64),
+    start: FloorPoint,
+    goal: FloorPoint,
     config: &PlannerConfig,
 ) -> Option<Path> {
     plan_with(grid, cells, start, goal, config, true)
@@ -200,8 +200,8 @@ pub fn plan(
 fn plan_with(
     grid: &LocalGrid,
     cells: &[CellState],
-    start: (f64, f64),
-    goal: (f64, f64),
+    start: FloorPoint,
+    goal: FloorPoint,
     config: &PlannerConfig,
     heuristic: bool,
 ) -> Option<Path> {
@@ -216,8 +216,8 @@ fn plan_with(
 pub fn dijkstra_reference(
     grid: &LocalGrid,
     cells: &[CellState],
-    start: (f64, f64),
-    goal: (f64, f64),
+    start: FloorPoint,
+    goal: FloorPoint,
     config: &PlannerConfig,
 ) -> Option<Path> {
     plan_with(grid, cells, start, goal, config, false)
@@ -226,14 +226,14 @@ pub fn dijkstra_reference(
 fn search(
     grid: &LocalGrid,
     cost: &[Option<f64>],
-    start: (f64, f64),
-    goal: (f64, f64),
+    start: FloorPoint,
+    goal: FloorPoint,
     config: &PlannerConfig,
     heuristic: bool,
 ) -> Option<Path> {
     let (w, h) = (grid.width as i64, grid.height as i64);
-    let s = grid.cell_of(start.0, start.1)?;
-    let g0 = grid.cell_of(goal.0, goal.1)?;
+    let s = grid.cell_of(start.x, start.z)?;
+    let g0 = grid.cell_of(goal.x, goal.z)?;
     let idx = |c: i64, r: i64| (r * w + c) as usize;
     let (sc, sr) = (s.0 as i64, s.1 as i64);
     // A goal inside an inflated obstacle moves to the nearest fitting cell within the radius.
@@ -300,9 +300,9 @@ fn search(
         cells_path.push(cur);
     }
     cells_path.reverse();
-    let waypoints: Vec<(f64, f64)> =
-        cells_path.iter().map(|&i| grid.center(i % grid.width, i / grid.width)).collect();
-    let length_m = waypoints.windows(2).map(|p| (p[1].0 - p[0].0).hypot(p[1].1 - p[0].1)).sum();
+    let waypoints: Vec<FloorPoint> =
+        cells_path.iter().map(|&i| grid.center(i % grid.width, i / grid.width).into()).collect();
+    let length_m = waypoints.windows(2).map(|p| p[0].distance(p[1])).sum();
     let unknown_cells =
         cells_path.iter().filter(|&&i| cost[i].is_some_and(|f| f >= config.unknown_cost.max(1.0))).count();
     Some(Path { waypoints, length_m, cost: g[goal_i] * grid.cell_m(), unknown_cells })
@@ -345,7 +345,7 @@ mod tests {
         let mut found = 0;
         for _ in 0..60 {
             let cells = random_map(&mut rng, &grid);
-            let p = |rng: &mut Rng| (rng.uniform(-1.1, 1.1), rng.uniform(-1.1, 1.1));
+            let p = |rng: &mut Rng| FloorPoint::new(rng.uniform(-1.1, 1.1), rng.uniform(-1.1, 1.1));
             let (a, b) = (p(&mut rng), p(&mut rng));
             let x = plan(&grid, &cells, a, b, &cfg);
             let y = dijkstra_reference(&grid, &cells, a, b, &cfg);
@@ -397,12 +397,12 @@ mod tests {
             }
         }
         let cfg = PlannerConfig::default();
-        let p = plan(&grid, &cells, (-1.0, 0.0), (1.0, 0.0), &cfg).unwrap();
+        let p = plan(&grid, &cells, FloorPoint::new(-1.0, 0.0), FloorPoint::new(1.0, 0.0), &cfg).unwrap();
         // Through the gap, never within the radius of the wall.
-        assert!(p.waypoints.iter().any(|w| w.1 > 1.0 && w.0.abs() < 0.05));
+        assert!(p.waypoints.iter().any(|w| w.z > 1.0 && w.x.abs() < 0.05));
         let inflated = inflate(&grid, &cells, &cfg);
         for (i, wp) in p.waypoints.iter().enumerate() {
-            let (c, r) = grid.cell_of(wp.0, wp.1).unwrap();
+            let (c, r) = grid.cell_of(wp.x, wp.z).unwrap();
             assert!(inflated[r * grid.width + c].is_some(), "waypoint {i} inside an inflated wall");
         }
         // A gap narrower than the agent (0.3 m < 0.36 m) closes the way.
@@ -412,7 +412,7 @@ mod tests {
                 cells[r * grid.width + 30] = CellState::Occupied;
             }
         }
-        assert!(plan(&grid, &cells, (-1.0, 0.0), (1.0, 0.0), &cfg).is_none());
+        assert!(plan(&grid, &cells, FloorPoint::new(-1.0, 0.0), FloorPoint::new(1.0, 0.0), &cfg).is_none());
         // Unknown space is crossed only when it pays: a detour through free space of less than
         // `unknown_cost` times the straight unknown line is preferred.
         let mut fog = vec![CellState::Free; grid.len()];
@@ -424,10 +424,16 @@ mod tests {
                 }
             }
         }
-        let p = plan(&grid, &fog, (-1.2, 0.0), (1.2, 0.0), &cfg).unwrap();
+        let p = plan(&grid, &fog, FloorPoint::new(-1.2, 0.0), FloorPoint::new(1.2, 0.0), &cfg).unwrap();
         assert_eq!(p.unknown_cells, 0, "detour around the fog: {}", p.length_m);
-        let p =
-            plan(&grid, &fog, (-1.2, 0.0), (1.2, 0.0), &PlannerConfig { unknown_cost: 1.0, ..cfg }).unwrap();
+        let p = plan(
+            &grid,
+            &fog,
+            FloorPoint::new(-1.2, 0.0),
+            FloorPoint::new(1.2, 0.0),
+            &PlannerConfig { unknown_cost: 1.0, ..cfg },
+        )
+        .unwrap();
         assert!(p.unknown_cells > 0 && p.length_m < 2.5);
     }
 
@@ -435,7 +441,25 @@ mod tests {
     fn bad_requests_return_none() {
         let grid = LocalGrid::new(20, 20, 0.05);
         let cells = vec![CellState::Free; grid.len()];
-        assert!(plan(&grid, &cells, (0.0, 0.0), (5.0, 0.0), &PlannerConfig::default()).is_none());
-        assert!(plan(&grid, &cells[..10], (0.0, 0.0), (0.1, 0.0), &PlannerConfig::default()).is_none());
+        assert!(
+            plan(
+                &grid,
+                &cells,
+                FloorPoint::new(0.0, 0.0),
+                FloorPoint::new(5.0, 0.0),
+                &PlannerConfig::default()
+            )
+            .is_none()
+        );
+        assert!(
+            plan(
+                &grid,
+                &cells[..10],
+                FloorPoint::new(0.0, 0.0),
+                FloorPoint::new(0.1, 0.0),
+                &PlannerConfig::default()
+            )
+            .is_none()
+        );
     }
 }

@@ -9,31 +9,6 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SequenceError + '_ {
     move |source| SequenceError::Io { path: path.to_path_buf(), source }
 }
 
-/// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320): the checksum of zip archives and of
-/// `.tlo2m` map files.
-pub fn crc32(data: &[u8]) -> u32 {
-    const TABLE: [u32; 256] = {
-        let mut table = [0u32; 256];
-        let mut i = 0;
-        while i < 256 {
-            let mut c = i as u32;
-            let mut k = 0;
-            while k < 8 {
-                c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-                k += 1;
-            }
-            table[i] = c;
-            i += 1;
-        }
-        table
-    };
-    let mut c = u32::MAX;
-    for &b in data {
-        c = TABLE[((c ^ b as u32) & 0xff) as usize] ^ (c >> 8);
-    }
-    !c
-}
-
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced, then
 /// renamed over the target, so a reader never sees half a file and a failed write leaves the
 /// old file as it was. Errors name `path` (the file the caller asked for, not the temporary one),
@@ -172,11 +147,5 @@ mod tests {
         assert_eq!(left, ["blocked", "out.bin"]);
         assert!(blocked.join("inside").is_dir());
         std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn crc_of_known_strings() {
-        assert_eq!(crc32(b""), 0);
-        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
     }
 }

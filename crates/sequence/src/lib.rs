@@ -49,7 +49,7 @@ pub use depth_check::{DepthScaleCheck, MAX_MEDIAN_DEPTH_M, MIN_MEDIAN_DEPTH_M};
 
 pub use error::SequenceError;
 pub use io::{
-    crc32, read_png_gray8, read_png_rgb8, read_png_u16, write_atomically, write_png_gray8, write_png_rgb8,
+    read_png_gray8, read_png_rgb8, read_png_u16, write_atomically, write_png_gray8, write_png_rgb8,
     write_png_u16,
 };
 pub use observation::{Observation, depth_m_from_mm, depth_mm_from_m};

@@ -8,7 +8,7 @@ use crate::error::{NavError, Result};
 use crate::memory::Memory;
 use crate::planner::{CellState, PlannerConfig, plan};
 use std::collections::VecDeque;
-use tlo2m_core::{Action, FORWARD_STEP_M, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
+use tlo2m_core::{Action, FORWARD_STEP_M, FloorPoint, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
 use tlo2m_mapping::{Channel, FeatureMode, O2m, O2mBuilder, PanoramaView};
 use tlo2m_matching::{Matcher, PreparedMap};
 use tlo2m_sequence::Observation;
@@ -297,15 +297,15 @@ impl<'m> NodeHoming<'m> {
     /// Turns a path (target frame) into actions from the belief: face a point `LOOKAHEAD_M`
     /// along the path within 15°, else turn towards it; stop after `forward_steps_per_plan`
     /// forward steps or at the goal.
-    fn actions_along(&self, waypoints: &[(f64, f64)], goal: (f64, f64)) -> Vec<Action> {
+    fn actions_along(&self, waypoints: &[FloorPoint], goal: FloorPoint) -> Vec<Action> {
         const LOOKAHEAD_M: f64 = 0.5;
         let mut pose = self.belief;
         let mut out = Vec::new();
         let mut forwards = 0;
         let reach = self.reach_now() * 0.5;
         while forwards < self.config.forward_steps_per_plan && out.len() < 16 {
-            let here = (pose.x, pose.z);
-            let d_goal = (goal.0 - here.0).hypot(goal.1 - here.1);
+            let here = FloorPoint::new(pose.x, pose.z);
+            let d_goal = here.distance(goal);
             if d_goal < reach.max(0.5 * FORWARD_STEP_M) {
                 break;
             }
@@ -313,18 +313,14 @@ impl<'m> NodeHoming<'m> {
             let nearest = waypoints
                 .iter()
                 .enumerate()
-                .min_by(|a, b| {
-                    let da = (a.1.0 - here.0).hypot(a.1.1 - here.1);
-                    let db = (b.1.0 - here.0).hypot(b.1.1 - here.1);
-                    da.total_cmp(&db)
-                })
+                .min_by(|a, b| here.distance(*a.1).total_cmp(&here.distance(*b.1)))
                 .map_or(0, |(i, _)| i);
             let aim = waypoints[nearest..]
                 .iter()
-                .find(|p| (p.0 - here.0).hypot(p.1 - here.1) >= LOOKAHEAD_M.min(d_goal))
+                .find(|p| here.distance(**p) >= LOOKAHEAD_M.min(d_goal))
                 .copied()
                 .unwrap_or(goal);
-            let want = (-(aim.0 - here.0)).atan2(-(aim.1 - here.1));
+            let want = (-(aim.x - here.x)).atan2(-(aim.z - here.z));
             let diff = wrap_angle(want - pose.yaw);
             let action = if diff.abs() <= TURN_STEP_RAD / 2.0 {
                 forwards += 1;
@@ -426,9 +422,9 @@ impl<'m> NodeHoming<'m> {
             self.search = None;
             self.give_up_target()?;
         }
-        let goal = self.current_goal();
+        let goal = FloorPoint::from(self.current_goal());
         let cells = self.planning_cells(&current);
-        let start = (self.belief.x, self.belief.z);
+        let start = FloorPoint::new(self.belief.x, self.belief.z);
         // No path with the agent's radius (pressed against an obstacle after a bump, or a door
         // narrowed by noisy cells): try again with a smaller disc before heading straight.
         let path = plan(&self.grid, &cells, start, goal, &self.config.planner).or_else(|| {

@@ -10,9 +10,9 @@
 //! corrupt archive is an error naming the file, never a panic or an unbounded allocation.
 
 use crate::error::{Result, SimError};
+use crc32fast::hash as crc32;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use tlo2m_sequence::crc32;
 
 /// Signature of the end-of-central-directory record.
 const EOCD_SIGNATURE: u32 = 0x0605_4b50;
