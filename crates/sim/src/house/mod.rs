@@ -190,7 +190,7 @@ pub fn generate_house(seed: u64, name: &str, config: &HouseConfig) -> Result<Sce
 /// As [`generate_house`], also returning the doorways.
 pub fn generate_house_with_doors(seed: u64, name: &str, config: &HouseConfig) -> Result<House> {
     config.validate(name)?;
-    let mut why = String::from("no attempt made");
+    let mut why = Rejection::NoAttempt;
     for attempt in 0..config.max_attempts.max(1) {
         let rng = Rng::derived(seed, attempt as u64);
         match attempt_house(rng, name, config)? {
@@ -204,10 +204,34 @@ pub fn generate_house_with_doors(seed: u64, name: &str, config: &HouseConfig) ->
     })
 }
 
-/// One try: `Ok(Err(reason))` when this stream of the seed gave no acceptable house.
-fn attempt_house(mut rng: Rng, name: &str, cfg: &HouseConfig) -> Result<std::result::Result<House, String>> {
+/// Why one stream of a seed gave no acceptable house (the next attempt draws another).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Rejection {
+    /// No attempt was made (`max_attempts` 0 is taken as 1, so this is never the last word).
+    NoAttempt,
+    /// No floor plan fits the configured footprint.
+    NoPlan,
+    /// A door leaves a bare room's wall off a pocket: the room is not walkable.
+    PocketedRoom,
+    /// No room took an object of this class.
+    MissingClass(ObjectClass),
+}
+
+impl std::fmt::Display for Rejection {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Rejection::NoAttempt => write!(f, "no attempt made"),
+            Rejection::NoPlan => write!(f, "no floor plan fits the configured footprint"),
+            Rejection::PocketedRoom => write!(f, "a bare room is not walkable (door leaves wall off a pocket)"),
+            Rejection::MissingClass(c) => write!(f, "no room took a {c}"),
+        }
+    }
+}
+
+/// One try: `Ok(Err(why))` when this stream of the seed gave no acceptable house.
+fn attempt_house(mut rng: Rng, name: &str, cfg: &HouseConfig) -> Result<std::result::Result<House, Rejection>> {
     let Some(plan) = plan::make_plan(&mut rng, cfg) else {
-        return Ok(Err("no floor plan fits the configured footprint".into()));
+        return Ok(Err(Rejection::NoPlan));
     };
     let mut b = SceneBuilder::new(name);
     let mut mats = models::Mats::default();
@@ -218,12 +242,12 @@ fn attempt_house(mut rng: Rng, name: &str, cfg: &HouseConfig) -> Result<std::res
     let furnish_rng = Rng::derived(rng.next_u64(), 1);
     let mut f = furnish::Furnisher::new(b, mats, furnish_rng, cfg, &plan);
     if !f.bare_rooms_walkable() {
-        return Ok(Err("a bare room is not walkable (door leaves wall off a pocket)".into()));
+        return Ok(Err(Rejection::PocketedRoom));
     }
     f.furnish();
     let counts = f.class_counts();
     if let Some(c) = ObjectClass::ALL.iter().find(|c| counts[c.index()] == 0) {
-        return Ok(Err(format!("no room took a {c}")));
+        return Ok(Err(Rejection::MissingClass(*c)));
     }
     let doorways = plan
         .openings
