@@ -52,10 +52,6 @@ type ScoreRow = (Vec<u32>, Vec<f32>);
 /// A sample's query spectrum, and its features when it still has to be scored.
 type PreparedMap = (MapSpectrum, Option<tlo2m_mapping::MatchingFeatures>);
 
-fn err(e: impl std::fmt::Display) -> EvalError {
-    EvalError::failed(e)
-}
-
 /// How the scores and labels are computed (stored in the manifest).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScoringConfig {
@@ -152,7 +148,7 @@ impl DatasetConfig {
             seed: self.seed,
             shard_size: self.shard_size,
             detector: self.detector,
-            scoring: serde_json::to_value(&self.scoring).map_err(err)?,
+            scoring: serde_json::to_value(&self.scoring)?,
         })
     }
 }
@@ -258,7 +254,7 @@ fn detector(masks: DatasetMasks) -> Detector {
 fn check_manifest(dir: &Path, manifest: &Manifest) -> Result<(), EvalError> {
     let path = dir.join("dataset.json");
     if path.exists() {
-        let old = Manifest::read(dir).map_err(err)?;
+        let old = Manifest::read(dir)?;
         if &old != manifest {
             return Err(EvalError::Format {
                 path,
@@ -269,8 +265,8 @@ fn check_manifest(dir: &Path, manifest: &Manifest) -> Result<(), EvalError> {
         }
         return Ok(());
     }
-    let bytes = serde_json::to_vec_pretty(manifest).map_err(err)?;
-    write_file(&path, &bytes).map_err(err)
+    let bytes = serde_json::to_vec_pretty(manifest)?;
+    write_file(&path, &bytes).map_err(Into::into)
 }
 
 /// A random navigable pose with a random heading.
@@ -296,7 +292,7 @@ fn make_panorama_shard(
         let end = (i..range.end).find(|&j| manifest.scene_of(j) != scene).unwrap_or(range.end);
         if world.as_ref().is_none_or(|(k, _)| *k != scene) {
             *world = None;
-            *world = Some((scene, World::load(&manifest.scenes[scene]).map_err(err)?));
+            *world = Some((scene, World::load(&manifest.scenes[scene])?));
         }
         let Some((_, w)) = world.as_ref() else { continue };
         let observer = Observer::new(w, RenderConfig::default(), det.clone());
@@ -330,8 +326,8 @@ fn features(
     o2m: O2mConfig,
     builder: &mut O2mBuilder,
 ) -> Result<tlo2m_mapping::MatchingFeatures, EvalError> {
-    let view = PanoramaView::from_observation(&sample.observation, camera).map_err(err)?;
-    let map = builder.from_panorama(o2m, &view).map_err(err)?;
+    let view = PanoramaView::from_observation(&sample.observation, camera)?;
+    let map = builder.from_panorama(o2m, &view)?;
     Ok(map.matching_channels(FeatureMode::Full))
 }
 
@@ -395,7 +391,7 @@ pub fn generate_dataset(
             continue;
         }
         let shard = make_panorama_shard(&manifest, s, &mut world, &done, progress)?;
-        shard.write(&path).map_err(err)?;
+        shard.write(&path)?;
         panorama_shards_made += 1;
     }
     drop(world);
@@ -422,7 +418,7 @@ pub fn generate_dataset(
         spectra.reserve(manifest.samples);
         features_of.resize_with(manifest.samples, || None);
         for s in 0..shards {
-            let shard = PanoramaShard::read(&panorama_shard_path(dir, s)).map_err(err)?;
+            let shard = PanoramaShard::read(&panorama_shard_path(dir, s))?;
             let made: Vec<Result<PreparedMap, EvalError>> = shard
                 .samples
                 .par_iter()
@@ -430,9 +426,9 @@ pub fn generate_dataset(
                 .map_init(
                     || (BatchScorer::new(grid, &matcher), O2mBuilder::new()),
                     |(scorer, builder), (i, sample)| {
-                        let scorer = scorer.as_mut().map_err(|e| err(e.clone()))?;
+                        let scorer = scorer.as_mut().map_err(|e| EvalError::from(e.clone()))?;
                         let f = features(sample, &camera, o2m, builder)?;
-                        let spec = scorer.spectrum(&f.channel_slices(), &f.weights).map_err(err)?;
+                        let spec = scorer.spectrum(&f.channel_slices(), &f.weights)?;
                         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                         progress(Phase::Spectra, n, manifest.samples);
                         Ok((spec, needed[shard.first + i].then_some(f)))
@@ -462,15 +458,15 @@ pub fn generate_dataset(
             .map_init(
                 || BatchScorer::new(grid, &matcher),
                 |scorer, k| {
-                    let scorer = scorer.as_mut().map_err(|e| err(e.clone()))?;
+                    let scorer = scorer.as_mut().map_err(|e| EvalError::from(e.clone()))?;
                     let f = features_of[k]
                         .as_ref()
                         .ok_or_else(|| EvalError::Failed(format!("no map for sample {k}")))?;
-                    let rotated = scorer.rotated(&f.channel_slices(), &f.weights).map_err(err)?;
+                    let rotated = scorer.rotated(&f.channel_slices(), &f.weights)?;
                     let refs = reference_subset(manifest.seed, k, manifest.samples, manifest.refs);
                     let queries: Vec<&MapSpectrum> = refs.iter().map(|&j| &spectra[j as usize]).collect();
                     let mut raw = vec![0.0f32; refs.len()];
-                    scorer.peak_scores(&rotated, &queries, &mut raw).map_err(err)?;
+                    scorer.peak_scores(&rotated, &queries, &mut raw)?;
                     let ek = spectra[k].energy();
                     let norm: Vec<f32> = refs
                         .iter()
@@ -494,16 +490,16 @@ pub fn generate_dataset(
             shard.scores.extend(sc);
         }
         pairs_scored += range.len() * manifest.refs;
-        shard.write(&score_shard_path(dir, s)).map_err(err)?;
+        shard.write(&score_shard_path(dir, s))?;
     }
     let score_seconds = t2.elapsed().as_secs_f64();
 
     // 4. Labels.
-    let scores = read_scores(dir, &manifest).map_err(err)?;
+    let scores = read_scores(dir, &manifest)?;
     let rows: Vec<&[f32]> = scores.iter().map(Vec::as_slice).collect();
     let labels = summarize_labels(&rows, scoring.temperature, scoring.threshold_quantile);
-    let bytes = serde_json::to_vec_pretty(&labels).map_err(err)?;
-    write_file(&dir.join("labels.json"), &bytes).map_err(err)?;
+    let bytes = serde_json::to_vec_pretty(&labels)?;
+    write_file(&dir.join("labels.json"), &bytes)?;
     Ok(GenerateReport {
         samples: manifest.samples,
         refs: manifest.refs,
@@ -522,7 +518,7 @@ pub fn generate_dataset(
 
 /// The scoring settings stored in a manifest.
 pub fn scoring_of(manifest: &Manifest) -> Result<ScoringConfig, EvalError> {
-    serde_json::from_value(manifest.scoring.clone()).map_err(err)
+    serde_json::from_value(manifest.scoring.clone()).map_err(Into::into)
 }
 
 #[cfg(test)]

@@ -37,17 +37,33 @@ pub enum EvalError {
     /// A file could not be written (the sequence crate's writers).
     #[error(transparent)]
     Sequence(#[from] tlo2m_sequence::SequenceError),
-    /// A scene, map, matcher or network failed; the message names it.
+    /// A scene could not be loaded, or the simulator could not run it.
+    #[error(transparent)]
+    Sim(#[from] tlo2m_sim::SimError),
+    /// A network or a dataset file failed (the learning crate's error).
+    #[error(transparent)]
+    Learn(#[from] tlo2m_learn::LearnError),
+    /// An O2M could not be built (the mapping crate's error).
+    #[error(transparent)]
+    Mapping(#[from] tlo2m_mapping::MappingError),
+    /// Maps could not be matched (the matching crate's error).
+    #[error(transparent)]
+    Matching(#[from] tlo2m_matching::MatchError),
+    /// A map file could not be encoded or decoded.
+    #[error(transparent)]
+    MapFormat(#[from] tlo2m_nav::MapFormatError),
+    /// The worker threads could not start.
+    #[error("cannot start the worker threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    /// A report could not be written as JSON.
+    #[error("JSON: {0}")]
+    Json(#[from] serde_json::Error),
+    /// Anything else that failed; the message names it.
     #[error("{0}")]
     Failed(String),
 }
 
 impl EvalError {
-    /// Carries another crate's error as its message.
-    pub(crate) fn failed(e: impl std::fmt::Display) -> Self {
-        EvalError::Failed(e.to_string())
-    }
-
     /// An I/O error on `path`.
     pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Self + '_ {
         move |source| EvalError::Io { path: path.to_path_buf(), source }

@@ -15,10 +15,6 @@ use tlo2m_sim::{Detector, Observer, RenderConfig, World};
 use crate::dataset::scoring_of;
 use crate::error::EvalError;
 
-fn err(e: impl std::fmt::Display) -> EvalError {
-    EvalError::failed(e)
-}
-
 /// φ against the eq. 1 labels of a dataset.
 #[derive(Clone, Debug, Serialize)]
 pub struct PhiReport {
@@ -102,17 +98,15 @@ impl std::fmt::Display for PhiReport {
 /// labels thresholded at `threshold` (φ's training threshold) or, when `None`, at the dataset's
 /// own threshold.
 pub fn evaluate_phi(phi: &Phi, dir: &Path, threshold: Option<f32>) -> Result<PhiReport, EvalError> {
-    let manifest = Manifest::read(dir).map_err(err)?;
+    let manifest = Manifest::read(dir)?;
     let scoring = scoring_of(&manifest)?;
-    let scores = read_scores(dir, &manifest).map_err(err)?;
-    let summary = read_label_summary(dir).map_err(err)?;
+    let scores = read_scores(dir, &manifest)?;
+    let summary = read_label_summary(dir)?;
     let ls: Vec<f32> =
         scores.iter().map(|r| localizability(r, 0, scoring.temperature).unwrap_or(0.0)).collect();
-    let probs = read_samples(dir, &manifest, |_, s| phi.localizability(&s.observation))
-        .map_err(err)?
+    let probs = read_samples(dir, &manifest, |_, s| phi.localizability(&s.observation))?
         .into_iter()
-        .collect::<Result<Vec<f32>, _>>()
-        .map_err(err)?;
+        .collect::<Result<Vec<f32>, _>>()?;
     let (label_threshold, source) = match threshold {
         Some(t) => (t, "phi's training data (labels.json of its dataset)".to_string()),
         None => (summary.threshold, "this dataset's own quantile".to_string()),
@@ -225,7 +219,7 @@ pub fn evaluate_similarity(
     let total = scenes.len() * config.anchors_per_scene;
     let mut done = 0;
     for (si, name) in scenes.iter().enumerate() {
-        let world = World::load(name).map_err(err)?;
+        let world = World::load(name)?;
         let observer = Observer::new(&world, RenderConfig::default(), Detector::default());
         let mut rng = Rng::derived(config.seed, si as u64);
         let mut quads: Vec<[Se2; 4]> = Vec::new();
@@ -247,7 +241,7 @@ pub fn evaluate_similarity(
             .collect();
         for obs in &observations {
             let refs: Vec<&Observation> = obs.iter().collect();
-            let e = psi.embed_batch(&refs).map_err(err)?;
+            let e = psi.embed_batch(&refs)?;
             near.push(Psi::similarity(&e[0], &e[1]));
             same.push(Psi::similarity(&e[0], &e[2]));
             far.push(Psi::similarity(&e[0], &e[3]));

@@ -208,10 +208,6 @@ impl LocalizationReport {
     }
 }
 
-fn err(e: impl std::fmt::Display) -> EvalError {
-    EvalError::failed(e)
-}
-
 /// Runs the evaluation on `scenes`; `progress(done, total)` after each pair.
 pub fn evaluate_localization(
     scenes: &[String],
@@ -221,7 +217,7 @@ pub fn evaluate_localization(
     if scenes.is_empty() {
         return Err(EvalError::Invalid("no scenes to evaluate on".into()));
     }
-    config.o2m.validate().map_err(err)?;
+    config.o2m.validate()?;
     let total = config.pairs;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let mut records = Vec::with_capacity(total);
@@ -230,7 +226,7 @@ pub fn evaluate_localization(
         if n == 0 {
             continue;
         }
-        let world = World::load(name).map_err(err)?;
+        let world = World::load(name)?;
         let mut rng = Rng::derived(config.seed, si as u64);
         let pairs: Vec<PosePair> =
             std::iter::from_fn(|| Some(draw_pair(&world.nav, config.max_distance_m, &mut rng)))
@@ -246,15 +242,15 @@ pub fn evaluate_localization(
             .map_init(
                 || Matcher::new(config.o2m.grid, config.matcher.clone()),
                 |matcher, (k, pair)| {
-                    let matcher = matcher.as_mut().map_err(|e| err(e.clone()))?;
+                    let matcher = matcher.as_mut().map_err(|e| EvalError::from(e.clone()))?;
                     let seed = Rng::derived(config.seed ^ 0x10CA1, (si as u64) << 32 | k as u64).next_u64();
                     let mut outcomes = Vec::with_capacity(CONDITIONS.len());
                     let mut shared_classes = Vec::with_capacity(2);
                     for observer in [&oracle, &model] {
                         let map_at = |pose, s| -> Result<O2m, EvalError> {
                             let (obs, _) = observer.observe(pose, s);
-                            let view = PanoramaView::from_observation(&obs, &camera).map_err(err)?;
-                            O2m::from_panorama(config.o2m, &view).map_err(err)
+                            let view = PanoramaView::from_observation(&obs, &camera)?;
+                            O2m::from_panorama(config.o2m, &view).map_err(Into::into)
                         };
                         let reference = map_at(&pair.reference, seed)?;
                         let query = map_at(&pair.query, seed.wrapping_add(1))?;
@@ -271,9 +267,8 @@ pub fn evaluate_localization(
                                         .count(),
                                 );
                             }
-                            let m = matcher
-                                .match_maps(&r.channel_slices(), &q.channel_slices(), &r.weights)
-                                .map_err(err)?;
+                            let m =
+                                matcher.match_maps(&r.channel_slices(), &q.channel_slices(), &r.weights)?;
                             let truth = pair.reference_from_query();
                             let est = m.reference_from_query;
                             let t = (est.x - truth.x).hypot(est.z - truth.z);

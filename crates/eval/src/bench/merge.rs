@@ -9,14 +9,49 @@ use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
 /// Why shards cannot be merged.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct MergeError(pub String);
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum MergeError {
+    /// No shard was given.
+    #[error("nothing to merge")]
+    Nothing,
+    /// A shard of a split into another number of parts than the first shard's.
+    #[error("shard {shard} is of a {}-way split, shard {first} of a {}-way one", .shard.count, .first.count)]
+    OtherSplit {
+        /// The shard.
+        shard: Shard,
+        /// The first shard given.
+        first: Shard,
+    },
+    /// The same shard twice.
+    #[error("shard {0} is given twice")]
+    GivenTwice(Shard),
+    /// A shard that ran other settings than the first.
+    #[error(
+        "shard {shard} ran other settings than shard {first} (scenes, episodes, methods, seed or episode settings differ)"
+    )]
+    OtherSettings {
+        /// The shard.
+        shard: Shard,
+        /// The first shard given.
+        first: Shard,
+    },
+    /// A shard of the split is not among those given.
+    #[error("shard {0} is missing")]
+    Missing(Shard),
+    /// The shards' episodes do not add up to the benchmark's.
+    #[error("the shards hold {found} episode results, the benchmark has {expected}")]
+    Episodes {
+        /// Episode results in the shards.
+        found: usize,
+        /// Episodes × methods of the benchmark.
+        expected: usize,
+    },
+}
 
 /// Merges the reports of the shards of one benchmark into the report of the whole: the shards
 /// must share every setting but the shard, and together hold each shard `0..N` once.
 pub fn merge(parts: Vec<BenchReport>) -> Result<BenchReport, MergeError> {
-    let first = parts.first().ok_or_else(|| MergeError("nothing to merge".into()))?;
+    let first = parts.first().ok_or(MergeError::Nothing)?;
     let count = first.config.shard.count;
     let mut whole = first.config.clone();
     whole.shard = Shard::default();
@@ -24,25 +59,19 @@ pub fn merge(parts: Vec<BenchReport>) -> Result<BenchReport, MergeError> {
     for p in &parts {
         let mut c = p.config.clone();
         if c.shard.count != count {
-            return Err(MergeError(format!(
-                "shard {} is of a {}-way split, shard {} of a {count}-way one",
-                c.shard, c.shard.count, first.config.shard
-            )));
+            return Err(MergeError::OtherSplit { shard: c.shard, first: first.config.shard });
         }
         let i = c.shard.index;
         if std::mem::replace(&mut seen[i], true) {
-            return Err(MergeError(format!("shard {} is given twice", c.shard)));
+            return Err(MergeError::GivenTwice(c.shard));
         }
         c.shard = Shard::default();
         if c != whole {
-            return Err(MergeError(format!(
-                "shard {} ran other settings than shard {} (scenes, episodes, methods, seed or episode settings differ)",
-                p.config.shard, first.config.shard
-            )));
+            return Err(MergeError::OtherSettings { shard: p.config.shard, first: first.config.shard });
         }
     }
     if let Some(i) = seen.iter().position(|s| !s) {
-        return Err(MergeError(format!("shard {i}/{count} is missing")));
+        return Err(MergeError::Missing(Shard { index: i, count }));
     }
     let order: BTreeMap<&str, usize> = whole.methods.iter().enumerate().map(|(k, m)| (m.name(), k)).collect();
     let mut episodes: Vec<EpisodeResult> = parts.into_iter().flat_map(|p| p.episodes).collect();
@@ -51,10 +80,7 @@ pub fn merge(parts: Vec<BenchReport>) -> Result<BenchReport, MergeError> {
     });
     let expected = whole.scenes.len() * whole.episodes_per_scene * whole.methods.len();
     if episodes.len() != expected {
-        return Err(MergeError(format!(
-            "the shards hold {} episode results, the benchmark has {expected}",
-            episodes.len()
-        )));
+        return Err(MergeError::Episodes { found: episodes.len(), expected });
     }
     let methods = summarize(&whole.methods, &episodes);
     Ok(BenchReport { config: whole, methods, episodes })

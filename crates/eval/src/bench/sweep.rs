@@ -221,7 +221,7 @@ impl SweepReport {
                 serde_json::json!({ "value": v, "episode": r.config.run.episode, "methods": methods })
             })
             .collect();
-        let mut base = serde_json::to_value(&self.base).map_err(EvalError::failed)?;
+        let mut base = serde_json::to_value(&self.base)?;
         base["sweep"] = serde_json::json!({ "kind": self.spec.kind.name(), "values": self.spec.points });
         Ok(serde_json::json!({ "config": base, "points": points, "timing": timing }))
     }

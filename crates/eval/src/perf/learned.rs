@@ -71,7 +71,7 @@ pub(super) fn learned_kernels(a: &PerfConfig, frames: &[tlo2m_sim::Frame]) -> Re
 }
 
 /// `f` on each observation on `pool`'s one thread, after one run to warm up.
-fn per_panorama<T, E: std::fmt::Display>(
+fn per_panorama<T, E: Into<EvalError>>(
     pool: &rayon::ThreadPool,
     observations: &[tlo2m_sequence::Observation],
     name: &'static str,

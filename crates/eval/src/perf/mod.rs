@@ -45,14 +45,14 @@ impl Default for PerfConfig {
     }
 }
 
-/// Another crate's error, carried as the message of [`EvalError::Failed`].
+/// Another crate's error as an [`EvalError`] (each has a variant of its own).
 trait OrFail<T> {
     fn or_fail(self) -> Result<T, EvalError>;
 }
 
-impl<T, E: std::fmt::Display> OrFail<T> for Result<T, E> {
+impl<T, E: Into<EvalError>> OrFail<T> for Result<T, E> {
     fn or_fail(self) -> Result<T, EvalError> {
-        self.map_err(EvalError::failed)
+        self.map_err(Into::into)
     }
 }
 

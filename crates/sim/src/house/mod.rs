@@ -222,14 +222,20 @@ impl std::fmt::Display for Rejection {
         match self {
             Rejection::NoAttempt => write!(f, "no attempt made"),
             Rejection::NoPlan => write!(f, "no floor plan fits the configured footprint"),
-            Rejection::PocketedRoom => write!(f, "a bare room is not walkable (door leaves wall off a pocket)"),
+            Rejection::PocketedRoom => {
+                write!(f, "a bare room is not walkable (door leaves wall off a pocket)")
+            }
             Rejection::MissingClass(c) => write!(f, "no room took a {c}"),
         }
     }
 }
 
 /// One try: `Ok(Err(why))` when this stream of the seed gave no acceptable house.
-fn attempt_house(mut rng: Rng, name: &str, cfg: &HouseConfig) -> Result<std::result::Result<House, Rejection>> {
+fn attempt_house(
+    mut rng: Rng,
+    name: &str,
+    cfg: &HouseConfig,
+) -> Result<std::result::Result<House, Rejection>> {
     let Some(plan) = plan::make_plan(&mut rng, cfg) else {
         return Ok(Err(Rejection::NoPlan));
     };
