@@ -176,14 +176,32 @@ impl std::fmt::Display for EpisodeResult {
 
 /// Errors of a homing run, naming the scene and episode.
 #[derive(Debug, thiserror::Error)]
-#[error("{scene}, episode {seed}: {message}")]
+#[error("{scene}, episode {seed}: {failure}")]
 pub struct HomingError {
     /// Scene.
     pub scene: String,
     /// Episode seed.
     pub seed: u64,
     /// What failed.
-    pub message: String,
+    #[source]
+    pub failure: HomingFailure,
+}
+
+/// What failed in a homing run.
+#[derive(Debug, thiserror::Error)]
+pub enum HomingFailure {
+    /// The simulator: the episode could not be drawn, or the agent not placed.
+    #[error(transparent)]
+    Sim(#[from] tlo2m_sim::SimError),
+    /// The agent: its memory, its networks or its homing.
+    #[error(transparent)]
+    Nav(#[from] tlo2m_nav::NavError),
+    /// The memory could not be encoded as a map file.
+    #[error(transparent)]
+    MapFormat(#[from] tlo2m_nav::MapFormatError),
+    /// The outbound episode has no poses.
+    #[error("empty outbound episode")]
+    EmptyEpisode,
 }
 
 /// The outbound walk with what the agent saw, shared by the methods of one episode.
@@ -196,9 +214,8 @@ pub struct Outbound {
 
 /// Draws episode `seed` in `world` and renders its observations (as `tlo2m record` does).
 pub fn outbound(world: &World, config: &HomingRunConfig, seed: u64) -> Result<Outbound, HomingError> {
-    let fail = |m: String| HomingError { scene: world.scene.name.clone(), seed, message: m };
     let episode = generate_episode(&world.nav, &world.scene.name, &config.episode, seed)
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(|e| HomingError { scene: world.scene.name.clone(), seed, failure: e.into() })?;
     let observer = Observer::new(world, config.render, config.detector.clone());
     let observations = episode
         .poses
@@ -270,25 +287,26 @@ pub fn run_method(
     judge: Option<&mut dyn PlaceJudge>,
 ) -> Result<(EpisodeResult, Memory), HomingError> {
     let ep = &out.episode;
-    let fail = |m: String| HomingError { scene: world.scene.name.clone(), seed: ep.seed, message: m };
+    let fail =
+        |failure: HomingFailure| HomingError { scene: world.scene.name.clone(), seed: ep.seed, failure };
     let observer = Observer::new(world, config.render, config.detector.clone());
     let camera = observer.camera_info();
     let t0 = Instant::now();
-    let memory = build_memory(out, method, &config.memory, camera, judge).map_err(|e| fail(e.to_string()))?;
+    let memory = build_memory(out, method, &config.memory, camera, judge).map_err(|e| fail(e.into()))?;
     let build_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let map_bytes = memory.to_bytes().map_err(|e| fail(e.to_string()))?.len();
+    let map_bytes = memory.to_bytes().map_err(|e| fail(e.into()))?.len();
     let start = ep.start;
     let world_from_walk = |p: Se2| start.compose(&p);
 
-    let end = *ep.poses.last().ok_or_else(|| fail("empty outbound episode".into()))?;
+    let end = *ep.poses.last().ok_or_else(|| fail(HomingFailure::EmptyEpisode))?;
     let mut agent = Agent::new(
         &world.nav,
         end,
         config.episode.noise,
         Rng::derived(ep.seed, HOMING_MOTION_STREAM).next_u64(),
     )
-    .map_err(|e| fail(e.to_string()))?;
-    let mut homer = homer_for(&memory, &config.homing).map_err(|e| fail(e.to_string()))?;
+    .map_err(|e| fail(e.into()))?;
+    let mut homer = homer_for(&memory, &config.homing).map_err(|e| fail(e.into()))?;
     let budget = if config.homing.budget_actions > 0 {
         config.homing.budget_actions
     } else {
@@ -310,7 +328,7 @@ pub fn run_method(
             render_s: 0.0,
         };
         let t = Instant::now();
-        let action = homer.act_with(&mut sensor, bumped).map_err(|e| fail(e.to_string()))?;
+        let action = homer.act_with(&mut sensor, bumped).map_err(|e| fail(e.into()))?;
         agent_s += t.elapsed().as_secs_f64() - sensor.render_s;
         frames += usize::from(sensor.frame.is_some());
         let believed = match homer.believed_in_node() {

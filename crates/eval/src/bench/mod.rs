@@ -6,6 +6,7 @@
 //! array job spreads the benchmark over machines; [`merge`] puts the shards' episodes back into
 //! the one report a single run would have given (the same `results` up to the timings).
 
+use crate::EvalError;
 use crate::homing::{EpisodeResult, HomingError, HomingRunConfig, judge_for, outbound, run_method};
 use crate::stats::quantile_sorted;
 use rayon::prelude::*;
@@ -244,28 +245,23 @@ pub fn jobs(config: &BenchConfig) -> Vec<(usize, usize)> {
 pub fn run_bench(
     config: &BenchConfig,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<BenchReport, HomingError> {
-    let load = |name: &String| {
-        World::load(name).map_err(|e| HomingError { scene: name.clone(), seed: 0, message: e.to_string() })
-    };
+) -> Result<BenchReport, EvalError> {
     let jobs = jobs(config);
     // Load only the scenes this shard touches.
     let mut worlds: Vec<Option<World>> = config.scenes.iter().map(|_| None).collect();
     for (s, w) in worlds.iter_mut().enumerate() {
         if jobs.iter().any(|&(js, _)| js == s) {
-            *w = Some(load(&config.scenes[s])?);
+            *w = Some(World::load(&config.scenes[s])?);
         }
     }
     let total = jobs.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let per_job: Vec<Result<Vec<EpisodeResult>, HomingError>> = jobs
+    let per_job: Vec<Result<Vec<EpisodeResult>, EvalError>> = jobs
         .par_iter()
         .map(|&(s, e)| {
-            let world = worlds[s].as_ref().ok_or_else(|| HomingError {
-                scene: config.scenes[s].clone(),
-                seed: 0,
-                message: "scene not loaded".into(),
-            })?;
+            let world = worlds[s]
+                .as_ref()
+                .ok_or_else(|| EvalError::Failed(format!("{}: not loaded", config.scenes[s])))?;
             let seed = episode_seed(config.seed, s, e);
             let out = outbound(world, &config.run, seed)?;
             let mut results = Vec::with_capacity(config.methods.len());
@@ -273,7 +269,7 @@ pub fn run_bench(
                 let fail = |err: tlo2m_nav::NavError| HomingError {
                     scene: world.scene.name.clone(),
                     seed,
-                    message: err.to_string(),
+                    failure: err.into(),
                 };
                 let mut judge = judge_for(m, &config.run).map_err(fail)?;
                 let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
@@ -302,19 +298,15 @@ pub fn rerun_episode(
     scene_index: usize,
     episode: usize,
     method: Method,
-) -> Result<(EpisodeResult, tlo2m_nav::Memory), HomingError> {
+) -> Result<(EpisodeResult, tlo2m_nav::Memory), EvalError> {
     let name = config.scenes.get(scene_index).cloned().unwrap_or_default();
-    let world = World::load(&name).map_err(|e| HomingError {
-        scene: name.clone(),
-        seed: 0,
-        message: e.to_string(),
-    })?;
+    let world = World::load(&name)?;
     let seed = episode_seed(config.seed, scene_index, episode);
     let out = outbound(&world, &config.run, seed)?;
     let mut judge = judge_for(method, &config.run).map_err(|e| HomingError {
         scene: name.clone(),
         seed,
-        message: e.to_string(),
+        failure: e.into(),
     })?;
     let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
     let (mut r, memory) = run_method(&world, &out, method, &config.run, judge)?;

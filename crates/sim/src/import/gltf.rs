@@ -374,6 +374,19 @@ fn decode_data_uri(rest: &str) -> std::result::Result<Vec<u8>, String> {
     if header.ends_with(";base64") { decode_base64(payload) } else { percent_decode(payload) }
 }
 
+/// Decodes base64 (RFC 4648's standard alphabet; the padding may be left out, and bits left
+/// over after the last whole byte are dropped, as decoders conventionally do).
+fn decode_base64(s: &str) -> std::result::Result<Vec<u8>, String> {
+    use base64::Engine;
+    let engine = base64::engine::GeneralPurpose::new(
+        &base64::alphabet::STANDARD,
+        base64::engine::GeneralPurposeConfig::new()
+            .with_decode_padding_mode(base64::engine::DecodePaddingMode::Indifferent)
+            .with_decode_allow_trailing_bits(true),
+    );
+    engine.decode(s).map_err(|e| format!("base64: {e}"))
+}
+
 /// Decodes `%XX` escapes (RFC 3986); other bytes pass through.
 fn percent_decode(s: &str) -> std::result::Result<Vec<u8>, String> {
     let bytes = s.as_bytes();
@@ -396,71 +409,12 @@ fn percent_decode(s: &str) -> std::result::Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Decodes base64 (RFC 4648), standard or URL-safe alphabet, padding optional, ASCII whitespace
-/// ignored. Bits left over after the last whole byte are dropped, as decoders conventionally do.
-fn decode_base64(s: &str) -> std::result::Result<Vec<u8>, String> {
-    let mut out = Vec::with_capacity(s.len() / 4 * 3 + 2);
-    let (mut acc, mut bits, mut symbols, mut padding) = (0u32, 0u32, 0usize, 0usize);
-    for (i, c) in s.bytes().enumerate() {
-        let value = match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' | b'-' => 62,
-            b'/' | b'_' => 63,
-            b'=' => {
-                padding += 1;
-                continue;
-            }
-            c if c.is_ascii_whitespace() => continue,
-            _ => {
-                return Err(format!("invalid base64 character {:?} at byte {i}", c as char));
-            }
-        };
-        if padding > 0 {
-            return Err(format!("base64 data continues after '=' padding at byte {i}"));
-        }
-        acc = (acc << 6) | u32::from(value);
-        bits += 6;
-        symbols += 1;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-            acc &= (1 << bits) - 1;
-        }
-    }
-    if symbols % 4 == 1 {
-        return Err("truncated base64 data (a lone final character)".into());
-    }
-    if padding > 2 || (padding > 0 && (symbols + padding) % 4 != 0) {
-        return Err("base64 padding does not match the data length".into());
-    }
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::import::{load_scene_file, temp_path};
     use crate::scene::ObjectKind;
     use serde_json::{Value, json};
-
-    fn encode_base64(bytes: &[u8]) -> String {
-        const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-        let mut out = String::new();
-        for chunk in bytes.chunks(3) {
-            let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
-            let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-            for k in 0..4 {
-                if k <= chunk.len() {
-                    out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
-                } else {
-                    out.push('=');
-                }
-            }
-        }
-        out
-    }
 
     #[test]
     fn base64_decodes() {
@@ -469,16 +423,11 @@ mod tests {
         assert_eq!(decode_base64("TQ==").unwrap(), b"M");
         assert_eq!(decode_base64("TWE").unwrap(), b"Ma", "padding is optional");
         assert_eq!(decode_base64("").unwrap(), b"");
-        assert_eq!(decode_base64("-_8=").unwrap(), decode_base64("+/8=").unwrap());
+        assert!(decode_base64("-_8=").is_err(), "the URL-safe alphabet is not a data URI's");
         assert!(decode_base64("T").is_err());
         assert!(decode_base64("TW@u").is_err());
         assert!(decode_base64("TQ==TQ==").is_err());
         assert!(decode_base64("TWFu=").is_err());
-        let mut rng = tlo2m_core::Rng::new(3);
-        for len in 0..64 {
-            let bytes: Vec<u8> = (0..len).map(|_| rng.below(256) as u8).collect();
-            assert_eq!(decode_base64(&encode_base64(&bytes)).unwrap(), bytes, "length {len}");
-        }
     }
 
     #[test]
@@ -570,7 +519,10 @@ mod tests {
 
     fn embedded_gltf() -> Value {
         let buffer = test_buffer();
-        let uri = format!("data:application/octet-stream;base64,{}", encode_base64(&buffer));
+        let uri = format!(
+            "data:application/octet-stream;base64,{}",
+            base64::Engine::encode(&base64::engine::general_purpose::STANDARD, &buffer)
+        );
         test_document(json!({"byteLength": buffer.len(), "uri": uri}))
     }
 
