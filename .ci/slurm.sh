@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # CI step: the sharded benchmark on a one-node Slurm cluster (scripts/slurm-local.sh), against
 # the same benchmark in one process; then a shard cancelled, which the merge must refuse by name;
-# then the cluster stopped, and checked gone. Needs the release binary (the test command builds it).
+# then a small localizability dataset made by array jobs, against one process; then the cluster
+# stopped, and checked gone. Needs the release binary (the test command builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -43,6 +44,15 @@ fi
 grep -q "shard 3/4 is missing" "$WORK/cancelled/logs/merge.log" \
   || { echo "slurm step: the merge did not name the cancelled shard"; cat "$WORK/cancelled/logs/merge.log"; exit 1; }
 echo "slurm step: with shard 3 cancelled the merge refused: $(tail -n 1 "$WORK/cancelled/logs/merge.log")"
+
+# The dataset: two tasks a stage and the last run, against one process: the same files.
+DARGS=(--scenes house:train/0 --samples 6 --refs 4 --shard-size 2 --seed 3)
+"$BIN" dataset localizability "${DARGS[@]}" --out "$WORK/dataset-one" >"$WORK/dataset-one.log" 2>&1
+bash scripts/dataset-slurm.sh 2 "$WORK/dataset-sharded" --wait -- "${DARGS[@]}"
+if ! diff -r --exclude=slurm --exclude=generate-report.json "$WORK/dataset-one" "$WORK/dataset-sharded"; then
+  echo "slurm step: the dataset made by array jobs differs from the one made in one process"; exit 1
+fi
+echo "slurm step: the dataset made by array jobs is the one made in one process, byte for byte"
 
 stop
 if pgrep -f "$TLO2M_SLURM_DIR" >/dev/null; then

@@ -46,6 +46,7 @@ use tlo2m_matching::{BatchScorer, MapSpectrum, MatchConfig};
 use tlo2m_sim::{Detector, Observer, RenderConfig, World};
 
 use crate::error::EvalError;
+use crate::shard::Shard;
 
 /// A sample's reference indices and normalised scores.
 type ScoreRow = (Vec<u32>, Vec<f32>);
@@ -200,8 +201,8 @@ pub struct GenerateReport {
     pub pairs_per_second: f64,
     /// Rayon threads.
     pub threads: usize,
-    /// The labels.
-    pub labels: LabelSummary,
+    /// The labels (of a whole run; a part of a sharded one makes none).
+    pub labels: Option<LabelSummary>,
 }
 
 impl std::fmt::Display for GenerateReport {
@@ -231,7 +232,9 @@ impl std::fmt::Display for GenerateReport {
                 "paper scale (13,566 × 1,024) at this rate: scores {scores:.0} s, panoramas about {panoramas:.0} s"
             )?;
         }
-        let l = &self.labels;
+        let Some(l) = &self.labels else {
+            return write!(f, "no labels yet: the last run, without --shard, writes them");
+        };
         let median = l.quantiles.iter().find(|q| q[0] == 0.5).map_or(f64::NAN, |q| q[1]);
         let quantiles: Vec<String> = l.quantiles.iter().map(|q| format!("{:.2}:{:.4}", q[0], q[1])).collect();
         writeln!(
@@ -365,10 +368,35 @@ pub fn reference_subset(seed: u64, k: usize, samples: usize, refs: usize) -> Vec
     out
 }
 
+/// Which part of a dataset one run makes. A single process makes the whole; on a cluster an
+/// array job makes the panoramas of its shards, then (once every panorama shard exists) a second
+/// one their scores, and a last whole run, which finds everything made, writes the labels. The
+/// files are the same bytes however the work was split.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DatasetPart {
+    /// Everything missing, then the labels.
+    Whole,
+    /// The panorama shards `j` of the dataset with `j mod N = I`.
+    Panoramas(Shard),
+    /// The score shards `j` with `j mod N = I`; every panorama shard must exist.
+    Scores(Shard),
+}
+
 /// Makes (or completes) the dataset in `dir`; `progress(phase, done, total)` as work is done.
 pub fn generate_dataset(
     dir: &Path,
     config: &DatasetConfig,
+    progress: &(dyn Fn(Phase, usize, usize) + Sync),
+) -> Result<GenerateReport, EvalError> {
+    generate_dataset_part(dir, config, DatasetPart::Whole, progress)
+}
+
+/// Makes `part` of the dataset in `dir` (what of it is missing); the report's labels are those of
+/// a [`DatasetPart::Whole`] run only.
+pub fn generate_dataset_part(
+    dir: &Path,
+    config: &DatasetConfig,
+    part: DatasetPart,
     progress: &(dyn Fn(Phase, usize, usize) + Sync),
 ) -> Result<GenerateReport, EvalError> {
     if config.scenes.is_empty() || config.samples == 0 || config.shard_size == 0 || config.refs == 0 {
@@ -378,6 +406,11 @@ pub fn generate_dataset(
     let manifest = config.manifest()?;
     check_manifest(dir, &manifest)?;
     let shards = manifest.shards();
+    let (panoramas_of, scores_of) = match part {
+        DatasetPart::Whole => (Some(Shard::default()), Some(Shard::default())),
+        DatasetPart::Panoramas(shard) => (Some(shard), None),
+        DatasetPart::Scores(shard) => (None, Some(shard)),
+    };
 
     // 1. Panoramas.
     let t0 = std::time::Instant::now();
@@ -386,7 +419,16 @@ pub fn generate_dataset(
     let mut panorama_shards_made = 0;
     for s in 0..shards {
         let path = panorama_shard_path(dir, s);
-        if path.exists() {
+        if path.exists() || !panoramas_of.is_some_and(|p| p.contains(s)) {
+            if !path.exists() && scores_of.is_some() {
+                return Err(EvalError::Format {
+                    path,
+                    message: format!(
+                        "panorama shard {s} of {shards} is missing: the scores need every panorama (run the \
+                         panoramas of every shard first)"
+                    ),
+                });
+            }
             done.fetch_add(manifest.shard_range(s).len(), Ordering::Relaxed);
             continue;
         }
@@ -397,8 +439,10 @@ pub fn generate_dataset(
     drop(world);
     let panorama_seconds = t0.elapsed().as_secs_f64();
 
-    // 2. Spectra of every map (only when a score shard is missing).
-    let missing: Vec<usize> = (0..shards).filter(|&s| !score_shard_path(dir, s).exists()).collect();
+    // 2. Spectra of every map (only when a score shard of this part is missing).
+    let mine = |s: &usize| scores_of.is_some_and(|p| p.contains(*s));
+    let missing: Vec<usize> =
+        (0..shards).filter(|&s| mine(&s) && !score_shard_path(dir, s).exists()).collect();
     let t1 = std::time::Instant::now();
     let scoring = &config.scoring;
     let grid = LocalGrid::new(scoring.cells, scoring.cells, scoring.cell_m);
@@ -494,12 +538,16 @@ pub fn generate_dataset(
     }
     let score_seconds = t2.elapsed().as_secs_f64();
 
-    // 4. Labels.
-    let scores = read_scores(dir, &manifest)?;
-    let rows: Vec<&[f32]> = scores.iter().map(Vec::as_slice).collect();
-    let labels = summarize_labels(&rows, scoring.temperature, scoring.threshold_quantile);
-    let bytes = serde_json::to_vec_pretty(&labels)?;
-    write_file(&dir.join("labels.json"), &bytes)?;
+    // 4. Labels, of the whole only.
+    let labels = if part == DatasetPart::Whole {
+        let scores = read_scores(dir, &manifest)?;
+        let rows: Vec<&[f32]> = scores.iter().map(Vec::as_slice).collect();
+        let labels = summarize_labels(&rows, scoring.temperature, scoring.threshold_quantile);
+        write_file(&dir.join("labels.json"), &serde_json::to_vec_pretty(&labels)?)?;
+        Some(labels)
+    } else {
+        None
+    };
     Ok(GenerateReport {
         samples: manifest.samples,
         refs: manifest.refs,
@@ -552,7 +600,7 @@ mod tests {
         };
         let report = generate_dataset(&a, &config, &|_, _, _| {}).unwrap();
         assert_eq!(report.panorama_shards_made, 3);
-        assert_eq!(report.labels.samples, 6);
+        assert_eq!(report.labels.as_ref().map(|l| l.samples), Some(6));
         // Self-scores are 1 (normalised), the others at most about 1.
         let manifest = Manifest::read(&a).unwrap();
         for row in read_scores(&a, &manifest).unwrap() {
@@ -568,6 +616,24 @@ mod tests {
         let again = generate_dataset(&b, &config, &|_, _, _| {}).unwrap();
         assert_eq!((again.panorama_shards_made, again.score_shards_made), (1, 1));
         assert_eq!(files(&a), files(&b));
+        // Made in parts, as two array jobs of two shards and a last whole run would: the scores
+        // wait for every panorama, and the files are the same bytes.
+        let c = base.join("c");
+        let halves = ["0/2", "1/2"].map(|h| h.parse::<Shard>().unwrap());
+        let e =
+            generate_dataset_part(&c, &config, DatasetPart::Scores(halves[0]), &|_, _, _| {}).unwrap_err();
+        assert!(e.to_string().contains("panorama shard 0 of 3 is missing"), "{e}");
+        for h in halves {
+            let r = generate_dataset_part(&c, &config, DatasetPart::Panoramas(h), &|_, _, _| {}).unwrap();
+            assert!(r.labels.is_none() && r.score_shards_made == 0);
+        }
+        for h in halves {
+            generate_dataset_part(&c, &config, DatasetPart::Scores(h), &|_, _, _| {}).unwrap();
+        }
+        assert!(!c.join("labels.json").exists());
+        let last = generate_dataset(&c, &config, &|_, _, _| {}).unwrap();
+        assert_eq!((last.panorama_shards_made, last.score_shards_made), (0, 0));
+        assert_eq!(files(&a), files(&c));
         // Other settings in the same folder are refused.
         let other = DatasetConfig { seed: 4, ..config };
         let e = generate_dataset(&b, &other, &|_, _, _| {}).unwrap_err();

@@ -12,6 +12,8 @@ pub mod learned;
 pub mod localization;
 pub mod pairs;
 pub mod perf;
+mod shard;
 pub mod stats;
 
 pub use error::EvalError;
+pub use shard::{Shard, ShardError};

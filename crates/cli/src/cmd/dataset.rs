@@ -5,7 +5,8 @@ use crate::util::{create_dir, progress};
 use anyhow::Result;
 use std::path::PathBuf;
 use std::sync::Mutex;
-use tlo2m_eval::dataset::{DatasetConfig, Phase, ScoringConfig, generate_dataset};
+use tlo2m_eval::Shard;
+use tlo2m_eval::dataset::{DatasetConfig, DatasetPart, Phase, ScoringConfig, generate_dataset_part};
 
 /// Datasets.
 #[derive(clap::Subcommand)]
@@ -40,11 +41,44 @@ pub enum Command {
         /// Softmax temperature of eq. 1 on the normalised scores.
         #[arg(long, default_value_t = ScoringConfig::default().temperature, value_parser = positive::<f32>)]
         temperature: f32,
+        /// Make only the dataset shards `j` with `j mod N = I` (`I/N`), in the stage `--stage`
+        /// names: an array job's task on a cluster (scripts/dataset-slurm.sh). A last run without
+        /// --shard finds everything made and writes the labels.
+        #[arg(long, requires = "stage")]
+        shard: Option<Shard>,
+        /// The stage of a sharded run: `panoramas` (every shard first), then `scores`.
+        #[arg(long, value_enum, requires = "shard")]
+        stage: Option<Stage>,
     },
 }
 
+/// The stages of a sharded dataset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Stage {
+    /// Render the panoramas of the shard.
+    Panoramas,
+    /// Score the shard's samples against their references (needs every panorama).
+    Scores,
+}
+
 pub fn run(c: Command) -> Result<()> {
-    let Command::Localizability { scenes, samples, refs, out, seed, shard_size, detector, temperature } = c;
+    let Command::Localizability {
+        scenes,
+        samples,
+        refs,
+        out,
+        seed,
+        shard_size,
+        detector,
+        temperature,
+        shard,
+        stage,
+    } = c;
+    let part = match (shard, stage) {
+        (Some(s), Some(Stage::Panoramas)) => DatasetPart::Panoramas(s),
+        (Some(s), Some(Stage::Scores)) => DatasetPart::Scores(s),
+        _ => DatasetPart::Whole,
+    };
     create_dir(&out)?;
     let config = DatasetConfig {
         scenes: scenes.0,
@@ -57,7 +91,7 @@ pub fn run(c: Command) -> Result<()> {
     };
     let pb = progress(0, "panoramas");
     let phase: Mutex<Option<Phase>> = Mutex::new(None);
-    let report = generate_dataset(&out, &config, &|p, done, total| {
+    let report = generate_dataset_part(&out, &config, part, &|p, done, total| {
         if let Ok(mut current) = phase.lock()
             && *current != Some(p)
         {
@@ -68,5 +102,8 @@ pub fn run(c: Command) -> Result<()> {
     })?;
     pb.finish_and_clear();
     println!("{}: {report}", out.display());
-    crate::util::write_json(&out.join("generate-report.json"), &report)
+    match part {
+        DatasetPart::Whole => crate::util::write_json(&out.join("generate-report.json"), &report),
+        _ => Ok(()),
+    }
 }

@@ -8,6 +8,7 @@
 
 use crate::EvalError;
 use crate::homing::{EpisodeResult, HomingError, HomingRunConfig, judge_for, outbound, run_method};
+pub use crate::shard::{Shard, ShardError};
 use crate::stats::quantile_sorted;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -44,62 +45,6 @@ pub struct BenchConfig {
     /// The slice of the jobs this run makes.
     #[serde(default)]
     pub shard: Shard,
-}
-
-/// A deterministic slice of a benchmark's jobs: job `j` (scene `s`, episode `e`, `j = s ·
-/// episodes + e`) belongs to shard `j mod count`. Round robin spreads every scene over the shards,
-/// so that shards take about the same time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// This shard, `0 ≤ index < count`.
-    pub index: usize,
-    /// Number of shards.
-    pub count: usize,
-}
-
-impl Default for Shard {
-    fn default() -> Self {
-        Self { index: 0, count: 1 }
-    }
-}
-
-/// A shard that is not `I/N` with `0 ≤ I < N`.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{0:?}: expected I/N with 0 ≤ I < N, e.g. 0/4")]
-pub struct ShardError(pub String);
-
-impl std::str::FromStr for Shard {
-    type Err = ShardError;
-
-    /// Parses `I/N`.
-    fn from_str(s: &str) -> Result<Self, ShardError> {
-        let bad = || ShardError(s.to_string());
-        let (i, n) = s.split_once('/').ok_or_else(bad)?;
-        let index: usize = i.trim().parse().map_err(|_| bad())?;
-        let count: usize = n.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(Self { index, count })
-    }
-}
-
-impl Shard {
-    /// Whether job `job` is in this shard.
-    pub fn contains(&self, job: usize) -> bool {
-        job % self.count.max(1) == self.index
-    }
-
-    /// Whether this is the whole benchmark.
-    pub fn is_whole(&self) -> bool {
-        self.count <= 1
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
 }
 
 /// One episode's seed.
