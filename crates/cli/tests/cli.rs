@@ -219,6 +219,20 @@ fn dataset_train_and_learned_evaluations_run_and_bad_weights_are_refused() {
     let (code, out, _) = tlo2m(&[&["dataset", "localizability"], &common[..]].concat());
     assert_eq!(code, 0);
     assert!(out.contains("(0 shards made)"), "{out}");
+    // A sharded stage needs its shard, and the scores every panorama.
+    let parted = dir.join("parted");
+    let p = parted.to_str().unwrap();
+    let mut sharded = common.to_vec();
+    let last = sharded.len() - 1;
+    sharded[last] = p;
+    assert_usage_error(
+        &[&["dataset", "localizability"], &sharded[..], &["--stage", "scores"]].concat(),
+        &["--shard"],
+    );
+    assert_clean_failure(
+        &[&["dataset", "localizability"], &sharded[..], &["--shard", "1/2", "--stage", "scores"]].concat(),
+        &["panorama shard 0 of 3 is missing", p],
+    );
     for (kind, file) in [("localizability", "phi.safetensors"), ("similarity", "psi.safetensors")] {
         let model = dir.join(file);
         let args =
