@@ -15,6 +15,28 @@ pub fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))
 }
 
+/// Refuses an output path that is one of the command's inputs (after resolving links and `..`),
+/// so that `map show a.tlo2m --out a.tlo2m` does not replace the map with a picture.
+pub fn refuse_input_as_output(out: &Path, inputs: &[&Path]) -> Result<()> {
+    let resolve = |p: &Path| {
+        std::fs::canonicalize(p).ok().or_else(|| {
+            let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            Some(std::fs::canonicalize(parent).ok()?.join(p.file_name()?))
+        })
+    };
+    let Some(target) = resolve(out) else { return Ok(()) };
+    for input in inputs {
+        if resolve(input).is_some_and(|i| i == target) {
+            bail!(
+                "--out {}: is the command's input {}; refusing to overwrite it",
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Writes JSON atomically ([`tlo2m_eval::bench::write_json`]).
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     Ok(tlo2m_eval::bench::write_json(path, value)?)

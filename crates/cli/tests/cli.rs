@@ -88,6 +88,26 @@ fn bad_input_gives_one_line_and_exit_code_1() {
     let nan = dir.join("nan.obj");
     std::fs::write(&nan, "v 0 0 0\nv 1 0 0\nv nan 0 1\nf 1 2 3\n").unwrap();
     assert_clean_failure(&["scene", "info", nan.to_str().unwrap()], &["nan.obj", "not finite"]);
+    // A vertex 1e30 m away: the navigability grid's size is refused before any cell is counted.
+    let huge = dir.join("huge.obj");
+    std::fs::write(&huge, "v 0 0 0\nv 1 0 0\nv 0 0 1e30\nf 1 2 3\n").unwrap();
+    assert_clean_failure(&["scene", "info", huge.to_str().unwrap()], &["huge.obj", "too large"]);
+    // Flags whose values would panic, diverge or exhaust memory are refused by clap.
+    assert_usage_error(&["perf", "--renders", "1"], &["--renders", "1"]);
+    assert_usage_error(
+        &["map", "show", "m.tlo2m", "--out", "m.png", "--px-per-cell", "100000"],
+        &["--px-per-cell"],
+    );
+    assert_usage_error(&["train", "localizability", "--data", "d", "--lr", "nan"], &["--lr", "nan"]);
+    assert_usage_error(&["train", "similarity", "--data", "d", "--batch", "0"], &["--batch", "0"]);
+    // An output that is the command's input is refused, and the input stays as it was.
+    let map = dir.join("in.tlo2m");
+    std::fs::write(&map, b"not yet a map").unwrap();
+    let m = map.to_str().unwrap();
+    assert_clean_failure(&["map", "show", m, "--out", m], &["--out", "in.tlo2m", "input"]);
+    assert_eq!(std::fs::read(&map).unwrap(), b"not yet a map");
+    let e = dir.join("..").join(dir.file_name().unwrap()).join("in.tlo2m");
+    assert_clean_failure(&["map", "show", m, "--out", e.to_str().unwrap()], &["input"]);
     assert_clean_failure(
         &["render", "--scene", "house:test/0", "--pose", "-50,-50,0", "--out", o],
         &["not navigable", "outside"],

@@ -35,6 +35,18 @@ pub enum LearnError {
     /// An input does not fit the network or the training setup.
     #[error("invalid input: {0}")]
     Input(String),
+    /// Training diverged: a step's loss is not finite, so the weights no longer are.
+    #[error(
+        "training diverged at epoch {epoch}, step {step}: the loss is {loss} (a lower --lr, or another --seed); no model written"
+    )]
+    Diverged {
+        /// The epoch, from 1.
+        epoch: usize,
+        /// The step, from 1, over all epochs.
+        step: usize,
+        /// The loss of that step.
+        loss: f64,
+    },
     /// A dataset folder does not match what was asked of it.
     #[error("{path}: {reason}")]
     Dataset {

@@ -104,6 +104,21 @@ pub type PhiExample = (Vec<f32>, bool);
 
 fn check_examples(config: &TrainConfig, planes: &[&[f32]]) -> Result<[usize; 2]> {
     config.net.validate().map_err(|e| LearnError::Input(e.to_string()))?;
+    if !(config.lr.is_finite() && config.lr > 0.0) {
+        return Err(LearnError::Input(format!("learning rate {}: expected a finite number > 0", config.lr)));
+    }
+    if !(config.weight_decay.is_finite() && config.weight_decay >= 0.0) {
+        return Err(LearnError::Input(format!(
+            "weight decay {}: expected a finite number ≥ 0",
+            config.weight_decay
+        )));
+    }
+    if config.epochs == 0 || config.batch == 0 {
+        return Err(LearnError::Input(format!(
+            "{} epochs of batches of {}: expected at least 1 of each",
+            config.epochs, config.batch
+        )));
+    }
     let [h, w] = config.net.input_size();
     if planes.is_empty() {
         return Err(LearnError::Input("no training examples".into()));
@@ -200,7 +215,11 @@ pub fn train_phi(
             let y = Tensor::<1>::from_data(TensorData::new(labels, [b]), &device);
             let loss = bce_with_logits(net.forward(x), y);
             let grads = GradientsParams::from_grads(loss.backward(), &net);
-            loss_sum += scalar(loss);
+            let value = scalar(loss);
+            if !value.is_finite() {
+                return Err(LearnError::Diverged { epoch, step: steps + 1, loss: value });
+            }
+            loss_sum += value;
             batches += 1;
             net = optim.step(config.lr, net, grads);
             steps += 1;
@@ -376,7 +395,11 @@ pub fn train_psi(
             let p2 = p.narrow(0, b, b);
             let loss = (cosine(p1, z2).mean() + cosine(p2, z1).mean()).mul_scalar(-0.5);
             let grads = GradientsParams::from_grads(loss.backward(), &net);
-            loss_sum += scalar(loss);
+            let value = scalar(loss);
+            if !value.is_finite() {
+                return Err(LearnError::Diverged { epoch, step: steps + 1, loss: value });
+            }
+            loss_sum += value;
             batches += 1;
             net = optim.step(config.lr, net, grads);
             steps += 1;

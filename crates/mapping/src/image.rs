@@ -106,7 +106,11 @@ pub struct Overlay {
     pub legend: Vec<(String, [u8; 3])>,
 }
 
-/// Draws `map` with `px_per_cell × px_per_cell` pixels per cell (at least 1) and a legend to its
+/// The most pixels per cell a map image takes (a 256² map is then 8,192 pixels wide).
+pub const MAX_PX_PER_CELL: usize = 32;
+
+/// Draws `map` with `px_per_cell × px_per_cell` pixels per cell (1 to [`MAX_PX_PER_CELL`]:
+/// clamped) and a legend to its
 /// right listing occupied, free, unknown, the reference pose and every class that is the most
 /// likely class of some cell, each with its swatch and name.
 pub fn o2m_image(map: &O2m, px_per_cell: usize) -> MapImage {
@@ -116,7 +120,7 @@ pub fn o2m_image(map: &O2m, px_per_cell: usize) -> MapImage {
 /// [`o2m_image`] with an overlay (e.g. the nodes and edges of a TLO2M over the fused map of its
 /// path, the paper's Fig. 1 left).
 pub fn o2m_image_with(map: &O2m, px_per_cell: usize, overlay: &Overlay) -> MapImage {
-    let s = px_per_cell.max(1);
+    let s = px_per_cell.clamp(1, MAX_PX_PER_CELL);
     let g = *map.grid();
     let (mw, mh) = (g.width * s, g.height * s);
     let n = g.len();
@@ -162,7 +166,9 @@ pub fn o2m_image_with(map: &O2m, px_per_cell: usize, overlay: &Overlay) -> MapIm
     };
     let inside = |x: f64, y: f64| x >= 0.0 && y >= 0.0 && x < mw as f64 && y < mh as f64;
     for &(a, b, color) in &overlay.lines {
-        let (pa, pb) = (px(a), px(b));
+        // Clipped to the canvas first, so that a far (or wrong) point costs no more steps than
+        // the canvas has pixels.
+        let Some((pa, pb)) = clip_segment(px(a), px(b), mw as f64, mh as f64) else { continue };
         let steps = ((pb.0 - pa.0).abs().max((pb.1 - pa.1).abs()).ceil() as usize).max(1);
         for k in 0..=steps {
             let t = k as f64 / steps as f64;
@@ -194,6 +200,31 @@ pub fn o2m_image_with(map: &O2m, px_per_cell: usize, overlay: &Overlay) -> MapIm
         draw_text(name, x + swatch + pad, y + 1, ts, |px, py| img.set(px, py, INK));
     }
     img
+}
+
+/// The part of the segment `a`–`b` inside `[0, w] × [0, h]` (Liang–Barsky); `None` when none
+/// of it is, or a point is not finite.
+fn clip_segment(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> Option<((f64, f64), (f64, f64))> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [(-dx, a.0), (dx, w - a.0), (-dy, a.1), (dy, h - a.1)] {
+        if !(p.is_finite() && q.is_finite()) {
+            return None;
+        }
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    (t0 <= t1).then_some(((a.0 + t0 * dx, a.1 + t0 * dy), (a.0 + t1 * dx, a.1 + t1 * dy)))
 }
 
 /// A filled triangle pointing up (ahead, −Z) centred on (cx, cy), `radius` pixels tall each way.
@@ -242,6 +273,16 @@ mod tests {
         assert!(legend_has(ObjectClass::Chair.color()));
         assert!(!legend_has(ObjectClass::Vase.color()));
         assert!(legend_has(INK));
+    }
+
+    #[test]
+    fn segments_are_clipped_to_the_canvas() {
+        assert_eq!(clip_segment((1.0, 1.0), (3.0, 2.0), 10.0, 10.0), Some(((1.0, 1.0), (3.0, 2.0))));
+        assert_eq!(clip_segment((-10.0, 5.0), (20.0, 5.0), 10.0, 10.0), Some(((0.0, 5.0), (10.0, 5.0))));
+        assert_eq!(clip_segment((-5.0, -5.0), (-1.0, 20.0), 10.0, 10.0), None);
+        assert_eq!(clip_segment((0.0, 0.0), (f64::NAN, 1.0), 10.0, 10.0), None);
+        let ((x0, y0), (x1, y1)) = clip_segment((5.0, 5.0), (5.0e12, 5.0), 10.0, 10.0).unwrap();
+        assert_eq!((x0, y0, x1, y1), (5.0, 5.0, 10.0, 5.0));
     }
 
     #[test]

@@ -63,7 +63,7 @@ pub use features::{
     OCCUPANCY_FEATURE_WEIGHT, class_feature, occupancy_feature,
 };
 pub use fuse::Resampling;
-pub use image::{MapImage, MapPoint, Overlay, o2m_image, o2m_image_with};
+pub use image::{MAX_PX_PER_CELL, MapImage, MapPoint, Overlay, o2m_image, o2m_image_with};
 pub use o2m::{Channel, NUM_CHANNELS, O2m, probability_from_log_odds};
 pub use points::{
     LabelledPoint, PanoramaView, PinholeMount, PinholeView, PointCloud, points_from_panorama,

@@ -90,7 +90,7 @@ impl BatchScorer {
     /// of zero padding and `config.max_translation_m` as in [`crate::Matcher`]; the refinement
     /// settings are not used.
     pub fn new(grid: LocalGrid, config: &MatchConfig) -> Result<Self, MatchError> {
-        config.validate()?;
+        config.validate_for(&grid)?;
         if grid.is_empty() {
             return Err(MatchError::EmptyGrid { width: grid.width, height: grid.height });
         }

@@ -61,12 +61,15 @@ impl Default for MatchConfig {
     }
 }
 
+/// The most coarse rotations a matcher takes (a tenth of a degree apart).
+pub const MAX_ROTATIONS: usize = 3600;
+
 impl MatchConfig {
     /// Checks ranges.
     pub fn validate(&self) -> Result<(), MatchError> {
         let bad = |reason: String| Err(MatchError::InvalidConfig { reason });
-        if self.rotations == 0 {
-            return bad("rotations must be at least 1".into());
+        if self.rotations == 0 || self.rotations > MAX_ROTATIONS {
+            return bad(format!("rotations {}: expected 1 to {MAX_ROTATIONS}", self.rotations));
         }
         if self.refine_levels > 16 {
             return bad(format!("refine_levels {} is more than 16", self.refine_levels));
@@ -87,6 +90,23 @@ impl MatchConfig {
                 "confidence_exclusion_deg {} must be finite and ≥ 0",
                 self.confidence_exclusion_deg
             ));
+        }
+        Ok(())
+    }
+
+    /// [`MatchConfig::validate`], and the padding against the maps' grid: at most the grid's
+    /// larger side (correlation is exact for every shift from there on, so more padding only
+    /// grows the transforms).
+    pub fn validate_for(&self, grid: &tlo2m_core::LocalGrid) -> Result<(), MatchError> {
+        self.validate()?;
+        let side = grid.width.max(grid.height);
+        if self.pad_cells > side {
+            return Err(MatchError::InvalidConfig {
+                reason: format!(
+                    "pad_cells {}: expected at most the map's side, {side} cells",
+                    self.pad_cells
+                ),
+            });
         }
         Ok(())
     }

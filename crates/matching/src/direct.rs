@@ -20,7 +20,7 @@ pub fn correlate_direct(
     grid: LocalGrid,
     config: &MatchConfig,
 ) -> Result<ScoreVolume, MatchError> {
-    config.validate()?;
+    config.validate_for(&grid)?;
     if grid.is_empty() {
         return Err(MatchError::EmptyGrid { width: grid.width, height: grid.height });
     }

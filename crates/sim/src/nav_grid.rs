@@ -138,15 +138,12 @@ impl NavGrid {
     pub fn build(scene: &Scene, bvh: &Bvh, config: NavGridConfig) -> Result<Self> {
         let (lo, hi) = scene.bounds();
         let pad = 2.0 * config.cell_m;
-        let spec = GridSpec::covering(
-            lo.x as f64 - pad,
-            lo.z as f64 - pad,
-            hi.x as f64 + pad,
-            hi.z as f64 + pad,
-            config.cell_m,
-        );
         let invalid = |message: String| SimError::InvalidScene { scene: scene.name.clone(), message };
-        if spec.len() > 64_000_000 {
+        // The size in floating point first: a huge or non-finite extent must not reach the
+        // integer cell counts, whose casts saturate.
+        let cells_along = |extent: f32| ((extent as f64 + 2.0 * pad) / config.cell_m).ceil();
+        let cells = cells_along(hi.x - lo.x) * cells_along(hi.z - lo.z);
+        if !(cells.is_finite() && cells <= 64_000_000.0) {
             return Err(invalid(format!(
                 "floor extent {:.0} m × {:.0} m is too large for a {} m navigability grid (units not metres?)",
                 hi.x - lo.x,
@@ -154,6 +151,13 @@ impl NavGrid {
                 config.cell_m
             )));
         }
+        let spec = GridSpec::covering(
+            lo.x as f64 - pad,
+            lo.z as f64 - pad,
+            hi.x as f64 + pad,
+            hi.z as f64 + pad,
+            config.cell_m,
+        );
         let mut blocked = floorless_cells(bvh, &spec, &config);
         rasterise_obstacles(scene, &spec, &config, &mut blocked);
         let clearance_m = clearance(&spec, &blocked);

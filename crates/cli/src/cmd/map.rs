@@ -77,9 +77,9 @@ pub enum Command {
         /// Output PNG.
         #[arg(long)]
         out: PathBuf,
-        /// Pixels per map cell.
-        #[arg(long, default_value_t = 2)]
-        px_per_cell: usize,
+        /// Pixels per map cell, 1 to 32.
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=32))]
+        px_per_cell: u64,
     },
 }
 
@@ -123,8 +123,9 @@ pub fn run(c: Command) -> Result<()> {
     match c {
         Command::Build(a) => build(a),
         Command::Show { map, out, px_per_cell } => {
+            crate::util::refuse_input_as_output(&out, &[&map])?;
             let memory = Memory::read_file(&map)?;
-            let Some(img) = memory.image(px_per_cell)? else {
+            let Some(img) = memory.image(px_per_cell as usize)? else {
                 bail!(
                     "{}: the memory has no nodes (method {}): nothing to draw",
                     map.display(),
@@ -140,6 +141,12 @@ pub fn run(c: Command) -> Result<()> {
 
 fn build(a: BuildArgs) -> Result<()> {
     let method = a.method;
+    let inputs: Vec<&Path> =
+        [Some(a.seq.as_path()), a.tum.poses.as_deref(), a.tum.masks.as_deref(), a.segmenter.as_deref()]
+            .into_iter()
+            .flatten()
+            .collect();
+    crate::util::refuse_input_as_output(&a.out, &inputs)?;
     // The model first: a binary without the `onnx` feature, or a model without the layout,
     // stops before any frame is read.
     let segmenter = a.segmenter.as_deref().map(|m| Segmenter::open(m, SegmentConfig::default())).transpose();

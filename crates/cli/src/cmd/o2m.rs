@@ -40,14 +40,14 @@ pub struct Args {
     /// Object masks when rendering.
     #[arg(long, value_enum, default_value_t = DetectorArg::Default)]
     detector: DetectorArg,
-    /// Pixels per map cell.
-    #[arg(long, default_value_t = 4)]
-    px_per_cell: usize,
+    /// Pixels per map cell, 1 to 32.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=32))]
+    px_per_cell: u64,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    if !(1..=32).contains(&a.px_per_cell) {
-        bail!("--px-per-cell {}: expected 1 to 32", a.px_per_cell);
+    if let Some(seq) = &a.seq {
+        crate::util::refuse_input_as_output(&a.out, &[seq])?;
     }
     let config = O2mConfig::default();
     let map = match (&a.scene, &a.seq) {
@@ -66,7 +66,7 @@ pub fn run(a: Args) -> Result<()> {
         }
         (None, None) => bail!("give --scene or --seq"),
     };
-    let img = o2m_image(&map, a.px_per_cell);
+    let img = o2m_image(&map, a.px_per_cell as usize);
     write_png_rgb8(&a.out, img.width, img.height, &img.rgb)?;
     println!(
         "{}: {} × {} cells of {} m, {} known, {} occupied",

@@ -23,9 +23,10 @@ pub struct Args {
     /// Scene of the workload.
     #[arg(long, default_value = "house:test/0")]
     scene: String,
-    /// Panoramas rendered (at seeded navigable poses).
-    #[arg(long, default_value_t = 50)]
-    renders: usize,
+    /// Panoramas rendered (at seeded navigable poses), at least 2: the matches pair
+    /// consecutive ones.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(2..=100_000))]
+    renders: u64,
     /// φ's weights (its inference is timed when the file exists).
     #[arg(long, default_value = tlo2m_learn::DEFAULT_PHI_PATH)]
     phi: PathBuf,
@@ -35,7 +36,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let config = PerfConfig { scene: a.scene, renders: a.renders.max(1), phi: a.phi, psi: a.psi };
+    let config = PerfConfig { scene: a.scene, renders: a.renders as usize, phi: a.phi, psi: a.psi };
     let report = run_perf(&config)?;
     let text = serde_json::to_string_pretty(&report)?;
     println!("{text}");

@@ -41,13 +41,13 @@ pub enum Command {
 #[derive(clap::Args)]
 pub struct Common {
     /// Passes over the training set.
-    #[arg(long, default_value_t = 8)]
-    epochs: usize,
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    epochs: u64,
     /// Examples per step.
-    #[arg(long, default_value_t = 32)]
-    batch: usize,
-    /// AdamW learning rate (default: 2e-3 for φ, 1e-3 for ψ).
-    #[arg(long)]
+    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u64).range(1..=4096))]
+    batch: u64,
+    /// AdamW learning rate, > 0 (default: 2e-3 for φ, 1e-3 for ψ).
+    #[arg(long, value_parser = crate::args::positive::<f64>)]
     lr: Option<f64>,
     /// Seed of the initialisation, shuffles and augmentations.
     #[arg(long, default_value_t = 1)]
@@ -110,8 +110,8 @@ impl Common {
     /// The training settings: `base` (φ's or ψ's) with the flags.
     fn config(&self, base: TrainConfig) -> TrainConfig {
         TrainConfig {
-            epochs: self.epochs,
-            batch: self.batch,
+            epochs: self.epochs as usize,
+            batch: self.batch as usize,
             lr: self.lr.unwrap_or(base.lr),
             seed: self.seed,
             max_steps: self.max_steps,

@@ -27,8 +27,11 @@ pub struct Kernel {
     pub note: String,
 }
 
-/// Median and minimum of `xs` (not empty).
+/// Median and minimum of `xs`; NaN (null in the JSON) when it is empty.
 pub(super) fn median_min(mut xs: Vec<f64>) -> (f64, f64) {
+    if xs.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
     xs.sort_by(f64::total_cmp);
     let n = xs.len();
     let med = if n % 2 == 1 { xs[n / 2] } else { 0.5 * (xs[n / 2 - 1] + xs[n / 2]) };

@@ -151,8 +151,14 @@ fn differing_pixels(a: &Frame, b: &Frame) -> usize {
 /// panorama, one full map match (prepared and from scratch) over the floor of its FFTs, φ and ψ
 /// per panorama and one eq. 1 pair score, and the homing agent's compute per step.
 pub fn run_perf(a: &PerfConfig) -> Result<PerfReport, EvalError> {
+    if a.renders < 2 {
+        return Err(EvalError::Invalid(format!(
+            "{} renders: expected at least 2 (the matches pair consecutive panoramas)",
+            a.renders
+        )));
+    }
     let scene = load_scene(&a.scene).or_fail()?;
-    let renders = a.renders.max(1);
+    let renders = a.renders;
     let mut builds = Vec::new();
     let mut bvh = None;
     for _ in 0..5 {

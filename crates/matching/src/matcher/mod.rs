@@ -115,7 +115,7 @@ pub struct Matcher {
 impl Matcher {
     /// A matcher for maps on `grid`, planning its FFTs.
     pub fn new(grid: LocalGrid, config: MatchConfig) -> Result<Self, MatchError> {
-        config.validate()?;
+        config.validate_for(&grid)?;
         if grid.is_empty() {
             return Err(MatchError::EmptyGrid { width: grid.width, height: grid.height });
         }
