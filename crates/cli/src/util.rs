@@ -37,8 +37,18 @@ pub fn refuse_input_as_output(out: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
-/// Writes JSON atomically ([`tlo2m_eval::bench::write_json`]).
+/// Creates the folder an output file goes into when it is missing: every command does, for every
+/// file it writes (`--out`, `--json`).
+pub fn create_parent(path: &Path) -> Result<()> {
+    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(dir) if !dir.is_dir() => create_dir(dir),
+        _ => Ok(()),
+    }
+}
+
+/// Writes JSON atomically ([`tlo2m_eval::bench::write_json`]), creating its folder.
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    create_parent(path)?;
     Ok(tlo2m_eval::bench::write_json(path, value)?)
 }
 

@@ -195,7 +195,8 @@ fn map_build_and_show_from_a_recorded_walk_and_bad_map_files_are_refused() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("nodes for"), "{out}");
-    let png = dir.join("walk.png");
+    // Into a folder that is not there yet: made, as every command makes its output's folder.
+    let png = dir.join("new").join("folder").join("walk.png");
     let (code, out, err) = tlo2m(&["map", "show", map.to_str().unwrap(), "--out", png.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("nodes") && png.is_file(), "{out}");

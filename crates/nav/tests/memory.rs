@@ -181,6 +181,24 @@ fn map_file_round_trips_bit_exactly_and_damage_is_refused() {
     let future = envelope::encode(MAP_FORMAT_VERSION + 1, &"x").unwrap();
     refused(&future, "future.tlo2m", "version");
     refused(b"hello", "notamap.tlo2m", "not a tlo2m map file");
+    // Damage under a valid checksum (a node's deflated map scrambled, the CRC made to fit): one
+    // short line naming the file, not a dump of the bytes inflated so far.
+    let mut damaged = bytes.clone();
+    let at = 24 + (damaged.len() - 24) * 2 / 3;
+    for b in &mut damaged[at..at + 64] {
+        *b ^= 0x5A;
+    }
+    let crc = crc32fast::hash(&damaged[24..]);
+    damaged[20..24].copy_from_slice(&crc.to_le_bytes());
+    let p = temp("damaged.tlo2m");
+    std::fs::write(&p, &damaged).unwrap();
+    let text = Memory::read_file(&p).unwrap_err().to_string();
+    assert!(
+        text.len() < 400 && text.contains("damaged.tlo2m"),
+        "{} bytes: {}",
+        text.len(),
+        &text[..text.len().min(400)]
+    );
     let missing = Memory::read_file(Path::new("/nonexistent/x.tlo2m")).unwrap_err().to_string();
     assert!(missing.contains("/nonexistent/x.tlo2m"), "{missing}");
 }

@@ -132,6 +132,7 @@ pub fn run(c: Command) -> Result<()> {
                     memory.method
                 );
             };
+            crate::util::create_parent(&out)?;
             write_png_rgb8(&out, img.width, img.height, &img.rgb)?;
             println!("{}: {} nodes, {} edges", out.display(), memory.nodes.len(), memory.edges.len());
             Ok(())
@@ -178,6 +179,7 @@ fn build(a: BuildArgs) -> Result<()> {
 
 /// Writes the map file and prints its summary line (`unit`: what the sparsity divides by).
 fn write_and_report(memory: &Memory, out: &Path, unit: &str) -> Result<()> {
+    crate::util::create_parent(out)?;
     memory.write_file(out)?;
     let bytes = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
     println!("{}: {}, {bytes} bytes", out.display(), memory.summary(unit));

@@ -67,6 +67,7 @@ pub fn run(a: Args) -> Result<()> {
         (None, None) => bail!("give --scene or --seq"),
     };
     let img = o2m_image(&map, a.px_per_cell as usize);
+    crate::util::create_parent(&a.out)?;
     write_png_rgb8(&a.out, img.width, img.height, &img.rgb)?;
     println!(
         "{}: {} × {} cells of {} m, {} known, {} occupied",

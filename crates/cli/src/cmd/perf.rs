@@ -41,6 +41,7 @@ pub fn run(a: Args) -> Result<()> {
     let text = serde_json::to_string_pretty(&report)?;
     println!("{text}");
     if let Some(path) = a.json.as_ref().filter(|p| p.as_os_str() != "-") {
+        crate::util::create_parent(path)?;
         tlo2m_sequence::write_atomically(path, text.as_bytes())?;
     }
     Ok(())

@@ -64,6 +64,7 @@ pub fn run(c: Command) -> Result<()> {
                 let ep = generate_episode(&world.nav, &world.scene.name, &EpisodeConfig::default(), seed)?;
                 img.draw_path(&ep.poses, [20, 60, 230]);
             }
+            crate::util::create_parent(&out)?;
             write_png_rgb8(&out, img.spec.width, img.spec.height, &img.rgb)?;
             println!("{}", out.display());
         }

@@ -79,9 +79,7 @@ fn epoch_printer(epochs: usize) -> impl FnMut(&EpochLog) {
 }
 
 fn write_model(out: &Path, bytes: &[u8], seconds: f64) -> Result<()> {
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        crate::util::create_dir(dir)?;
-    }
+    crate::util::create_parent(out)?;
     tlo2m_sequence::write_atomically(out, bytes)
         .with_context(|| format!("cannot write {}", out.display()))?;
     println!("wrote {} after {seconds:.0} s of training", out.display());

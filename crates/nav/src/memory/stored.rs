@@ -95,10 +95,17 @@ impl StoredMemory {
             let codes = miniz_oxide::inflate::decompress_to_vec_with_limit(&n.map.deflated, n.map.cells)
                 .map_err(|e| MapFormatError::Node {
                     node: i,
-                    message: format!("its map does not inflate ({e:?})"),
+                    // The status only: the error also holds the bytes inflated so far.
+                    message: format!("its map does not inflate ({:?})", e.status),
                 })?;
             let map = QuantizedO2m::from_codes(n.map.config, codes)
                 .map_err(|e| MapFormatError::Node { node: i, message: e.to_string() })?;
+            if !n.pose.is_finite() {
+                return Err(MapFormatError::Node {
+                    node: i,
+                    message: format!("its pose {:?} is not finite", n.pose),
+                });
+            }
             nodes.push(Node { pose: n.pose, frame: n.frame, observations: n.observations, map });
         }
         let n = nodes.len();
@@ -107,6 +114,19 @@ impl StoredMemory {
                 "edge {}→{} names a node beyond the {n} stored",
                 e.from, e.to
             )));
+        }
+        if !self.end_pose.is_finite() {
+            return Err(MapFormatError::Inconsistent(format!(
+                "the end pose {:?} is not finite",
+                self.end_pose
+            )));
+        }
+        if let Some(e) = self
+            .edges
+            .iter()
+            .find(|e| !(e.from_to.is_finite() && e.sigma_m.is_finite() && e.yaw_sigma_rad.is_finite()))
+        {
+            return Err(MapFormatError::Inconsistent(format!("edge {}→{} is not finite", e.from, e.to)));
         }
         if self.actions.len() != self.bumped.len() {
             return Err(MapFormatError::Inconsistent(format!(

@@ -152,6 +152,12 @@ fn bad_folders_name_the_file_and_line() {
     let bad = Pinhole { fx: 0.0, ..camera().pinhole };
     let e = open_err(&dir, &TumOptions { intrinsics: TumIntrinsics::Explicit(bad), ..Default::default() });
     assert!(e.contains("intrinsics"), "{e}");
+    // Values that cannot be: a principal point 1e9 px away, a camera under the floor.
+    let far = Pinhole { cx: 1e9, ..camera().pinhole };
+    let e = open_err(&dir, &TumOptions { intrinsics: TumIntrinsics::Explicit(far), ..Default::default() });
+    assert!(e.contains("principal point"), "{e}");
+    let e = open_err(&dir, &TumOptions { camera_height_m: Some(-0.5), ..Default::default() });
+    assert!(e.contains("camera height -0.5"), "{e}");
     let e = open_err(&dir, &TumOptions { masks: Some(dir.join("nomasks")), ..Default::default() });
     assert!(e.contains("no such masks folder"), "{e}");
     // A corrupt camera.json.

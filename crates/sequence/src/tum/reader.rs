@@ -140,8 +140,13 @@ impl TumSequence {
         let height_m =
             options.camera_height_m.or(from_file.map(|c| c.height_m)).unwrap_or(DEFAULT_CAMERA_HEIGHT_M);
         let pitch_rad = options.pitch_rad.or(from_file.map(|c| c.pitch_rad)).unwrap_or(0.0);
-        if !(height_m.is_finite() && pitch_rad.is_finite()) {
-            return Err(bad_option("the camera height and pitch must be finite".into()));
+        if !(height_m.is_finite() && height_m > 0.0 && height_m <= 10.0) {
+            return Err(bad_option(format!(
+                "camera height {height_m} m: expected a height above the floor, up to 10 m"
+            )));
+        }
+        if !(pitch_rad.is_finite() && pitch_rad.abs() < std::f32::consts::FRAC_PI_2) {
+            return Err(bad_option(format!("camera pitch {pitch_rad} rad: expected a pitch within ±90°")));
         }
         let camera =
             PinholeCameraInfo { pinhole, height_m, pitch_rad, depth_units_per_m: depth_factor as f32 };
@@ -297,18 +302,28 @@ fn dataset_preset(dir: &Path) -> Option<TumPreset> {
         .and_then(|n| TumPreset::from_dataset_name(&n))
 }
 
+/// The largest image side a TUM folder's intrinsics may state, pixels.
+const MAX_IMAGE_SIDE: usize = 16384;
+
 fn check_intrinsics(dir: &Path, p: &Pinhole) -> Result<()> {
-    let ok = p.width > 0
-        && p.height > 0
+    let (w, h) = (p.width as f32, p.height as f32);
+    let ok = (1..=MAX_IMAGE_SIDE).contains(&p.width)
+        && (1..=MAX_IMAGE_SIDE).contains(&p.height)
         && [p.fx, p.fy, p.cx, p.cy].iter().all(|v| v.is_finite())
         && p.fx > 0.0
-        && p.fy > 0.0;
+        && p.fy > 0.0
+        // The principal point near the image: within one image size of it on either side.
+        && (-w..=2.0 * w).contains(&p.cx)
+        && (-h..=2.0 * h).contains(&p.cy);
     if ok {
         Ok(())
     } else {
         Err(SequenceError::Format {
             path: dir.to_path_buf(),
-            message: format!("intrinsics {p:?}: expected a positive size and focal lengths, finite values"),
+            message: format!(
+                "intrinsics {p:?}: expected a size of 1 to {MAX_IMAGE_SIDE} pixels a side, positive focal \
+                 lengths and a principal point within one image size of the image, all finite"
+            ),
         })
     }
 }
