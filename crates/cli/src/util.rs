@@ -52,6 +52,16 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     Ok(tlo2m_eval::bench::write_json(path, value)?)
 }
 
+/// Loads a scene by name or path ([`tlo2m_sim::World::load`]) and says on stderr what its
+/// importer skipped (a furniture model that is missing, …), one warning a line.
+pub fn load_world(name: &str) -> Result<tlo2m_sim::World> {
+    let world = tlo2m_sim::World::load(name)?;
+    for w in &world.scene.warnings {
+        eprintln!("warning: {name}: {w}");
+    }
+    Ok(world)
+}
+
 /// The pose of `--pose X,Z,YAW_DEG` or, with `--random SEED`, a seeded random navigable pose of
 /// `world`; checked to be navigable.
 pub fn scene_pose(world: &tlo2m_sim::World, pose: Option<Se2>, random: Option<u64>) -> Result<Se2> {

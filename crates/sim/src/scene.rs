@@ -188,6 +188,9 @@ pub struct Scene {
     /// Floors outside the home (terraces, balconies), as (x, z) polygons, metres: the agent may
     /// walk there, but no episode starts or ends there (see [`crate::NavGrid::episode_cells`]).
     pub outdoor: Vec<Vec<[f32; 2]>>,
+    /// What the importer skipped or could not read (a furniture model that is missing, a door
+    /// that cuts no wall), one line each; empty for the built-in houses.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {
@@ -440,6 +443,7 @@ impl SceneBuilder {
             materials: self.materials,
             rooms: self.rooms,
             outdoor: self.outdoor,
+            warnings: Vec::new(),
         })
     }
 }

@@ -50,6 +50,8 @@ pub struct SceneInfo {
     pub outdoor_navigable_m2: f64,
     /// Cell of the navigability grid, metres.
     pub nav_cell_m: f64,
+    /// What the importer skipped or could not read ([`Scene::warnings`]).
+    pub warnings: Vec<String>,
 }
 
 impl World {
@@ -105,6 +107,7 @@ impl World {
             },
             outdoor_navigable_m2: (self.nav.outdoor_area_m2() * 1e4).round() / 1e4,
             nav_cell_m: self.nav.spec().cell_m,
+            warnings: s.warnings.clone(),
         }
     }
 }

@@ -7,7 +7,6 @@ use std::path::PathBuf;
 use tlo2m_eval::homing::{episode_plan, judge_for, outbound, run_method};
 use tlo2m_nav::Method;
 use tlo2m_sequence::write_png_rgb8;
-use tlo2m_sim::World;
 
 /// Walk out and home in one scene: the noisy expert walks the outbound episode of a seed, the
 /// method builds its memory from what the agent saw, then the agent homes from where the walk
@@ -40,7 +39,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let method = a.method;
     let config = a.episode.run_config(&a.memory);
-    let world = World::load(&a.scene)?;
+    let world = crate::util::load_world(&a.scene)?;
     let out = outbound(&world, &config, a.seed)?;
     let mut judge = judge_for(method, &config)?;
     let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);

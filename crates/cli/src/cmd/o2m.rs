@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 use tlo2m_mapping::{O2m, O2mConfig, PanoramaView, o2m_image};
 use tlo2m_sequence::write_png_rgb8;
-use tlo2m_sim::{Observer, RenderConfig, World};
+use tlo2m_sim::{Observer, RenderConfig};
 
 /// Build the O2M of one panorama and draw it: occupancy grey, free white, unknown pale, cells
 /// coloured by their most likely class, the agent at the centre, a legend of the classes present.
@@ -52,7 +52,7 @@ pub fn run(a: Args) -> Result<()> {
     let config = O2mConfig::default();
     let map = match (&a.scene, &a.seq) {
         (Some(scene), _) => {
-            let world = World::load(scene)?;
+            let world = crate::util::load_world(scene)?;
             let pose = scene_pose(&world, a.pose, a.random)?;
             let observer = Observer::new(&world, RenderConfig::default(), a.detector.into());
             let (obs, _) = observer.observe(&pose, 0);

@@ -4,7 +4,7 @@ use crate::args::EpisodeArgs;
 use crate::util::progress;
 use anyhow::Result;
 use std::path::PathBuf;
-use tlo2m_sim::{RecordConfig, World, record_episode};
+use tlo2m_sim::{RecordConfig, record_episode};
 
 /// Record the outbound episode of a seed: the noisy expert walks 30–80 actions and the panorama
 /// after each is written as a sequence (rgb/, depth/, semantic/, actions.txt, sequence.json), with
@@ -29,7 +29,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let config =
         RecordConfig { episode: a.episode.episode(), detector: a.episode.detector(), ..Default::default() };
-    let world = World::load(&a.scene)?;
+    let world = crate::util::load_world(&a.scene)?;
     let pb = progress(0, "recording");
     let ep = record_episode(&world, &config, a.seed, &a.out, |done, total| {
         pb.set_length(total as u64);

@@ -5,7 +5,7 @@ use crate::util::{create_dir, scene_pose, write_json};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use tlo2m_core::{Equirect, ObjectClass, Se2};
-use tlo2m_sim::{Observer, RenderConfig, World};
+use tlo2m_sim::{Observer, RenderConfig};
 
 /// Render one panorama: rgb.png, depth.png (16-bit, mm), semantic.png (class ids),
 /// semantic_color.png, depth_preview.png (8-bit, near is bright) and meta.json.
@@ -54,7 +54,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     render.validate().context("--width, --height, --vfov-deg or --depth-noise")?;
     let detector: tlo2m_sim::Detector = a.detector.into();
-    let world = World::load(&a.scene)?;
+    let world = crate::util::load_world(&a.scene)?;
     let pose = scene_pose(&world, a.pose, a.random)?;
     let observer = Observer::new(&world, render, detector.clone());
     let (obs, frame) = observer.observe(&pose, a.seed);

@@ -3,7 +3,7 @@
 use anyhow::{Result, bail};
 use std::path::PathBuf;
 use tlo2m_sequence::write_png_rgb8;
-use tlo2m_sim::{EpisodeConfig, TopDown, World, generate_episode};
+use tlo2m_sim::{EpisodeConfig, TopDown, generate_episode};
 
 /// Scene inspection.
 #[derive(clap::Subcommand)]
@@ -40,14 +40,14 @@ pub enum Command {
 pub fn run(c: Command) -> Result<()> {
     match c {
         Command::Info { scene } => {
-            let world = World::load(&scene)?;
+            let world = crate::util::load_world(&scene)?;
             println!("{}", serde_json::to_string_pretty(&world.info())?);
         }
         Command::Topdown { scene, out, m_per_px, episode, nav } => {
             if !(0.002..=1.0).contains(&m_per_px) {
                 bail!("--m-per-px {m_per_px}: expected a value in [0.002, 1]");
             }
-            let world = World::load(&scene)?;
+            let world = crate::util::load_world(&scene)?;
             let mut img = TopDown::render(&world, m_per_px);
             if nav {
                 img.draw_nav(&world.nav);

@@ -236,6 +236,8 @@ fn missing_model_skips_the_piece_with_a_warning() {
     assert!(
         import.warnings[0].contains("models/cube.obj not found") && import.warnings[0].contains("Armchair")
     );
+    // The scene carries them, so that `scene info` and the commands that load it say so.
+    assert_eq!(import.scene.warnings, import.warnings);
     let broken = write_home(
         "badmodel",
         &[

@@ -209,8 +209,10 @@ pub(super) fn import_xml(
     }
 
     let Importer { builder, warnings, pieces, doorways, .. } = imp;
+    let mut scene = builder.build()?;
+    scene.warnings = warnings.clone();
     Ok(Sh3dImport {
-        scene: builder.build()?,
+        scene,
         level: chosen.map(|l| l.name.clone()),
         levels: level_names,
         walls: wall_blocks,
