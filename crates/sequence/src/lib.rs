@@ -41,6 +41,7 @@ mod observation;
 mod pinhole;
 mod preview;
 mod sequence;
+mod staged;
 mod tum;
 mod tum_export;
 
@@ -56,7 +57,9 @@ pub use observation::{Observation, depth_m_from_mm, depth_mm_from_m};
 pub use pinhole::{PinholeCameraInfo, PinholeObservation, pinhole_from_panorama};
 pub use sequence::{
     CameraInfo, FORMAT_NAME, FORMAT_VERSION, SequenceInfo, SequenceReader, SequenceWriter, StepRecord,
+    is_frame_file,
 };
+pub use staged::replace_folder_when_done;
 pub use tum::{
     Axis, CAMERA_FILE, CAMERA_FILE_FORMAT, CameraAxes, DEFAULT_CAMERA_HEIGHT_M, PoseConvention,
     TUM_DEPTH_FACTOR, TUM_MAX_DIFFERENCE_S, TumCameraFile, TumEntry, TumFrame, TumIntrinsics, TumOptions,

@@ -73,6 +73,16 @@ pub struct SequenceWriter {
     steps: Vec<StepRecord>,
 }
 
+/// Whether `path` names a frame image of a sequence (`NNNNNN.png`, six digits), which a new
+/// recording in the same folder replaces; other files there are the user's.
+pub fn is_frame_file(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "png")
+        && path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .is_some_and(|s| s.len() == 6 && s.bytes().all(|b| b.is_ascii_digit()))
+}
+
 impl SequenceWriter {
     /// Creates `dir` (and its sub-folders) for a new sequence.
     pub fn create(dir: &Path, camera: CameraInfo) -> Result<Self> {
@@ -83,12 +93,7 @@ impl SequenceWriter {
             // files named like frames, nothing else of the user's).
             for entry in std::fs::read_dir(&p).map_err(io_err(&p))? {
                 let path = entry.map_err(io_err(&p))?.path();
-                let is_frame = path.extension().is_some_and(|e| e == "png")
-                    && path
-                        .file_stem()
-                        .and_then(|s| s.to_str())
-                        .is_some_and(|s| s.len() == 6 && s.bytes().all(|b| b.is_ascii_digit()));
-                if is_frame {
+                if is_frame_file(&path) {
                     std::fs::remove_file(&path).map_err(io_err(&path))?;
                 }
             }

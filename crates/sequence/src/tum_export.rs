@@ -272,6 +272,22 @@ pub fn export_tum_reporting(
         pitch_rad: 0.0,
         depth_units_per_m: options.depth_factor as f32,
     };
+    // Written beside an old export and swapped in when complete: a failure leaves it whole.
+    let keep = |rel: &Path| !rel.file_name().and_then(|n| n.to_str()).is_some_and(is_frame_name);
+    crate::staged::replace_folder_when_done(out, keep, |staging| {
+        export_into(seq, staging, options, camera, progress)
+    })
+}
+
+fn export_into(
+    seq: &SequenceReader,
+    out: &Path,
+    options: &TumExportOptions,
+    camera: PinholeCameraInfo,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<TumExport> {
+    let info = seq.info();
+    let interval = info.frame_interval_s;
     let mut writer = TumWriter::create(out, camera, true)?;
     let yaws = options.views.yaws();
     let poses = seq.dead_reckoned_poses();

@@ -35,6 +35,9 @@ pub enum SimError {
         "unknown scene {0:?}: expected house:train/0..19, house:test/0..11, house:seed/N, sh3d:NAME[@LEVEL], or a path to an .obj, .gltf, .glb, .sh3d or Home.xml file"
     )]
     UnknownScene(String),
+    /// A recording could not be written (the sequence crate's error, naming the file).
+    #[error(transparent)]
+    Sequence(#[from] tlo2m_sequence::SequenceError),
     /// A setting out of its range.
     #[error("{name} = {value}: {message}")]
     Setting {

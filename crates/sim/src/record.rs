@@ -100,6 +100,24 @@ pub fn record_episode(
 ) -> Result<Episode> {
     let episode = generate_episode(&world.nav, &world.scene.name, &config.episode, seed)?;
     let observer = Observer::new(world, config.render, config.detector.clone());
+    // Written beside an old recording and swapped in when complete: a failure leaves it whole.
+    let keep = |rel: &Path| !tlo2m_sequence::is_frame_file(rel);
+    tlo2m_sequence::replace_folder_when_done(out_dir, keep, |staging| {
+        write_recording(world, config, seed, &episode, &observer, staging, &mut progress)
+    })?;
+    Ok(episode)
+}
+
+/// The frames of `episode` and its ground truth, into `out_dir`.
+fn write_recording(
+    world: &World,
+    config: &RecordConfig,
+    seed: u64,
+    episode: &Episode,
+    observer: &Observer,
+    out_dir: &Path,
+    progress: &mut impl FnMut(usize, usize),
+) -> Result<()> {
     let seq_err = |e: tlo2m_sequence::SequenceError| SimError::Parse {
         path: out_dir.to_path_buf(),
         message: e.to_string(),
@@ -118,7 +136,7 @@ pub fn record_episode(
         config.render.camera_height_m as f64,
     )?;
     let ep_path = out_dir.join("episode.json");
-    let json = serde_json::to_vec_pretty(&episode)
+    let json = serde_json::to_vec_pretty(episode)
         .map_err(|e| SimError::Parse { path: ep_path.clone(), message: e.to_string() })?;
     tlo2m_sequence::write_atomically(&ep_path, &json).map_err(seq_err)?;
     let source = serde_json::json!({
@@ -130,5 +148,5 @@ pub fn record_episode(
         "ground_truth": "groundtruth.txt and episode.json (evaluation only)",
     });
     writer.finish(FRAME_INTERVAL_S, source).map_err(seq_err)?;
-    Ok(episode)
+    Ok(())
 }
