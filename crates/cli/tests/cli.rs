@@ -100,6 +100,13 @@ fn bad_input_gives_one_line_and_exit_code_1() {
     );
     assert_usage_error(&["train", "localizability", "--data", "d", "--lr", "nan"], &["--lr", "nan"]);
     assert_usage_error(&["train", "similarity", "--data", "d", "--batch", "0"], &["--batch", "0"]);
+    // A device where a file should be is refused, not read without end.
+    if std::path::Path::new("/dev/zero").exists() {
+        assert_clean_failure(
+            &["map", "show", "/dev/zero", "--out", "x.png"],
+            &["/dev/zero", "not a regular file"],
+        );
+    }
     // An output that is the command's input is refused, and the input stays as it was.
     let map = dir.join("in.tlo2m");
     std::fs::write(&map, b"not yet a map").unwrap();

@@ -82,7 +82,7 @@ impl Manifest {
     /// Reads `dir/dataset.json`.
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join("dataset.json");
-        let bytes = std::fs::read(&path).map_err(LearnError::io(&path))?;
+        let bytes = tlo2m_sequence::read_input(&path).map_err(LearnError::io(&path))?;
         let m: Manifest =
             serde_json::from_slice(&bytes).map_err(|e| LearnError::format(&path, e.to_string()))?;
         if m.format != MANIFEST_FORMAT {
@@ -279,7 +279,7 @@ impl PanoramaShard {
 
     /// Reads a shard.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(LearnError::io(path))?;
+        let bytes = tlo2m_sequence::read_input(path).map_err(LearnError::io(path))?;
         Self::from_bytes(path, &bytes)
     }
 }
@@ -320,7 +320,7 @@ impl ScoreShard {
 
     /// Reads a shard.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(LearnError::io(path))?;
+        let bytes = tlo2m_sequence::read_input(path).map_err(LearnError::io(path))?;
         Self::from_bytes(path, &bytes)
     }
 }
@@ -369,7 +369,7 @@ pub fn read_samples<T>(
 /// Reads `labels.json`.
 pub fn read_label_summary(dir: &Path) -> Result<LabelSummary> {
     let path = dir.join("labels.json");
-    let bytes = std::fs::read(&path).map_err(LearnError::io(&path))?;
+    let bytes = tlo2m_sequence::read_input(&path).map_err(LearnError::io(&path))?;
     serde_json::from_slice(&bytes).map_err(|e| LearnError::format(&path, e.to_string()))
 }
 

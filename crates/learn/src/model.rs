@@ -173,7 +173,7 @@ fn load_weights<M: ModuleSnapshot>(
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(LearnError::io(path))
+    tlo2m_sequence::read_input(path).map_err(LearnError::io(path))
 }
 
 /// A batch of observations as one input tensor.

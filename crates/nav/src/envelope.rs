@@ -72,7 +72,8 @@ pub fn write_file<T: Serialize>(path: &Path, version: u32, body: &T) -> Result<(
 
 /// Reads a map file written by [`write_file`].
 pub fn read_file<T: DeserializeOwned>(path: &Path, max_version: u32) -> Result<(u32, T)> {
-    let bytes = std::fs::read(path).map_err(|source| NavError::Io { path: path.to_path_buf(), source })?;
+    let bytes = tlo2m_sequence::read_input(path)
+        .map_err(|source| NavError::Io { path: path.to_path_buf(), source })?;
     decode(&bytes, max_version).map_err(|source| NavError::MapFile { path: path.to_path_buf(), source })
 }
 

@@ -73,7 +73,7 @@ impl LearnedJudge {
         phi_threshold: f32,
     ) -> Result<Self> {
         let read = |p: &std::path::Path| {
-            std::fs::read(p)
+            tlo2m_sequence::read_input(p)
                 .map(|b| (p.display().to_string(), b))
                 .map_err(|source| NavError::Io { path: p.to_path_buf(), source })
         };

@@ -9,6 +9,44 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SequenceError + '_ {
     move |source| SequenceError::Io { path: path.to_path_buf(), source }
 }
 
+/// The largest file any command reads as an input (scene, map, model, dataset shard, list), bytes:
+/// 2 GiB.
+pub const MAX_INPUT_BYTES: u64 = 2 << 30;
+
+/// Reads an input file whole, refusing what is not a regular file (a folder, a device such as
+/// `/dev/zero`, a pipe) and what is larger than [`MAX_INPUT_BYTES`], so that a wrong path cannot
+/// make a command read without end. The errors are I/O errors, to be named with the path as any
+/// other.
+pub fn read_input(path: impl AsRef<Path>) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind, Read};
+    let file = std::fs::File::open(path.as_ref())?;
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        return Err(Error::new(ErrorKind::InvalidInput, "not a regular file (a folder, a device or a pipe)"));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(Error::new(
+            ErrorKind::InvalidData,
+            format!("{} bytes, more than the {MAX_INPUT_BYTES} an input may have", meta.len()),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(Error::new(
+            ErrorKind::InvalidData,
+            "grew past the size an input may have while being read",
+        ));
+    }
+    Ok(bytes)
+}
+
+/// [`read_input`] as UTF-8 text.
+pub fn read_input_to_string(path: impl AsRef<Path>) -> std::io::Result<String> {
+    String::from_utf8(read_input(path)?)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {e}")))
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced, then
 /// renamed over the target, so a reader never sees half a file and a failed write leaves the
 /// old file as it was. Errors name `path` (the file the caller asked for, not the temporary one),
@@ -68,7 +106,7 @@ pub fn write_png_u16(path: &Path, w: usize, h: usize, v: &[u16]) -> Result<()> {
 }
 
 fn open(path: &Path) -> Result<image::DynamicImage> {
-    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    let bytes = crate::read_input(path).map_err(io_err(path))?;
     image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| SequenceError::Image {
         path: path.to_path_buf(),
         message: format!("not a readable PNG: {e}"),
@@ -120,6 +158,22 @@ pub fn read_png_u16(path: &Path) -> Result<(usize, usize, Vec<u16>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inputs_are_regular_files() {
+        let dir = std::env::temp_dir().join(format!("tlo2m-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("a.txt"), b"text").unwrap();
+        assert_eq!(read_input_to_string(dir.join("a.txt")).unwrap(), "text");
+        assert!(read_input(&dir).unwrap_err().to_string().contains("not a regular file"));
+        if Path::new("/dev/zero").exists() {
+            assert!(
+                read_input(Path::new("/dev/zero")).unwrap_err().to_string().contains("not a regular file")
+            );
+        }
+        assert!(read_input(dir.join("missing")).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn atomic_writes_name_the_target_and_leave_nothing_behind() {

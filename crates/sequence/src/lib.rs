@@ -50,8 +50,8 @@ pub use depth_check::{DepthScaleCheck, MAX_MEDIAN_DEPTH_M, MIN_MEDIAN_DEPTH_M};
 
 pub use error::SequenceError;
 pub use io::{
-    read_png_gray8, read_png_rgb8, read_png_u16, write_atomically, write_png_gray8, write_png_rgb8,
-    write_png_u16,
+    MAX_INPUT_BYTES, read_input, read_input_to_string, read_png_gray8, read_png_rgb8, read_png_u16,
+    write_atomically, write_png_gray8, write_png_rgb8, write_png_u16,
 };
 pub use observation::{Observation, depth_m_from_mm, depth_mm_from_m};
 pub use pinhole::{PinholeCameraInfo, PinholeObservation, pinhole_from_panorama};

@@ -179,7 +179,7 @@ impl SequenceReader {
                 message: "no such sequence folder".into(),
             });
         }
-        let bytes = std::fs::read(&path).map_err(|source| match source.kind() {
+        let bytes = crate::read_input(&path).map_err(|source| match source.kind() {
             std::io::ErrorKind::NotFound => SequenceError::Format {
                 path: path.clone(),
                 message: "missing: not a tlo2m sequence, or an incomplete recording".into(),
@@ -204,7 +204,7 @@ impl SequenceReader {
             });
         }
         let apath = dir.join("actions.txt");
-        let text = std::fs::read_to_string(&apath).map_err(io_err(&apath))?;
+        let text = crate::read_input_to_string(&apath).map_err(io_err(&apath))?;
         let steps = parse_actions(&apath, &text)?;
         if steps.len() != info.frames {
             return Err(SequenceError::Format {

@@ -57,8 +57,8 @@ pub fn write_groundtruth(
 
 /// Reads a TUM trajectory file (comments and blank lines skipped).
 pub fn read_groundtruth(path: &Path) -> Result<Vec<StampedPose>> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
+    let text = tlo2m_sequence::read_input_to_string(path)
+        .map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();

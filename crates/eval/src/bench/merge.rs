@@ -89,7 +89,7 @@ pub fn merge(parts: Vec<BenchReport>) -> Result<BenchReport, MergeError> {
 /// Reads one shard's output folder (its `config.json` and `episodes.jsonl`).
 pub fn read_shard(dir: &Path) -> Result<BenchReport, EvalError> {
     let path = dir.join("config.json");
-    let bytes = std::fs::read(&path).map_err(EvalError::io(&path))?;
+    let bytes = tlo2m_sequence::read_input(&path).map_err(EvalError::io(&path))?;
     let config: BenchConfig = serde_json::from_slice(&bytes).map_err(|e| EvalError::Format {
         path: path.clone(),
         message: format!("not a bench configuration: {e}"),
@@ -127,7 +127,7 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<Merged, EvalError> {
     let mut wall_s_sum = 0.0;
     for d in dirs {
         parts.push(read_shard(d)?);
-        let timing = std::fs::read(d.join("results.json"))
+        let timing = tlo2m_sequence::read_input(d.join("results.json"))
             .ok()
             .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
             .and_then(|v| v["timing"]["wall_s"].as_f64());

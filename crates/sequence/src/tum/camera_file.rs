@@ -32,7 +32,7 @@ pub struct TumCameraFile {
 /// Reads `DIR/camera.json` if there is one.
 pub fn read_camera_file(dir: &Path) -> Result<Option<TumCameraFile>> {
     let path = dir.join(CAMERA_FILE);
-    let bytes = match std::fs::read(&path) {
+    let bytes = match crate::read_input(&path) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(source) => return Err(SequenceError::Io { path, source }),
@@ -68,8 +68,8 @@ impl crate::TumOptions {
                 message: "expected fr1, fr2, fr3, ros or a .json file".into(),
             });
         }
-        let bytes =
-            std::fs::read(path).map_err(|source| SequenceError::Io { path: path.to_path_buf(), source })?;
+        let bytes = crate::read_input(path)
+            .map_err(|source| SequenceError::Io { path: path.to_path_buf(), source })?;
         if let Ok(f) = serde_json::from_slice::<TumCameraFile>(&bytes) {
             self.intrinsics = crate::TumIntrinsics::Explicit(f.camera.pinhole);
             self.camera_height_m = self.camera_height_m.or(Some(f.camera.height_m));

@@ -67,7 +67,7 @@ fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(io_err(path))
+    crate::read_input_to_string(path).map_err(io_err(path))
 }
 
 /// Parses the text of `rgb.txt` or `depth.txt` (`path` only names it in errors): `timestamp

@@ -34,7 +34,8 @@ const GLB_HEADER_BYTES: usize = 12;
 /// Loads a `.gltf` or `.glb` file as a scene named by the path.
 pub fn load_gltf(path: &Path) -> Result<Scene> {
     let parse = |message: String| SimError::Parse { path: path.to_path_buf(), message };
-    let bytes = std::fs::read(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
+    let bytes = tlo2m_sequence::read_input(path)
+        .map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let gltf = parse_document(&bytes).map_err(parse)?;
     let buffers = load_buffers(path, &gltf)?;
 
@@ -123,7 +124,7 @@ fn load_buffers(path: &Path, gltf: &Gltf) -> Result<Vec<Vec<u8>>> {
                         .and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 once decoded".to_owned()))
                         .map_err(|e| parse(format!("buffer {i}: URI {uri:?}: {e}")))?;
                     let file = dir.join(relative);
-                    std::fs::read(&file).map_err(|source| SimError::Io { path: file, source })?
+                    tlo2m_sequence::read_input(&file).map_err(|source| SimError::Io { path: file, source })?
                 }
             }
         };

@@ -21,10 +21,12 @@ use tlo2m_core::class_from_object_name;
 /// by the path.
 pub fn load_obj(path: &Path) -> Result<Scene> {
     let parse = |message: String| SimError::Parse { path: path.to_path_buf(), message };
-    let bytes = std::fs::read(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
+    let bytes = tlo2m_sequence::read_input(path)
+        .map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     let text = String::from_utf8_lossy(&bytes);
     let dir = path.parent().unwrap_or_else(|| Path::new(""));
-    let parts = obj_parts(&text, false, |mtl_path| std::fs::read(dir.join(mtl_path)).ok()).map_err(parse)?;
+    let parts = obj_parts(&text, false, |mtl_path| tlo2m_sequence::read_input(dir.join(mtl_path)).ok())
+        .map_err(parse)?;
 
     let mut builder = SceneBuilder::new(path.display().to_string());
     let mut material_ids: HashMap<Option<usize>, MaterialId> = HashMap::new();

@@ -88,8 +88,8 @@ impl ZipArchive {
     /// Reads and indexes the archive at `path`: [`SimError::Io`] when it cannot be read,
     /// [`SimError::Parse`] when it is not a valid zip.
     pub(crate) fn open(path: &Path) -> Result<Self> {
-        let bytes =
-            std::fs::read(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
+        let bytes = tlo2m_sequence::read_input(path)
+            .map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
         Self::from_bytes(path, bytes)
     }
 

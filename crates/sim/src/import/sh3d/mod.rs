@@ -215,7 +215,7 @@ pub fn load_sh3d(path: &Path) -> Result<Scene> {
 /// read as XML, unless it starts like a zip archive).
 pub fn import_sh3d(path: &Path, options: &Sh3dOptions) -> Result<Sh3dImport> {
     let io = |source| SimError::Io { path: path.to_path_buf(), source };
-    let bytes = std::fs::read(path).map_err(io)?;
+    let bytes = tlo2m_sequence::read_input(path).map_err(io)?;
     let name = path.display().to_string();
     if bytes.starts_with(b"PK") {
         let archive = Rc::new(ZipArchive::from_bytes(path, bytes)?);

@@ -46,7 +46,9 @@ impl ModelSource {
         if let Some(dir) = &self.dir {
             let p = dir.join(entry);
             if p.is_file() {
-                return std::fs::read(&p).map(Some).map_err(|source| SimError::Io { path: p, source });
+                return tlo2m_sequence::read_input(&p)
+                    .map(Some)
+                    .map_err(|source| SimError::Io { path: p, source });
             }
         }
         match self.jar.get_or_init(|| open_jar().ok().map(Rc::new)) {
