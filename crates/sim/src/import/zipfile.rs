@@ -137,6 +137,13 @@ impl ZipArchive {
         let extra_len = u16_at(&self.bytes, at + 28).map_err(|e| err(e.0))? as usize;
         let data_at = at + LOCAL_BYTES + name_len + extra_len;
         let data = slice(&self.bytes, data_at, entry.compressed_size).map_err(|e| err(e.0))?;
+        if entry.uncompressed_size as u64 > tlo2m_sequence::MAX_INPUT_BYTES {
+            return Err(err(format!(
+                "{} bytes inflated, more than the {} an input may have",
+                entry.uncompressed_size,
+                tlo2m_sequence::MAX_INPUT_BYTES
+            )));
+        }
         let out = match entry.method {
             METHOD_STORED => {
                 if entry.compressed_size != entry.uncompressed_size {
