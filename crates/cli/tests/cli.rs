@@ -369,6 +369,10 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
     assert_usage_error(&["bench", "--shard", "2/2", "--episodes", "1"], &["--shard", "2/2", "0 ≤ I < N"]);
     assert_usage_error(&["bench", "--episodes", "0"], &["--episodes", "0"]);
     assert_usage_error(&["bench", "--methods", "tlo2m,slam"], &["--methods", "slam"]);
+    assert_clean_failure(
+        &["bench", "--methods", "tlo2m,o2m_dense,tlo2m", "--episodes", "1"],
+        &["tlo2m", "twice"],
+    );
     assert_clean_failure(&["bench", "merge", &d("nothing")], &["config.json"]);
     std::fs::create_dir_all(dir.join("empty")).unwrap();
     assert_usage_error(&["bench", "--scenes", &d("empty")], &["--scenes", "empty", "no scene files"]);

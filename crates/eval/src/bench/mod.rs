@@ -191,6 +191,11 @@ pub fn run_bench(
     config: &BenchConfig,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<BenchReport, EvalError> {
+    if let Some(m) =
+        config.methods.iter().enumerate().find_map(|(k, m)| config.methods[..k].contains(m).then_some(m))
+    {
+        return Err(EvalError::Invalid(format!("method {m} is given twice")));
+    }
     let jobs = jobs(config);
     // Load only the scenes this shard touches.
     let mut worlds: Vec<Option<World>> = config.scenes.iter().map(|_| None).collect();
