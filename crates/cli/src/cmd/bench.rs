@@ -138,6 +138,7 @@ fn timed<T: Send, E: std::error::Error + Send + Sync + 'static>(
 
 fn run_one(a: &RunArgs) -> Result<()> {
     let config = config_from(a, 10);
+    config.validate()?;
     let pool = pool(a.threads)?;
     let total = tlo2m_eval::bench::jobs(&config).len();
     if total == 0 {
@@ -188,6 +189,7 @@ fn run_merge(dirs: &[PathBuf], out: Option<&Path>, json: Option<&Path>) -> Resul
 
 fn run_sweep_cmd(a: &RunArgs, spec: &SweepSpec) -> Result<()> {
     let base = config_from(a, 2);
+    base.validate()?;
     let total = base.scenes.len() * base.episodes_per_scene * spec.points.len();
     let (sweep, timing, words) =
         timed(&pool(a.threads)?, total, |progress| run_sweep(&base, spec, progress))?;

@@ -47,6 +47,26 @@ pub struct BenchConfig {
     pub shard: Shard,
 }
 
+impl BenchConfig {
+    /// Checks that the benchmark can run: scenes, methods and episodes, no method twice.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        if self.scenes.is_empty() || self.methods.is_empty() || self.episodes_per_scene == 0 {
+            return Err(EvalError::Invalid(format!(
+                "{} scenes, {} methods, {} episodes a scene: expected at least one of each",
+                self.scenes.len(),
+                self.methods.len(),
+                self.episodes_per_scene
+            )));
+        }
+        let twice =
+            self.methods.iter().enumerate().find_map(|(k, m)| self.methods[..k].contains(m).then_some(m));
+        match twice {
+            Some(m) => Err(EvalError::Invalid(format!("method {m} is given twice"))),
+            None => Ok(()),
+        }
+    }
+}
+
 /// One episode's seed.
 pub fn episode_seed(base: u64, scene_index: usize, episode: usize) -> u64 {
     Rng::derived(base, (scene_index as u64) << 32 | episode as u64).next_u64()
@@ -191,11 +211,7 @@ pub fn run_bench(
     config: &BenchConfig,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<BenchReport, EvalError> {
-    if let Some(m) =
-        config.methods.iter().enumerate().find_map(|(k, m)| config.methods[..k].contains(m).then_some(m))
-    {
-        return Err(EvalError::Invalid(format!("method {m} is given twice")));
-    }
+    config.validate()?;
     let jobs = jobs(config);
     // Load only the scenes this shard touches.
     let mut worlds: Vec<Option<World>> = config.scenes.iter().map(|_| None).collect();
