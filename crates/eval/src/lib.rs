@@ -13,6 +13,7 @@ pub mod localization;
 pub mod pairs;
 pub mod perf;
 mod shard;
+pub mod significance;
 pub mod stats;
 
 pub use error::EvalError;
