@@ -149,7 +149,7 @@ fn run_one(a: &RunArgs) -> Result<()> {
         );
     }
     let (report, timing, words) = timed(&pool, total, |progress| run_bench(&config, progress))?;
-    print!("{}", table(&report));
+    print!("{}{}", table(&report), report.paired_notes());
     let shard = if config.shard.is_whole() { String::new() } else { format!(" (shard {})", config.shard) };
     let (methods, scenes) = (config.methods.len(), config.scenes.len());
     println!("{total} episodes × {methods} methods in {scenes} scenes{shard}, {words}");
@@ -179,7 +179,7 @@ fn write_run(
 fn run_merge(dirs: &[PathBuf], out: Option<&Path>, json: Option<&Path>) -> Result<()> {
     let merged = merge_dirs(dirs)?;
     let report = &merged.report;
-    print!("{}", table(report));
+    print!("{}{}", table(report), report.paired_notes());
     let results = report
         .results(serde_json::json!({ "wall_s_sum_of_shards": merged.wall_s_sum, "shards": dirs.len() }));
     let episodes = report.config.scenes.len() * report.config.episodes_per_scene;

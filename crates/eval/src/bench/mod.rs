@@ -17,12 +17,14 @@ use tlo2m_core::Rng;
 use tlo2m_nav::Method;
 use tlo2m_sim::World;
 
+mod compare;
 mod figures;
 mod merge;
 mod output;
 mod sweep;
 mod table;
 
+pub use compare::{Paired, Rate, Rates};
 pub use figures::write_figures;
 pub use merge::{MergeError, Merged, merge, merge_dirs, read_shard};
 pub use output::{episodes_jsonl, write_json, write_outputs};
@@ -174,6 +176,9 @@ impl BenchReport {
         }
         timing["ms_per_step"] = serde_json::json!(agent_ms);
         v["digest"] = serde_json::json!(format!("{digest:016x}"));
+        // Derived from the same episodes after the digest, so that adding them changed none.
+        v["intervals"] = serde_json::json!(self.rates());
+        v["paired"] = serde_json::json!(self.paired());
         v["timing"] = timing;
         v
     }
