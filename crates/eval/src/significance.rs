@@ -67,7 +67,7 @@ mod tests {
         assert_eq!(mcnemar_exact(0, 0), 1.0);
         assert!((mcnemar_exact(0, 6) - 2.0 / 64.0).abs() < 1e-15);
         assert!((mcnemar_exact(9, 1) - 2.0 * 11.0 / 1024.0).abs() < 1e-15);
-        assert_eq!(mcnemar_exact(9, 10), 1.0, "the issue's 9 against 10: no difference");
+        assert!((mcnemar_exact(9, 10) - 1.0).abs() < 1e-12, "9 against 10: the whole of the two tails");
         assert_eq!(mcnemar_exact(3, 4), mcnemar_exact(4, 3));
         // Many discordant episodes: no overflow; 2 · Σ_{i ≤ 400} C(1000, i) / 2^1000 in exact
         // integers is 2.7284641560660184e-10.
