@@ -21,44 +21,11 @@
 #   SLURM_CONF              the cluster's configuration (scripts/slurm-local.sh prints it)
 set -euo pipefail
 
-usage() {
-  echo "usage: bash scripts/bench-slurm.sh N OUT [--wait] -- BENCH_ARGS…" >&2
-  exit 2
-}
-
-[ $# -ge 2 ] || usage
-N="$1"
-OUT="$2"
-shift 2
-WAIT=0
-if [ "${1:-}" = "--wait" ]; then
-  WAIT=1
-  shift
-fi
-[ "${1:-}" = "--" ] || usage
-shift
-BENCH_ARGS=("$@")
-
-if ! [[ "$N" =~ ^[0-9]+$ ]] || [ "$N" -lt 1 ]; then
-  echo "bench-slurm: N = $N: expected a number of shards ≥ 1" >&2
-  exit 2
-fi
-for a in "${BENCH_ARGS[@]}"; do
-  case "$a" in
-    --shard | --shard=* | --out | --out=* | --threads | --threads=* | --sweep | --sweep=* | merge)
-      echo "bench-slurm: $a: set by the script (shards, their folders and threads), or not shardable" >&2
-      exit 2
-      ;;
-  esac
-done
-command -v sbatch >/dev/null || { echo "bench-slurm: sbatch not found: no Slurm here (scripts/slurm-local.sh starts one)" >&2; exit 1; }
-
-ROOT="$(cd "$(dirname "$0")/.." && pwd)"
-BIN="${TLO2M_BIN:-$ROOT/target/release/tlo2m}"
-[ -x "$BIN" ] || { echo "bench-slurm: $BIN: no tlo2m binary (cargo build --release -p tlo2m-cli, or set TLO2M_BIN)" >&2; exit 1; }
-BIN="$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")"
-CPUS="${TLO2M_SLURM_CPUS:-1}"
-read -r -a EXTRA <<<"${TLO2M_SLURM_SBATCH_ARGS:-}"
+NAME=bench-slurm
+source "$(dirname "$0")/slurm-common.sh"
+slurm_parse 5 --shard --out --threads --sweep merge "$@"
+BENCH_ARGS=("${ARGS[@]}")
+slurm_setup
 
 mkdir -p "$OUT/logs"
 OUT="$(cd "$OUT" && pwd)"
@@ -107,28 +74,13 @@ fi
 exec $(printf '%q' "$BIN") bench merge "\${dirs[@]}" --out "$OUT/merged"
 EOF
 
-ARRAY_ID="$(sbatch --parsable "${EXTRA[@]}" --job-name=tlo2m-bench --array="0-$((N - 1))" --requeue \
-  --cpus-per-task="$CPUS" --output="$OUT/logs/shard-%a.log" "$OUT/shard.sbatch")"
-ARRAY_ID="${ARRAY_ID%%;*}"
+ARRAY_ID="$(slurm_submit --job-name=tlo2m-bench --array="0-$((N - 1))" --requeue \
+  --output="$OUT/logs/shard-%a.log" "$OUT/shard.sbatch")"
 echo "bench-slurm: shards submitted as array job $ARRAY_ID ($N tasks, $CPUS CPU each)"
 echo "$ARRAY_ID" >"$OUT/array-job-id"
-
-MERGE=(sbatch --parsable "${EXTRA[@]}" --job-name=tlo2m-merge --dependency="afterany:$ARRAY_ID"
-  --kill-on-invalid-dep=yes --cpus-per-task="$CPUS" --output="$OUT/logs/merge.log")
-if [ "$WAIT" -eq 0 ]; then
-  MERGE_ID="$("${MERGE[@]}" "$OUT/merge.sbatch")"
-  echo "bench-slurm: merge submitted as job ${MERGE_ID%%;*}, after the shards; results in $OUT/merged"
-  exit 0
+slurm_last "the merge" "$OUT/logs/merge.log" --job-name=tlo2m-merge --dependency="afterany:$ARRAY_ID" \
+  --kill-on-invalid-dep=yes "$OUT/merge.sbatch"
+if [ "$WAIT" -eq 1 ]; then
+  grep -h "^digest" "$OUT/logs/merge.log" || true
 fi
-set +e
-MERGE_ID="$("${MERGE[@]}" --wait "$OUT/merge.sbatch")"
-status=$?
-set -e
-echo "bench-slurm: merge job ${MERGE_ID%%;*} ended with status $status"
-if [ "$status" -ne 0 ]; then
-  echo "bench-slurm: the merge failed; $OUT/logs/merge.log ends:" >&2
-  tail -n 5 "$OUT/logs/merge.log" >&2 || true
-  exit "$status"
-fi
-grep -h "^digest" "$OUT/logs/merge.log" || true
 echo "bench-slurm: merged results in $OUT/merged"

@@ -20,43 +20,10 @@
 # scripts/bench-slurm.sh.
 set -euo pipefail
 
-usage() {
-  echo "usage: bash scripts/dataset-slurm.sh N OUT [--wait] -- DATASET_ARGS…" >&2
-  exit 2
-}
-
-[ $# -ge 2 ] || usage
-N="$1"
-OUT="$2"
-shift 2
-WAIT=0
-if [ "${1:-}" = "--wait" ]; then
-  WAIT=1
-  shift
-fi
-[ "${1:-}" = "--" ] || usage
-shift
-ARGS=("$@")
-if ! [[ "$N" =~ ^[0-9]+$ ]] || [ "$N" -lt 1 ]; then
-  echo "dataset-slurm: N = $N: expected a number of shards ≥ 1" >&2
-  exit 2
-fi
-for a in "${ARGS[@]}"; do
-  case "$a" in
-    --shard | --shard=* | --stage | --stage=* | --out | --out=*)
-      echo "dataset-slurm: $a: set by the script" >&2
-      exit 2
-      ;;
-  esac
-done
-command -v sbatch >/dev/null || { echo "dataset-slurm: sbatch not found: no Slurm here (scripts/slurm-local.sh starts one)" >&2; exit 1; }
-
-ROOT="$(cd "$(dirname "$0")/.." && pwd)"
-BIN="${TLO2M_BIN:-$ROOT/target/release/tlo2m}"
-[ -x "$BIN" ] || { echo "dataset-slurm: $BIN: no tlo2m binary (cargo build --release -p tlo2m-cli, or set TLO2M_BIN)" >&2; exit 1; }
-BIN="$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")"
-CPUS="${TLO2M_SLURM_CPUS:-1}"
-read -r -a EXTRA <<<"${TLO2M_SLURM_SBATCH_ARGS:-}"
+NAME=dataset-slurm
+source "$(dirname "$0")/slurm-common.sh"
+slurm_parse 3 --shard --stage --out "$@"
+slurm_setup
 mkdir -p "$OUT/slurm"
 OUT="$(cd "$OUT" && pwd)"
 COMMAND="$(printf '%q' "$BIN") dataset localizability $(printf '%q ' "${ARGS[@]}") --out $(printf '%q' "$OUT")"
@@ -80,27 +47,12 @@ set -uo pipefail
 exec $COMMAND
 EOF
 
-submit() { local id; id="$(sbatch --parsable "${EXTRA[@]}" --cpus-per-task="$CPUS" "$@")"; echo "${id%%;*}"; }
-P="$(submit --job-name=tlo2m-panoramas --array="0-$((N - 1))" --requeue \
+P="$(slurm_submit --job-name=tlo2m-panoramas --array="0-$((N - 1))" --requeue \
   --output="$OUT/slurm/panoramas-%a.log" "$OUT/slurm/panoramas.sbatch")"
-S="$(submit --job-name=tlo2m-scores --array="0-$((N - 1))" --requeue --dependency="afterany:$P" \
+S="$(slurm_submit --job-name=tlo2m-scores --array="0-$((N - 1))" --requeue --dependency="afterany:$P" \
   --kill-on-invalid-dep=yes --output="$OUT/slurm/scores-%a.log" "$OUT/slurm/scores.sbatch")"
 echo "$P $S" >"$OUT/slurm/array-job-ids"
 echo "dataset-slurm: panoramas as array job $P, scores as array job $S ($N tasks each, $CPUS CPU each)"
-FINISH=(--job-name=tlo2m-dataset --dependency="afterany:$S" --kill-on-invalid-dep=yes
-  --output="$OUT/slurm/finish.log")
-if [ "$WAIT" -eq 0 ]; then
-  echo "dataset-slurm: the last run as job $(submit "${FINISH[@]}" "$OUT/slurm/finish.sbatch"); dataset in $OUT"
-  exit 0
-fi
-set +e
-F="$(sbatch --parsable "${EXTRA[@]}" --cpus-per-task="$CPUS" "${FINISH[@]}" --wait "$OUT/slurm/finish.sbatch")"
-status=$?
-set -e
-echo "dataset-slurm: the last run (job ${F%%;*}) ended with status $status"
-if [ "$status" -ne 0 ]; then
-  echo "dataset-slurm: $OUT/slurm/finish.log ends:" >&2
-  tail -n 5 "$OUT/slurm/finish.log" >&2 || true
-  exit "$status"
-fi
+slurm_last "the last run" "$OUT/slurm/finish.log" --job-name=tlo2m-dataset --dependency="afterany:$S" \
+  --kill-on-invalid-dep=yes "$OUT/slurm/finish.sbatch"
 echo "dataset-slurm: dataset in $OUT"
