@@ -67,11 +67,7 @@ pub fn load_world(name: &str) -> Result<tlo2m_sim::World> {
 pub fn scene_pose(world: &tlo2m_sim::World, pose: Option<Se2>, random: Option<u64>) -> Result<Se2> {
     let pose = match (pose, random) {
         (Some(p), _) => p,
-        (None, Some(seed)) => {
-            let mut rng = tlo2m_core::Rng::new(seed);
-            let (x, z) = world.nav.random_navigable_point(&mut rng);
-            Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
-        }
+        (None, Some(seed)) => world.nav.random_navigable_pose(&mut tlo2m_core::Rng::new(seed)),
         (None, None) => bail!("give --pose X,Z,YAW_DEG or --random SEED"),
     };
     world.nav.check_pose(&pose)?;

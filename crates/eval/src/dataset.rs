@@ -36,7 +36,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use tlo2m_core::{LocalGrid, Rng, Se2};
+use tlo2m_core::{LocalGrid, Rng};
 use tlo2m_learn::dataset::{
     DatasetMasks, LabelSummary, MANIFEST_FORMAT, Manifest, PanoramaShard, Sample, ScoreShard,
     panorama_shard_path, read_scores, score_shard_path, summarize_labels, write_file,
@@ -272,12 +272,6 @@ fn check_manifest(dir: &Path, manifest: &Manifest) -> Result<(), EvalError> {
     write_file(&path, &bytes).map_err(Into::into)
 }
 
-/// A random navigable pose with a random heading.
-fn random_pose(world: &World, rng: &mut Rng) -> Se2 {
-    let (x, z) = world.nav.random_navigable_point(rng);
-    Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
-}
-
 /// Renders panorama shard `s`.
 fn make_panorama_shard(
     manifest: &Manifest,
@@ -302,7 +296,7 @@ fn make_panorama_shard(
         let part: Vec<Sample> = (i..end)
             .into_par_iter()
             .map(|k| {
-                let pose = random_pose(w, &mut Rng::derived(manifest.seed, k as u64));
+                let pose = w.nav.random_navigable_pose(&mut Rng::derived(manifest.seed, k as u64));
                 let seed = Rng::derived(manifest.seed ^ 0x0B5E, k as u64).next_u64();
                 let (obs, _) = observer.observe(&pose, seed);
                 // Stored depth is millimetres: quantise now, so that maps made from this sample

@@ -224,8 +224,8 @@ pub fn evaluate_similarity(
         let mut rng = Rng::derived(config.seed, si as u64);
         let mut quads: Vec<[Se2; 4]> = Vec::new();
         while quads.len() < config.anchors_per_scene {
-            let (x, z) = world.nav.random_navigable_point(&mut rng);
-            let a = Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI));
+            let a = world.nav.random_navigable_pose(&mut rng);
+            let (x, z) = (a.x, a.z);
             let Some(n) = pose_at(&world, &a, 0.0, config.near_m, &mut rng) else { continue };
             let Some(f) = pose_at(&world, &a, config.far_m, f64::INFINITY, &mut rng) else { continue };
             let s = Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI));

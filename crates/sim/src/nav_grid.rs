@@ -306,6 +306,12 @@ impl NavGrid {
         Ok(())
     }
 
+    /// A uniformly drawn navigable point, then a heading drawn uniformly in [−π, π).
+    pub fn random_navigable_pose(&self, rng: &mut Rng) -> Se2 {
+        let (x, z) = self.random_navigable_point(rng);
+        Se2::new(x, z, rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
+    }
+
     /// A uniformly drawn navigable point (a cell centre).
     pub fn random_navigable_point(&self, rng: &mut Rng) -> (f64, f64) {
         let i = self.navigable_cells[rng.below(self.navigable_cells.len())] as usize;

@@ -102,10 +102,11 @@ impl BenchReport {
                 .collect()
         };
         let methods = &self.config.methods;
+        let outcomes: Vec<_> = methods.iter().map(|m| outcome(m.name())).collect();
         let mut out = Vec::new();
         for (i, a) in methods.iter().enumerate() {
-            for b in &methods[i + 1..] {
-                let (oa, ob) = (outcome(a.name()), outcome(b.name()));
+            for (j, b) in methods.iter().enumerate().skip(i + 1) {
+                let (oa, ob) = (&outcomes[i], &outcomes[j]);
                 let both: Vec<(bool, bool)> =
                     oa.iter().filter_map(|(k, &sa)| ob.get(k).map(|&sb| (sa, sb))).collect();
                 let only_a = both.iter().filter(|(sa, sb)| *sa && !*sb).count();
