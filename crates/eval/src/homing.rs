@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use tlo2m_core::{Action, Rng, Se2};
 use tlo2m_nav::{
-    HomingConfig, HomingEvent, LearnedJudge, Memory, MemoryBuilder, MemoryConfig, Method, PlaceJudge,
-    homer_for,
+    HomingConfig, HomingEvent, LearnedJudge, Localization, Memory, MemoryBuilder, MemoryConfig, Method,
+    PlaceJudge, StopReason, homer_for,
 };
 use tlo2m_sequence::Observation;
 use tlo2m_sim::{Agent, Detector, EpisodeConfig, Observer, RenderConfig, World, generate_episode};
@@ -25,6 +25,9 @@ const HOMING_VIEW_STREAM: u64 = 0x4849_4557;
 pub fn homing_view_seed(episode_seed: u64, k: usize) -> u64 {
     Rng::derived(episode_seed ^ HOMING_VIEW_STREAM, k as u64).next_u64()
 }
+
+/// A claim to be home farther than this from the start is a false stop, metres.
+pub const FALSE_STOP_M: f64 = 1.0;
 
 /// Settings of a homing episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -76,6 +79,8 @@ pub struct StepLog {
     pub believed_pose: Se2,
     /// Whether the action was blocked.
     pub bumped: bool,
+    /// How sure the agent was of where it stood when it chose the action.
+    pub localization: Localization,
 }
 
 /// The outcome of one method on one episode.
@@ -103,15 +108,25 @@ pub struct EpisodeResult {
     pub map_bytes: usize,
     /// Homing actions, `Stop` included.
     pub homing_actions: usize,
-    /// Homing actions the bumper stopped.
+    /// Homing actions the bumper stopped (turns included).
     pub collisions: usize,
+    /// Outbound actions the bumper stopped: the expert's, not the homing agent's.
+    #[serde(default)]
+    pub outbound_collisions: usize,
     /// Homing steps on which the agent looked (asked its sensor for the view); the simulator
     /// rendered only those.
     #[serde(default)]
     pub frames: usize,
-    /// Whether the agent called `Stop` (rather than running out of budget).
+    /// Whether the agent called `Stop` claiming to be home (rather than giving up: lost, or out
+    /// of budget).
     pub stopped: bool,
-    /// `Stop` within the success radius of the start.
+    /// Why the run ended (`None`: the budget ran out without the agent's `Stop`).
+    #[serde(default)]
+    pub stop_reason: Option<StopReason>,
+    /// The agent claimed to be home more than 1 m from the start.
+    #[serde(default)]
+    pub false_stop: bool,
+    /// Claimed home within the success radius of the start.
     pub success: bool,
     /// … within 0.2 m.
     pub success_0_2m: bool,
@@ -150,18 +165,24 @@ pub struct EpisodeResult {
 }
 
 impl std::fmt::Display for EpisodeResult {
-    /// One line: `house:test/0 tlo2m seed 1: SUCCESS — final distance 0.12 m, 57 homing actions
+    /// One line: `house:test/0 tlo2m seed 1: SUCCESS (stopped: home) — final distance 0.12 m, 57 homing actions
     /// (2 collisions), 9 nodes for 61 outbound actions (sparsity 0.148), map 81234 bytes, agent
     /// 4.1 ms/step`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} {} seed {}: {} — final distance {:.2} m, {} homing actions ({} collisions), {} nodes for {} \
+            "{} {} seed {}: {} ({}) — final distance {:.2} m, {} homing actions ({} collisions), {} nodes for {} \
              outbound actions (sparsity {:.3}), map {} bytes, agent {:.1} ms/step",
             self.scene,
             self.method,
             self.seed,
             if self.success { "SUCCESS" } else { "failure" },
+            match self.stop_reason {
+                Some(r) if self.false_stop => format!("false stop: {r}"),
+                Some(r) if r.claims_home() => format!("stopped: {r}"),
+                Some(r) => format!("gave up: {r}"),
+                None => "out of budget".to_string(),
+            },
             self.final_distance_m,
             self.homing_actions,
             self.collisions,
@@ -294,6 +315,25 @@ pub fn run_method(
     let t0 = Instant::now();
     let memory = build_memory(out, method, &config.memory, camera, judge).map_err(|e| fail(e.into()))?;
     let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let result = home(world, out, &memory, config, build_ms)?;
+    Ok((result, memory))
+}
+
+/// Homes with `memory` from the end of an outbound walk in `world` and scores the run; the
+/// memory need not be the walk's own (a test makes the agent lost by handing it another
+/// house's maps). `build_ms` is the memory's build time, for the result's timing.
+pub fn home(
+    world: &World,
+    out: &Outbound,
+    memory: &Memory,
+    config: &HomingRunConfig,
+    build_ms: f64,
+) -> Result<EpisodeResult, HomingError> {
+    let ep = &out.episode;
+    let fail =
+        |failure: HomingFailure| HomingError { scene: world.scene.name.clone(), seed: ep.seed, failure };
+    let observer = Observer::new(world, config.render, config.detector.clone());
+    let method = memory.method;
     let map_bytes = memory.to_bytes().map_err(|e| fail(e.into()))?.len();
     let start = ep.start;
     let world_from_walk = |p: Se2| start.compose(&p);
@@ -306,7 +346,7 @@ pub fn run_method(
         Rng::derived(ep.seed, HOMING_MOTION_STREAM).next_u64(),
     )
     .map_err(|e| fail(e.into()))?;
-    let mut homer = homer_for(&memory, &config.homing).map_err(|e| fail(e.into()))?;
+    let mut homer = homer_for(memory, &config.homing).map_err(|e| fail(e.into()))?;
     let budget = if config.homing.budget_actions > 0 {
         config.homing.budget_actions
     } else {
@@ -316,7 +356,6 @@ pub fn run_method(
     let mut bumped = false;
     let mut agent_s = 0.0;
     let mut path_length_m = 0.0;
-    let mut stopped = false;
     let mut frames = 0;
     for k in 0..budget {
         let pose = agent.pose();
@@ -335,16 +374,24 @@ pub fn run_method(
             Some((node, p)) => ep.poses[memory.nodes[node].frame].compose(&p),
             None => world_from_walk(homer.believed_pose()),
         };
+        let localization = homer.localization();
         if action == Action::Stop {
-            steps.push(StepLog { action, true_pose: pose, believed_pose: believed, bumped: false });
-            stopped = true;
+            steps.push(StepLog {
+                action,
+                true_pose: pose,
+                believed_pose: believed,
+                bumped: false,
+                localization,
+            });
             break;
         }
         let o = agent.step(action);
         path_length_m += pose.distance_to(&o.pose);
         bumped = o.collided;
-        steps.push(StepLog { action, true_pose: pose, believed_pose: believed, bumped });
+        steps.push(StepLog { action, true_pose: pose, believed_pose: believed, bumped, localization });
     }
+    let stop_reason = homer.stop_reason();
+    let stopped = stop_reason.is_some_and(StopReason::claims_home);
     let final_pose = agent.pose();
     let final_distance_m = final_pose.distance_to(&start);
     let geodesic_m = world
@@ -368,8 +415,11 @@ pub fn run_method(
         map_bytes,
         homing_actions: steps.len(),
         collisions: steps.iter().filter(|s| s.bumped).count(),
+        outbound_collisions: ep.collided.iter().filter(|&&c| c).count(),
         frames,
         stopped,
+        stop_reason,
+        false_stop: stopped && final_distance_m > FALSE_STOP_M,
         success,
         success_0_2m: stopped && final_distance_m <= 0.2,
         success_1_0m: stopped && final_distance_m <= 1.0,
@@ -388,8 +438,7 @@ pub fn run_method(
         final_pose,
         events: homer.events().to_vec(),
     };
-    drop(homer);
-    Ok((result, memory))
+    Ok(result)
 }
 
 /// An episode's plan view, `m_per_px` metres a pixel: the outbound walk in grey, the true homing

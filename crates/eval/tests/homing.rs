@@ -1,7 +1,7 @@
 //! Homing episodes end to end in the two-room scene: outbound walk, memory, homing, metrics.
 
-use tlo2m_eval::homing::{EpisodeResult, HomingRunConfig, homing_view_seed, outbound, run_method};
-use tlo2m_nav::{HomingEvent, Memory, Method, homer_for};
+use tlo2m_eval::homing::{EpisodeResult, HomingRunConfig, home, homing_view_seed, outbound, run_method};
+use tlo2m_nav::{HomingEvent, Memory, Method, StopReason, homer_for};
 use tlo2m_sim::{EpisodeConfig, NavGridConfig, NoiseModel, Observer, World, two_rooms};
 
 fn world() -> World {
@@ -41,6 +41,10 @@ fn tlo2m_homes_through_the_door_and_a_seeded_episode_replays_identically() {
     for seed in 1..=3 {
         let (r, memory) = run(&w, Method::DistanceOnly, seed, &cfg);
         successes += usize::from(r.success);
+        if r.success {
+            assert_eq!(r.stop_reason, Some(StopReason::Home), "seed {seed}");
+            assert_eq!(r.steps.last().map(|s| s.localization.name()), Some("tracking"), "seed {seed}");
+        }
         assert!(r.nodes >= 2 && r.sparsity < 0.5, "{} nodes for {} actions", r.nodes, r.outbound_actions);
         assert!(r.homing_actions <= 3 * r.outbound_actions);
         // Bytes per node of real maps stay under the 64 KB.
@@ -129,4 +133,29 @@ fn registering_observations_keeps_the_edges_true_under_heavy_noise() {
         mean(&without)
     );
     assert!(registered * 10 >= frames * 8, "{registered} of {frames} frames registered");
+}
+
+#[test]
+fn an_agent_handed_another_houses_maps_ends_lost_rather_than_claiming_home() {
+    let w = world();
+    let cfg = config(1.0);
+    let other = World::load("house:train/0").unwrap();
+    for seed in 1..=3 {
+        let out = outbound(&w, &cfg, seed).unwrap();
+        let (_, mut memory) = run_method(&w, &out, Method::DistanceOnly, &cfg, None).unwrap();
+        let (_, foreign) = run(&other, Method::DistanceOnly, seed, &cfg);
+        for (k, node) in memory.nodes.iter_mut().enumerate() {
+            node.map = foreign.nodes[k % foreign.nodes.len()].map.clone();
+        }
+        let r = home(&w, &out, &memory, &cfg, 0.0).unwrap();
+        assert!(!r.false_stop, "seed {seed}: claimed home {:.2} m from the start", r.final_distance_m);
+        assert_eq!(r.stop_reason, Some(StopReason::Lost), "seed {seed}");
+        assert!(!r.success && !r.stopped);
+        // Never a fix, so never tracking: uncertain, then lost once it searched in vain.
+        assert!(r.steps.iter().all(|s| s.localization.name() != "tracking"), "seed {seed}");
+        assert!(
+            !r.events.iter().any(|e| matches!(e, HomingEvent::Match { accepted: true, .. })),
+            "seed {seed}: a foreign map was taken for this house"
+        );
+    }
 }

@@ -95,7 +95,9 @@ pub use graph::{
     Assignment, DeadReckoning, Edge, NodeRule, PoseSigma, Selection, SelectionConfig, Selector, select_nodes,
     select_nodes_with,
 };
-pub use homing::{Homer, HomingConfig, HomingEvent, NodeHoming, ReverseReplay, Sensor, homer_for};
+pub use homing::{
+    Homer, HomingConfig, HomingEvent, Localization, NodeHoming, ReverseReplay, Sensor, StopReason, homer_for,
+};
 pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
 pub use memory::{
     MAP_FORMAT_VERSION, Memory, MemoryBuilder, MemoryConfig, ModelsIdentity, Node, PlaceJudge,

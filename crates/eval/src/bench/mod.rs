@@ -98,8 +98,16 @@ pub struct MethodSummary {
     pub final_distance_m_median: f64,
     /// Homing actions, mean.
     pub homing_actions_mean: f64,
-    /// Collisions while homing, mean.
-    pub collisions_mean: f64,
+    /// Success without a single collision on the way home.
+    pub collision_free_success: f64,
+    /// Collisions while homing per run, mean (turns included).
+    pub collisions_per_run: f64,
+    /// Collisions of the outbound expert per run, mean (not the homing agent's doing).
+    pub outbound_collisions_per_run: f64,
+    /// Runs in which the agent claimed to be home more than 1 m from the start.
+    pub false_stop_rate: f64,
+    /// Runs the agent gave up: lost, or out of budget.
+    pub gave_up_rate: f64,
     /// Map file bytes, mean.
     pub map_bytes_mean: f64,
     /// Map file bytes per node, mean over episodes with nodes.
@@ -130,7 +138,11 @@ pub fn summarize_method(eps: &[&EpisodeResult]) -> MethodSummary {
         final_distance_m_mean: mean(finals.iter().copied()),
         final_distance_m_median: quantile_sorted(&finals, 0.5),
         homing_actions_mean: mean(eps.iter().map(|e| e.homing_actions as f64)),
-        collisions_mean: mean(eps.iter().map(|e| e.collisions as f64)),
+        collision_free_success: rate(|e| e.success && e.collisions == 0),
+        collisions_per_run: mean(eps.iter().map(|e| e.collisions as f64)),
+        outbound_collisions_per_run: mean(eps.iter().map(|e| e.outbound_collisions as f64)),
+        false_stop_rate: rate(|e| e.false_stop),
+        gave_up_rate: rate(|e| !e.stopped),
         map_bytes_mean: mean(eps.iter().map(|e| e.map_bytes as f64)),
         bytes_per_node_mean: mean(
             eps.iter().filter(|e| e.nodes > 0).map(|e| e.map_bytes as f64 / e.nodes as f64),

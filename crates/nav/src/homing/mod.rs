@@ -93,6 +93,12 @@ pub struct HomingConfig {
     /// A cell is an obstacle for the planner above this occupancy log-odds, free below its
     /// negative, unknown in between.
     pub occupied_log_odds: f32,
+    /// The agent is [`Localization::Tracking`] while its last accepted match is at most this many
+    /// actions old, [`Localization::Uncertain`] after.
+    pub tracking_actions: usize,
+    /// The agent is [`Localization::Lost`] once the standard deviation of its position passes
+    /// this, metres (or once it searched for a node and did not find it).
+    pub lost_sigma_m: f64,
     /// The planner.
     pub planner: PlannerConfig,
     /// The matcher (its translation window is the map's, the gate does the rest).
@@ -129,6 +135,8 @@ impl Default for HomingConfig {
             max_cycles_per_node: 12,
             budget_actions: 0,
             occupied_log_odds: 0.1,
+            tracking_actions: 10,
+            lost_sigma_m: 1.0,
             planner: PlannerConfig::default(),
             matcher: MatchConfig { max_translation_m: Some(3.0), ..MatchConfig::default() },
         }
@@ -201,9 +209,95 @@ pub enum HomingEvent {
     Stop {
         /// Homing step.
         step: usize,
-        /// `home` or `budget`.
-        reason: String,
+        /// Why.
+        reason: StopReason,
     },
+}
+
+/// Why a homing run ended. The first three claim "I am home" (a claim more than 1 m from the
+/// start is a false stop); the last two admit the agent did not get there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// At the start's centre by a belief that a match on the start fixed.
+    Home,
+    /// At the start's centre by dead reckoning: the start's map gave no accepted match, but the
+    /// agent was not lost (no node given up since its last fix).
+    HomeByDeadReckoning,
+    /// `reverse_replay`'s actions are all replayed.
+    Replayed,
+    /// Gave up: lost (the start, or a node since the last fix, was searched for and not found),
+    /// or the budget ran out while not [`Localization::Tracking`].
+    Lost,
+    /// Gave up: the action budget ran out before the agent believed it was home, while it was
+    /// still tracking (it knew where it stood but could not get home in time).
+    Budget,
+}
+
+impl StopReason {
+    /// Whether the agent claims to be home.
+    pub fn claims_home(self) -> bool {
+        matches!(self, Self::Home | Self::HomeByDeadReckoning | Self::Replayed)
+    }
+
+    /// The name in the episode log (`home`, `lost`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Home => "home",
+            Self::HomeByDeadReckoning => "home_by_dead_reckoning",
+            Self::Replayed => "replayed",
+            Self::Lost => "lost",
+            Self::Budget => "budget",
+        }
+    }
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How sure the agent is of where it stands, as a visual SLAM system reports its tracking state:
+/// what a robot's supervisor reads before it trusts the agent's `Stop`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "state", rename_all = "snake_case")]
+pub enum Localization {
+    /// A match was accepted within the last [`HomingConfig::tracking_actions`] actions.
+    Tracking {
+        /// Standard deviation of the believed position, metres.
+        sigma_m: f64,
+    },
+    /// Dead reckoning since the last accepted match.
+    Uncertain {
+        /// Standard deviation of the believed position, metres (it grows with every step).
+        sigma_m: f64,
+    },
+    /// A node was searched for and not found, or the position's σ passed
+    /// [`HomingConfig::lost_sigma_m`], and no match has been accepted since: the agent walks on
+    /// by dead reckoning and will not claim to be home by it.
+    Lost {
+        /// Standard deviation of the believed position, metres.
+        sigma_m: f64,
+    },
+}
+
+impl Localization {
+    /// The state's name: `tracking`, `uncertain` or `lost`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Tracking { .. } => "tracking",
+            Self::Uncertain { .. } => "uncertain",
+            Self::Lost { .. } => "lost",
+        }
+    }
+
+    /// Standard deviation of the believed position, metres.
+    pub fn sigma_m(self) -> f64 {
+        match self {
+            Self::Tracking { sigma_m } | Self::Uncertain { sigma_m } | Self::Lost { sigma_m } => sigma_m,
+        }
+    }
 }
 
 /// Where a homing agent's observations come from. The agent asks for one only on the steps it
@@ -241,6 +335,15 @@ pub trait Homer {
     }
     /// What it did so far.
     fn events(&self) -> &[HomingEvent];
+    /// How sure it is of where it stands, after its last action.
+    fn localization(&self) -> Localization;
+    /// Why it stopped, once it has.
+    fn stop_reason(&self) -> Option<StopReason> {
+        self.events().iter().rev().find_map(|e| match e {
+            HomingEvent::Stop { reason, .. } => Some(*reason),
+            _ => None,
+        })
+    }
 }
 
 /// The homing agent for a memory: [`ReverseReplay`] for a memory without nodes built by

@@ -3,7 +3,7 @@
 //! give-up decisions, and A* plans on the target's map overlaid with the current view and the
 //! bump marks (the homing module's docs describe each decision).
 
-use super::{Homer, HomingConfig, HomingEvent, Sensor};
+use super::{Homer, HomingConfig, HomingEvent, Localization, Sensor, StopReason};
 use crate::error::{NavError, Result};
 use crate::memory::Memory;
 use crate::planner::{CellState, PlannerConfig, plan};
@@ -51,6 +51,10 @@ pub struct NodeHoming<'m> {
     sigma_m: f64,
     yaw_var: f64,
     localized_on_target: bool,
+    /// The step of the last accepted match.
+    last_fix_step: Option<usize>,
+    /// A node was searched for and not found since the last accepted match.
+    lost: bool,
     cycles_on_target: usize,
     /// The start was searched for and not found: the agent stops at its believed centre.
     searched_home: bool,
@@ -105,6 +109,8 @@ impl<'m> NodeHoming<'m> {
             sigma_m: config.sigma_fix_m,
             yaw_var: config.yaw_sigma_fix_rad.powi(2),
             localized_on_target: false,
+            last_fix_step: None,
+            lost: false,
             cycles_on_target: 0,
             searched_home: false,
             search: None,
@@ -159,8 +165,8 @@ impl<'m> NodeHoming<'m> {
         self.memory.edges.iter().find(|e| e.to == from).map_or((0.0, 0.0), |e| (e.sigma_m, e.yaw_sigma_rad))
     }
 
-    fn stop(&mut self, reason: &str) -> Action {
-        self.events.push(HomingEvent::Stop { step: self.steps, reason: reason.into() });
+    fn stop(&mut self, reason: StopReason) -> Action {
+        self.events.push(HomingEvent::Stop { step: self.steps, reason });
         self.last = Some(Action::Stop);
         self.steps += 1;
         Action::Stop
@@ -200,16 +206,29 @@ impl<'m> NodeHoming<'m> {
         Ok(accepted.then_some(pose_in_target))
     }
 
+    /// Searched for a node and did not find it, or too uncertain, since the last fix.
+    fn is_lost(&self) -> bool {
+        self.lost || self.sigma_m > self.config.lost_sigma_m
+    }
+
+    /// A match was accepted: the agent tracks again.
+    fn fixed(&mut self) {
+        self.last_fix_step = Some(self.steps);
+        self.lost = false;
+    }
+
     fn localize_any(&mut self, query: &[Vec<f32>]) -> Result<bool> {
         let (sigma_fix, yaw_var_fix) = (self.config.sigma_fix_m, self.config.yaw_sigma_fix_rad.powi(2));
         if let Some(p) = self.localize(query, false)? {
             self.localized_on_target = true;
+            self.fixed();
             self.belief = p;
             self.sigma_m = sigma_fix;
             self.yaw_var = yaw_var_fix;
             return Ok(true);
         }
         let Some(p) = self.localize(query, true)? else { return Ok(false) };
+        self.fixed();
         // A fix on the node last reached reaches the target through their edge, and keeps its
         // uncertainty (the heading's swinging the belief about that node's centre).
         let (edge_sigma, edge_yaw_sigma) =
@@ -402,9 +421,11 @@ impl<'m> NodeHoming<'m> {
             });
             if self.target.node == 0 {
                 return Ok(self.stop(if self.localized_on_target {
-                    "home"
+                    StopReason::Home
+                } else if self.is_lost() {
+                    StopReason::Lost
                 } else {
-                    "home_by_dead_reckoning"
+                    StopReason::HomeByDeadReckoning
                 }));
             }
             self.advance_target()?;
@@ -482,6 +503,9 @@ impl<'m> NodeHoming<'m> {
     /// Gives the target up: moves on to the next node by dead reckoning; at the start, which has
     /// no next node, the agent heads for its believed centre and stops there unlocalised.
     fn give_up_target(&mut self) -> Result<()> {
+        if !self.localized_on_target {
+            self.lost = true;
+        }
         if self.target.node == 0 {
             self.searched_home = true;
             self.cycles_on_target = 0;
@@ -517,7 +541,10 @@ impl Homer for NodeHoming<'_> {
             }
         }
         if self.steps + 1 >= self.budget {
-            return Ok(self.stop("budget"));
+            // Out of actions: lost unless a match said recently where it stands.
+            let tracking = matches!(self.localization(), Localization::Tracking { .. });
+            let reason = if tracking { StopReason::Budget } else { StopReason::Lost };
+            return Ok(self.stop(reason));
         }
         let action = match self.queue.pop_front() {
             Some(a) => a,
@@ -540,5 +567,17 @@ impl Homer for NodeHoming<'_> {
 
     fn events(&self) -> &[HomingEvent] {
         &self.events
+    }
+
+    fn localization(&self) -> Localization {
+        let sigma_m = self.sigma_m;
+        let recent = self.last_fix_step.is_some_and(|s| self.steps - s <= self.config.tracking_actions);
+        if self.is_lost() {
+            Localization::Lost { sigma_m }
+        } else if recent {
+            Localization::Tracking { sigma_m }
+        } else {
+            Localization::Uncertain { sigma_m }
+        }
     }
 }
