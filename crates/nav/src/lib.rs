@@ -96,7 +96,8 @@ pub use graph::{
     select_nodes_with,
 };
 pub use homing::{
-    Homer, HomingConfig, HomingEvent, Localization, NodeHoming, ReverseReplay, Sensor, StopReason, homer_for,
+    Clearance, Homer, HomingConfig, HomingEvent, Localization, NodeHoming, ReverseReplay, SafetyConfig,
+    Sensor, StopReason, homer_for,
 };
 pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
 pub use memory::{

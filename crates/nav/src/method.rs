@@ -1,6 +1,7 @@
 //! The homing methods compared in every table, by the names the tables use.
 
 use crate::graph::{NodeRule, SelectionConfig};
+use crate::homing::{HomingConfig, SafetyConfig};
 use serde::{Deserialize, Serialize};
 use tlo2m_mapping::FeatureMode;
 
@@ -22,11 +23,14 @@ pub enum Method {
     PhiOnly,
     /// Ablation: nodes by ψ only.
     PsiOnly,
+    /// `tlo2m`'s memory homed by the agent before collision-free homing: no safety layer (bump,
+    /// mark and re-plan), no strict gate when lost (for the comparison in one run).
+    Tlo2mBumper,
 }
 
 impl Method {
     /// Every method.
-    pub const ALL: [Method; 7] = [
+    pub const ALL: [Method; 8] = [
         Method::ReverseReplay,
         Method::O2mDense,
         Method::Tlo2mNoClass,
@@ -34,7 +38,13 @@ impl Method {
         Method::DistanceOnly,
         Method::PhiOnly,
         Method::PsiOnly,
+        Method::Tlo2mBumper,
     ];
+
+    /// What `tlo2m bench` runs by default: [`Method::TABLE`], then `tlo2m_bumper`, so that
+    /// every run measures what the safety layer gives.
+    pub const BENCH: [Method; 5] =
+        [Method::ReverseReplay, Method::O2mDense, Method::Tlo2mNoClass, Method::Tlo2m, Method::Tlo2mBumper];
 
     /// The four methods of the paper's Table I, in its order (weakest first).
     pub const TABLE: [Method; 4] =
@@ -50,6 +60,7 @@ impl Method {
             Method::DistanceOnly => "distance_only",
             Method::PhiOnly => "phi_only",
             Method::PsiOnly => "psi_only",
+            Method::Tlo2mBumper => "tlo2m_bumper",
         }
     }
 
@@ -72,7 +83,9 @@ impl Method {
     pub fn rule(self) -> NodeRule {
         match self {
             Method::ReverseReplay | Method::O2mDense | Method::DistanceOnly => NodeRule::DISTANCE_ONLY,
-            Method::Tlo2m | Method::Tlo2mNoClass => NodeRule::LOCALIZABILITY_OR_SIMILARITY,
+            Method::Tlo2m | Method::Tlo2mNoClass | Method::Tlo2mBumper => {
+                NodeRule::LOCALIZABILITY_OR_SIMILARITY
+            }
             Method::PhiOnly => NodeRule::LOCALIZABILITY,
             Method::PsiOnly => NodeRule::SIMILARITY,
         }
@@ -83,6 +96,17 @@ impl Method {
     pub fn selection(self, base: &SelectionConfig) -> SelectionConfig {
         let th_dist_m = if self == Method::O2mDense { 0.0 } else { base.th_dist_m };
         SelectionConfig { th_dist_m, rule: self.rule(), ..*base }
+    }
+
+    /// Its homing agent, from the shared settings `base`: `tlo2m_bumper` turns the safety layer
+    /// and the lost agent's strict gate off (the agent as it was before either); every other map-based method homes with `base` as it is.
+    pub fn homing(self, base: &HomingConfig) -> HomingConfig {
+        let mut h = base.clone();
+        if self == Method::Tlo2mBumper {
+            h.safety = SafetyConfig::OFF;
+            h.strict_when_lost = false;
+        }
+        h
     }
 }
 

@@ -58,7 +58,8 @@ struct RunArgs {
     /// 100 episodes per scene (the paper's scale).
     #[arg(long, conflicts_with = "episodes")]
     full: bool,
-    /// Comma-separated methods (default: the four of Table I).
+    /// Comma-separated methods (default: the four of Table I, then `tlo2m_bumper`: `tlo2m` homed
+    /// without the safety layer, for the comparison).
     #[arg(long, value_delimiter = ',', value_parser = crate::args::method())]
     methods: Vec<Method>,
     #[command(flatten)]
@@ -101,7 +102,7 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 fn config_from(a: &RunArgs, default_episodes: usize) -> BenchConfig {
-    let methods = if a.methods.is_empty() { Method::TABLE.to_vec() } else { a.methods.clone() };
+    let methods = if a.methods.is_empty() { Method::BENCH.to_vec() } else { a.methods.clone() };
     BenchConfig {
         scenes: a.scenes.0.clone(),
         episodes_per_scene: if a.full { 100 } else { a.episodes.map_or(default_episodes, |e| e as usize) },

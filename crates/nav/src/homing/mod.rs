@@ -30,9 +30,11 @@
 
 mod node;
 mod replay;
+mod safety;
 
 pub use node::NodeHoming;
 pub use replay::ReverseReplay;
+pub use safety::{Clearance, SafetyConfig};
 
 use crate::error::Result;
 use crate::memory::Memory;
@@ -69,6 +71,10 @@ pub struct HomingConfig {
     pub strong_confidence: f32,
     /// See `strong_confidence`.
     pub strong_gate_m: f64,
+    /// An agent that gave a node up without a single accepted match on it accepts only matches
+    /// of `strong_confidence` until one comes: its belief is no prior to lean on, and the lower
+    /// tiers let another place's map in.
+    pub strict_when_lost: bool,
     /// Standard deviation of the belief after an accepted match, metres.
     pub sigma_fix_m: f64,
     /// Growth of the standard deviation per forward step walked blind, metres.
@@ -99,6 +105,8 @@ pub struct HomingConfig {
     /// The agent is [`Localization::Lost`] once the standard deviation of its position passes
     /// this, metres (or once it searched for a node and did not find it).
     pub lost_sigma_m: f64,
+    /// The safety layer: every step checked against what the robot saw lately.
+    pub safety: SafetyConfig,
     /// The planner.
     pub planner: PlannerConfig,
     /// The matcher (its translation window is the map's, the gate does the rest).
@@ -126,6 +134,7 @@ impl Default for HomingConfig {
             gate_sigmas: 2.0,
             strong_confidence: 0.25,
             strong_gate_m: 1.5,
+            strict_when_lost: true,
             sigma_fix_m: 0.1,
             sigma_per_step_m: 0.05,
             yaw_gate_rad: 10f64.to_radians(),
@@ -137,6 +146,7 @@ impl Default for HomingConfig {
             occupied_log_odds: 0.1,
             tracking_actions: 10,
             lost_sigma_m: 1.0,
+            safety: SafetyConfig::default(),
             planner: PlannerConfig::default(),
             matcher: MatchConfig { max_translation_m: Some(3.0), ..MatchConfig::default() },
         }
@@ -179,6 +189,16 @@ pub enum HomingEvent {
     Bump {
         /// Homing step.
         step: usize,
+    },
+    /// A forward step failed the safety check (it would end too close to something seen
+    /// lately) and was not taken.
+    Unsafe {
+        /// Homing step.
+        step: usize,
+        /// Whether the agent took a frame to re-plan (it had not looked on this step yet).
+        looked: bool,
+        /// Whether it turned away instead (the new plan, too, began with an unsafe step).
+        turned: bool,
     },
     /// A plan was made.
     Plan {
@@ -347,10 +367,11 @@ pub trait Homer {
 }
 
 /// The homing agent for a memory: [`ReverseReplay`] for a memory without nodes built by
-/// `reverse_replay`, [`NodeHoming`] otherwise.
+/// `reverse_replay`, [`NodeHoming`] otherwise, with the settings its method asks of `config`
+/// ([`crate::Method::homing`]).
 pub fn homer_for<'m>(memory: &'m Memory, config: &HomingConfig) -> Result<Box<dyn Homer + 'm>> {
     if memory.method.uses_maps() {
-        Ok(Box::new(NodeHoming::new(memory, config.clone())?))
+        Ok(Box::new(NodeHoming::new(memory, memory.method.homing(config))?))
     } else {
         Ok(Box::new(ReverseReplay::new(memory)))
     }

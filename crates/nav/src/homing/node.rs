@@ -3,7 +3,7 @@
 //! give-up decisions, and A* plans on the target's map overlaid with the current view and the
 //! bump marks (the homing module's docs describe each decision).
 
-use super::{Homer, HomingConfig, HomingEvent, Localization, Sensor, StopReason};
+use super::{Clearance, Homer, HomingConfig, HomingEvent, Localization, Sensor, StopReason};
 use crate::error::{NavError, Result};
 use crate::memory::Memory;
 use crate::planner::{CellState, PlannerConfig, plan};
@@ -21,6 +21,23 @@ const ESCAPE_AFTER_BUMPS: usize = 2;
 /// be narrowed by noisy cells or bump marks; a plan through a gap too narrow ends in a bump that
 /// marks it, which beats heading straight for the goal through a wall.
 const TIGHT_RADIUS_FACTORS: [f64; 2] = [0.6, 0.3];
+
+/// Turns away from a step that would touch something seen, in a row, before the agent takes
+/// the step anyway and lets the bumper decide (a plan that keeps asking for it knows no other way).
+const MAX_SAFETY_TURNS: usize = 2;
+
+/// The path follower aims at the path's point this far ahead of the nearest one, metres.
+const LOOKAHEAD_M: f64 = 0.5;
+
+/// … and this close when that cuts a corner into something seen (the step failed the safety
+/// check), metres.
+const SHORT_LOOKAHEAD_M: f64 = 0.15;
+
+/// A goal the agent cannot step towards safely counts as reached this many times its reach.
+const BLOCKED_REACH_FACTOR: f64 = 1.5;
+
+/// The long way round a turn costs at most this many more turns than the short way.
+const MAX_EXTRA_SAFETY_TURNS: usize = 6;
 
 /// Bumps whose marks are kept (the oldest go first): marks are placed at the belief of their
 /// time, and old ones, placed by an older and worse belief, can close a door.
@@ -62,6 +79,14 @@ pub struct NodeHoming<'m> {
     search: Option<VecDeque<(f64, f64)>>,
     /// Where the bumper fired, target frame.
     bumps: Vec<(f64, f64)>,
+    /// What the robot saw lately, and the safety checks against it.
+    clearance: Clearance,
+    /// Turns away from an unsafe step since the last forward step.
+    safety_turns: usize,
+    /// The step of the last frame and its O2M.
+    looked: Option<(usize, O2m)>,
+    /// The last plan's waypoints and goal (target frame).
+    path: Option<(Vec<FloorPoint>, FloorPoint)>,
     queue: VecDeque<Action>,
     last: Option<Action>,
     /// Bumps in a row (reset by a forward step that moved).
@@ -115,6 +140,10 @@ impl<'m> NodeHoming<'m> {
             searched_home: false,
             search: None,
             bumps: Vec::new(),
+            clearance: Clearance::new(config.safety, config.planner.agent_radius_m),
+            safety_turns: 0,
+            looked: None,
+            path: None,
             queue: VecDeque::new(),
             last: None,
             bumps_in_row: 0,
@@ -188,10 +217,12 @@ impl<'m> NodeHoming<'m> {
         let gate = self.config.gate_m + self.config.gate_sigmas * self.sigma_m;
         let strong_gate = self.config.strong_gate_m + self.config.gate_sigmas * self.sigma_m;
         let yaw_gate = self.config.yaw_gate_rad + self.config.gate_sigmas * self.yaw_var.sqrt();
+        // A lost agent's belief is no prior to lean on: only a confident match finds it again.
+        let lost = self.config.strict_when_lost && self.lost;
         let accepted = m.score > 0.0
             && yaw_innovation <= yaw_gate
-            && ((m.confidence >= self.config.weak_confidence && innovation <= self.config.weak_gate_m)
-                || (m.confidence >= self.config.min_confidence && innovation <= gate)
+            && ((!lost && m.confidence >= self.config.weak_confidence && innovation <= self.config.weak_gate_m)
+                || (!lost && m.confidence >= self.config.min_confidence && innovation <= gate)
                 || (m.confidence >= self.config.strong_confidence && innovation <= strong_gate));
         self.events.push(HomingEvent::Match {
             step: self.steps,
@@ -305,7 +336,9 @@ impl<'m> NodeHoming<'m> {
                 }
             }
         }
-        for &(x, z) in &self.bumps {
+        // What it saw lately, where it saw it.
+        let seen = self.clearance.obstacles_in(&self.belief);
+        for [x, z] in seen.chain(self.bumps.iter().map(|&(x, z)| [x, z])) {
             if let Some((c, r)) = g.cell_of(x, z) {
                 cells[r * g.width + c] = CellState::Occupied;
             }
@@ -313,11 +346,10 @@ impl<'m> NodeHoming<'m> {
         cells
     }
 
-    /// Turns a path (target frame) into actions from the belief: face a point `LOOKAHEAD_M`
+    /// Turns a path (target frame) into actions from the belief: face a point `lookahead_m`
     /// along the path within 15°, else turn towards it; stop after `forward_steps_per_plan`
     /// forward steps or at the goal.
-    fn actions_along(&self, waypoints: &[FloorPoint], goal: FloorPoint) -> Vec<Action> {
-        const LOOKAHEAD_M: f64 = 0.5;
+    fn actions_along(&self, waypoints: &[FloorPoint], goal: FloorPoint, lookahead_m: f64) -> Vec<Action> {
         let mut pose = self.belief;
         let mut out = Vec::new();
         let mut forwards = 0;
@@ -328,7 +360,7 @@ impl<'m> NodeHoming<'m> {
             if d_goal < reach.max(0.5 * FORWARD_STEP_M) {
                 break;
             }
-            // The nearest waypoint, then the first one LOOKAHEAD_M beyond it (or the goal).
+            // The nearest waypoint, then the first one lookahead_m beyond it (or the goal).
             let nearest = waypoints
                 .iter()
                 .enumerate()
@@ -336,11 +368,18 @@ impl<'m> NodeHoming<'m> {
                 .map_or(0, |(i, _)| i);
             let aim = waypoints[nearest..]
                 .iter()
-                .find(|p| here.distance(**p) >= LOOKAHEAD_M.min(d_goal))
+                .find(|p| here.distance(**p) >= lookahead_m.min(d_goal))
                 .copied()
                 .unwrap_or(goal);
             let want = (-(aim.x - here.x)).atan2(-(aim.z - here.z));
             let diff = wrap_angle(want - pose.yaw);
+            if out.is_empty() && diff.abs() > TURN_STEP_RAD / 2.0 {
+                if let Some((turn, n)) = self.turn_round_the_other_way(diff) {
+                    // The short way round drifts into something: the long way, then look again.
+                    out.extend(std::iter::repeat_n(turn, n));
+                    break;
+                }
+            }
             let action = if diff.abs() <= TURN_STEP_RAD / 2.0 {
                 forwards += 1;
                 Action::MoveForward
@@ -376,9 +415,22 @@ impl<'m> NodeHoming<'m> {
     }
 
     /// One localise–decide–plan cycle; returns the first action of the new plan.
-    fn cycle(&mut self, obs: &Observation) -> Result<Action> {
+    /// The O2M of this step's frame (built once a step), its obstacles remembered.
+    fn look(&mut self, obs: &Observation) -> Result<O2m> {
+        if let Some((step, map)) = &self.looked {
+            if *step == self.steps {
+                return Ok(map.clone());
+            }
+        }
         let view = PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
         let current = self.builder.from_panorama(self.memory.config.o2m, &view).map_err(NavError::mapping)?;
+        self.clearance.observed(&current, self.config.occupied_log_odds);
+        self.looked = Some((self.steps, current.clone()));
+        Ok(current)
+    }
+
+    fn cycle(&mut self, obs: &Observation) -> Result<Action> {
+        let current = self.look(obs)?;
         let (query, _) = occupancy_planes(&current, self.features);
         self.localize_any(&query)?;
         // Reached nodes (several at once with dense nodes), the start last.
@@ -443,20 +495,40 @@ impl<'m> NodeHoming<'m> {
             self.search = None;
             self.give_up_target()?;
         }
+        self.replan(&current)
+    }
+
+    /// Plans from the belief to the current goal on the target's map overlaid with `current`,
+    /// what was seen lately and the bump marks; queues the plan's first actions and returns the
+    /// first.
+    fn replan(&mut self, current: &O2m) -> Result<Action> {
+        if self.clearance.config().enabled {
+            self.map_obstacles_near();
+        }
         let goal = FloorPoint::from(self.current_goal());
-        let cells = self.planning_cells(&current);
+        let cells = self.planning_cells(current);
         let start = FloorPoint::new(self.belief.x, self.belief.z);
         // No path with the agent's radius (pressed against an obstacle after a bump, or a door
         // narrowed by noisy cells): try again with a smaller disc before heading straight.
-        let path = plan(&self.grid, &cells, start, goal, &self.config.planner).or_else(|| {
-            TIGHT_RADIUS_FACTORS.iter().find_map(|f| {
-                let tight = PlannerConfig {
-                    agent_radius_m: self.config.planner.agent_radius_m * f,
-                    ..self.config.planner
-                };
-                plan(&self.grid, &cells, start, goal, &tight)
-            })
+        // With the safety layer, first with a margin beyond the radius.
+        let margin = self.clearance.config().enabled.then_some(self.clearance.config().plan_margin_m);
+        let wide = margin.filter(|m| *m > 0.0).and_then(|m| {
+            let wide = PlannerConfig {
+                agent_radius_m: self.config.planner.agent_radius_m + m,
+                ..self.config.planner
+            };
+            plan(&self.grid, &cells, start, goal, &wide)
         });
+        let path =
+            wide.or_else(|| plan(&self.grid, &cells, start, goal, &self.config.planner)).or_else(|| {
+                TIGHT_RADIUS_FACTORS.iter().find_map(|f| {
+                    let tight = PlannerConfig {
+                        agent_radius_m: self.config.planner.agent_radius_m * f,
+                        ..self.config.planner
+                    };
+                    plan(&self.grid, &cells, start, goal, &tight)
+                })
+            });
         let actions = if self.bumps_in_row >= ESCAPE_AFTER_BUMPS {
             // Stuck against something the map does not explain (the belief is off by a few cm
             // at a door frame, or the obstacle is too low to see up close): face back the way
@@ -474,10 +546,11 @@ impl<'m> NodeHoming<'m> {
                 .collect()
         } else {
             match &path {
-                Some(p) => self.actions_along(&p.waypoints, goal),
-                None => self.actions_along(&[goal], goal),
+                Some(p) => self.actions_along(&p.waypoints, goal, LOOKAHEAD_M),
+                None => self.actions_along(&[goal], goal, LOOKAHEAD_M),
             }
         };
+        self.path = path.as_ref().map(|p| (p.waypoints.clone(), goal));
         let length_m = path.as_ref().map_or(0.0, |p| p.length_m);
         self.events.push(HomingEvent::Plan {
             step: self.steps,
@@ -487,6 +560,100 @@ impl<'m> NodeHoming<'m> {
         });
         self.queue = actions.into();
         Ok(self.queue.pop_front().unwrap_or(Action::TurnLeft))
+    }
+
+    /// A turn drifts forward a few centimetres along the heading it starts from: when turning by
+    /// `diff` the short way round starts a turn from a heading whose drift touches something
+    /// the robot saw, and the long way round does not (and costs at most
+    /// `MAX_EXTRA_SAFETY_TURNS` more turns), the long way's turn and count.
+    fn turn_round_the_other_way(&self, diff: f64) -> Option<(Action, usize)> {
+        if !self.clearance.config().enabled {
+            return None;
+        }
+        let full = (std::f64::consts::TAU / TURN_STEP_RAD).round() as usize;
+        let short = ((diff.abs() / TURN_STEP_RAD).round() as usize).clamp(1, full - 1);
+        let long = full - short;
+        if long > short + MAX_EXTRA_SAFETY_TURNS {
+            return None;
+        }
+        let sign = diff.signum();
+        // The first turn starts from the current heading either way.
+        let clear = |dir: f64, n: usize| {
+            (1..n).all(|j| self.clearance.turn_is_clear(dir * TURN_STEP_RAD * j as f64))
+        };
+        if clear(sign, short) || !clear(-sign, long) {
+            return None;
+        }
+        let turn = if sign > 0.0 { Action::TurnRight } else { Action::TurnLeft };
+        Some((turn, long))
+    }
+
+    /// Hands the safety layer the target map's obstacles (and the bump marks) within reach of a
+    /// forward step of the belief.
+    fn map_obstacles_near(&mut self) {
+        let g = self.grid;
+        let thr = self.config.occupied_log_odds;
+        let occ = self.target.map.plane(Channel::Occupancy);
+        let safety = self.clearance.config();
+        let reach = self.config.planner.agent_radius_m + safety.margin_m + safety.max_step_m;
+        let (bx, bz) = (self.belief.x, self.belief.z);
+        let mut near = Vec::new();
+        let lo = g.cell_of(bx - reach, bz - reach);
+        let hi = g.cell_of(bx + reach, bz + reach);
+        if let (Some((c0, r0)), Some((c1, r1))) = (lo, hi) {
+            for r in r0.min(r1)..=r0.max(r1) {
+                for c in c0.min(c1)..=c0.max(c1) {
+                    if occ[r * g.width + c] > thr {
+                        let (x, z) = g.center(c, r);
+                        near.push([x, z]);
+                    }
+                }
+            }
+        }
+        near.extend(self.bumps.iter().map(|&(x, z)| [x, z]));
+        self.clearance.set_mapped(&self.belief, near);
+    }
+
+    /// The plan's step failed the safety check twice: near the goal, the goal counts as reached
+    /// (a step would overshoot it into what lies beyond), unless the goal is the start and the
+    /// step touches nothing (the agent stops after it: no turn needs the margin); elsewhere the path is followed more
+    /// tightly, which turns the corner the step cut. Returns the action to check instead.
+    fn closer_look(&mut self) -> Result<Action> {
+        let here = FloorPoint::new(self.belief.x, self.belief.z);
+        let goal = FloorPoint::from(self.current_goal());
+        if self.search.is_none() && here.distance(goal) < BLOCKED_REACH_FACTOR * self.reach_now() {
+            self.queue.clear();
+            if self.target.node == 0 && self.clearance.forward_is_clear() {
+                // The last step home: no turn follows it, so it needs no margin for one.
+                return Ok(Action::MoveForward);
+            }
+            if self.target.node == 0 {
+                let reason = if self.localized_on_target { StopReason::Home } else { StopReason::Lost };
+                self.events.push(HomingEvent::Reached {
+                    step: self.steps,
+                    node: 0,
+                    localized: self.localized_on_target,
+                });
+                return Ok(self.stop(reason));
+            }
+            self.events.push(HomingEvent::Reached {
+                step: self.steps,
+                node: self.target.node,
+                localized: self.localized_on_target,
+            });
+            self.advance_target()?;
+            let current = self.looked.as_ref().map(|(_, m)| m.clone());
+            if let Some(current) = current {
+                let (query, _) = occupancy_planes(&current, self.features);
+                self.localize_any(&query)?;
+                return self.replan(&current);
+            }
+            return Ok(Action::MoveForward);
+        }
+        let Some((waypoints, goal)) = self.path.clone() else { return Ok(Action::MoveForward) };
+        let actions = self.actions_along(&waypoints, goal, SHORT_LOOKAHEAD_M);
+        self.queue = actions.into();
+        Ok(self.queue.pop_front().unwrap_or(Action::MoveForward))
     }
 
     /// A search ended without a fix: the node is given up.
@@ -526,6 +693,7 @@ impl Homer for NodeHoming<'_> {
             let moved = if bumped { 0.0 } else { fwd };
             self.belief = self.belief.advanced(moved, dyaw);
             self.yaw_var += self.config.yaw_sigma_per_action_rad.powi(2);
+            self.clearance.moved(moved, dyaw);
             if moved > 0.0 {
                 self.sigma_m += self.config.sigma_per_step_m;
                 self.bumps_in_row = 0;
@@ -546,10 +714,54 @@ impl Homer for NodeHoming<'_> {
             let reason = if tracking { StopReason::Budget } else { StopReason::Lost };
             return Ok(self.stop(reason));
         }
-        let action = match self.queue.pop_front() {
+        let mut looked = false;
+        let mut action = match self.queue.pop_front() {
             Some(a) => a,
-            None => self.cycle(sensor.observe()?)?,
+            None => {
+                looked = true;
+                self.cycle(sensor.observe()?)?
+            }
         };
+        let safety = *self.clearance.config();
+        let stale = self.looked.as_ref().is_none_or(|(s, _)| self.steps - s > safety.max_frame_age_actions);
+        if action == Action::MoveForward && safety.enabled && stale {
+            // What the robot remembers is too old to step on: a fresh frame for the check.
+            self.look(sensor.observe()?)?;
+        }
+        if action == Action::MoveForward && safety.enabled {
+            self.map_obstacles_near();
+        }
+        if action == Action::MoveForward && safety.enabled && !self.clearance.forward_is_safe() {
+            // A step into something seen lately: look again (unless this step looked already)
+            // and re-plan with what the robot sees; if the new plan too starts with such a
+            // step, turn towards the freer side instead.
+            self.queue.clear();
+            let look = !looked && self.looked.as_ref().is_none_or(|(s, _)| *s != self.steps);
+            if look {
+                // A second look on the way, not a new attempt at the node.
+                let cycles = self.cycles_on_target;
+                action = self.cycle(sensor.observe()?)?;
+                self.cycles_on_target = self.cycles_on_target.min(cycles.max(1));
+                self.map_obstacles_near();
+            }
+            if action == Action::MoveForward && !self.clearance.forward_is_safe() {
+                action = self.closer_look()?;
+            }
+            let turn = action == Action::MoveForward
+                && !self.clearance.forward_is_safe()
+                && !self.clearance.forward_is_clear()
+                && self.safety_turns < MAX_SAFETY_TURNS;
+            if turn {
+                self.queue.clear();
+                self.safety_turns += 1;
+                action =
+                    if self.clearance.freer_side_is_left() { Action::TurnLeft } else { Action::TurnRight };
+            }
+            self.events.push(HomingEvent::Unsafe { step: self.steps, looked: look, turned: turn });
+        }
+        if action == Action::MoveForward {
+            self.safety_turns = 0;
+        }
         if action != Action::Stop {
             self.last = Some(action);
             self.steps += 1;
