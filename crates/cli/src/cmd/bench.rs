@@ -15,7 +15,7 @@ use tlo2m_nav::Method;
 /// each, and a Table-I-style table (success at 0.36 m, SPL, path length, sparsity, …).
 ///
 /// Examples:
-///   tlo2m bench --out out/bench                      (12 test houses × 10 episodes, 4 methods)
+///   tlo2m bench --out out/bench                      (12 test houses × 10 episodes, 5 methods)
 ///   tlo2m bench --sweep length --out out/sweep-length
 ///   tlo2m bench --full --shard 3/8 --out out/shard3   (then: tlo2m bench merge out/shard*)
 #[derive(clap::Args)]

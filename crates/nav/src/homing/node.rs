@@ -221,7 +221,9 @@ impl<'m> NodeHoming<'m> {
         let lost = self.config.strict_when_lost && self.lost;
         let accepted = m.score > 0.0
             && yaw_innovation <= yaw_gate
-            && ((!lost && m.confidence >= self.config.weak_confidence && innovation <= self.config.weak_gate_m)
+            && ((!lost
+                && m.confidence >= self.config.weak_confidence
+                && innovation <= self.config.weak_gate_m)
                 || (!lost && m.confidence >= self.config.min_confidence && innovation <= gate)
                 || (m.confidence >= self.config.strong_confidence && innovation <= strong_gate));
         self.events.push(HomingEvent::Match {
@@ -578,9 +580,8 @@ impl<'m> NodeHoming<'m> {
         }
         let sign = diff.signum();
         // The first turn starts from the current heading either way.
-        let clear = |dir: f64, n: usize| {
-            (1..n).all(|j| self.clearance.turn_is_clear(dir * TURN_STEP_RAD * j as f64))
-        };
+        let clear =
+            |dir: f64, n: usize| (1..n).all(|j| self.clearance.turn_is_clear(dir * TURN_STEP_RAD * j as f64));
         if clear(sign, short) || !clear(-sign, long) {
             return None;
         }
