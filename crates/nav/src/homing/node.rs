@@ -375,12 +375,13 @@ impl<'m> NodeHoming<'m> {
                 .unwrap_or(goal);
             let want = (-(aim.x - here.x)).atan2(-(aim.z - here.z));
             let diff = wrap_angle(want - pose.yaw);
-            if out.is_empty() && diff.abs() > TURN_STEP_RAD / 2.0 {
-                if let Some((turn, n)) = self.turn_round_the_other_way(diff) {
-                    // The short way round drifts into something: the long way, then look again.
-                    out.extend(std::iter::repeat_n(turn, n));
-                    break;
-                }
+            if out.is_empty()
+                && diff.abs() > TURN_STEP_RAD / 2.0
+                && let Some((turn, n)) = self.turn_round_the_other_way(diff)
+            {
+                // The short way round drifts into something: the long way, then look again.
+                out.extend(std::iter::repeat_n(turn, n));
+                break;
             }
             let action = if diff.abs() <= TURN_STEP_RAD / 2.0 {
                 forwards += 1;
@@ -419,10 +420,10 @@ impl<'m> NodeHoming<'m> {
     /// One localise–decide–plan cycle; returns the first action of the new plan.
     /// The O2M of this step's frame (built once a step), its obstacles remembered.
     fn look(&mut self, obs: &Observation) -> Result<O2m> {
-        if let Some((step, map)) = &self.looked {
-            if *step == self.steps {
-                return Ok(map.clone());
-            }
+        if let Some((step, map)) = &self.looked
+            && *step == self.steps
+        {
+            return Ok(map.clone());
         }
         let view = PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
         let current = self.builder.from_panorama(self.memory.config.o2m, &view).map_err(NavError::mapping)?;
