@@ -36,6 +36,10 @@ const SHORT_LOOKAHEAD_M: f64 = 0.15;
 /// A goal the agent cannot step towards safely counts as reached this many times its reach.
 const BLOCKED_REACH_FACTOR: f64 = 1.5;
 
+/// The long way round is taken only when its drifts pass this much farther from what the robot
+/// saw than the short way's, metres.
+const CLOSER_TURN_GAIN_M: f64 = 0.02;
+
 /// The long way round a turn costs at most this many more turns than the short way.
 const MAX_EXTRA_SAFETY_TURNS: usize = 6;
 
@@ -566,8 +570,8 @@ impl<'m> NodeHoming<'m> {
     }
 
     /// A turn drifts forward a few centimetres along the heading it starts from: when turning by
-    /// `diff` the short way round starts a turn from a heading whose drift touches something
-    /// the robot saw, and the long way round does not (and costs at most
+    /// `diff` the short way round starts a turn from a heading whose drift may touch something
+    /// the robot saw, and the long way round passes farther from it (and costs at most
     /// `MAX_EXTRA_SAFETY_TURNS` more turns), the long way's turn and count.
     fn turn_round_the_other_way(&self, diff: f64) -> Option<(Action, usize)> {
         if !self.clearance.config().enabled {
@@ -580,10 +584,16 @@ impl<'m> NodeHoming<'m> {
             return None;
         }
         let sign = diff.signum();
-        // The first turn starts from the current heading either way.
-        let clear =
-            |dir: f64, n: usize| (1..n).all(|j| self.clearance.turn_is_clear(dir * TURN_STEP_RAD * j as f64));
-        if clear(sign, short) || !clear(-sign, long) {
+        // The first turn starts from the current heading either way; of the others, the way whose
+        // drifts pass nearest to something is the one to avoid.
+        let least = |dir: f64, n: usize| {
+            (1..n)
+                .map(|j| self.clearance.turn_clearance(dir * TURN_STEP_RAD * j as f64))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let keep = self.config.planner.agent_radius_m + self.clearance.config().contact_margin_m;
+        let (short_least, long_least) = (least(sign, short), least(-sign, long));
+        if short_least >= keep || long_least <= short_least + CLOSER_TURN_GAIN_M {
             return None;
         }
         let turn = if sign > 0.0 { Action::TurnRight } else { Action::TurnLeft };

@@ -197,18 +197,27 @@ impl Clearance {
     /// Whether a turn started `offset_rad` from the current heading (positive: to the left)
     /// touches nothing remembered with its forward drift (up to `max_turn_drift_m`).
     pub fn turn_is_clear(&self, offset_rad: f64) -> bool {
-        let keep = self.radius_m + self.config.contact_margin_m;
+        self.turn_clearance(offset_rad) >= self.radius_m + self.config.contact_margin_m
+    }
+
+    /// The least distance from the path of a turn's drift, started `offset_rad` from the current
+    /// heading, to a remembered obstacle that the drift comes closer to (∞ when none), metres.
+    pub fn turn_clearance(&self, offset_rad: f64) -> f64 {
         let (c, s) = (offset_rad.cos(), offset_rad.sin());
-        self.ahead_all().all(|(along, lateral)| {
-            // Rotate into the turned heading: left is −lateral.
+        let mut least = f64::INFINITY;
+        for (along, lateral) in self.ahead_all() {
+            // Rotate into the turned heading (positive offsets turn left, where lateral < 0).
             let a = along * c - lateral * s;
             let l = along * s + lateral * c;
             if a < 0.0 {
-                return true;
+                continue;
             }
-            let t = a.min(self.config.max_turn_drift_m);
-            (a - t).hypot(l) >= keep || (a - t).hypot(l) >= a.hypot(l) - CLOSER_TOLERANCE_M
-        })
+            let swept = (a - a.min(self.config.max_turn_drift_m)).hypot(l);
+            if swept < a.hypot(l) - CLOSER_TOLERANCE_M {
+                least = least.min(swept);
+            }
+        }
+        least
     }
 
     fn forward_keeps(&self, keep: f64) -> bool {
