@@ -23,8 +23,13 @@
 //! - a **node that is not found** — its centre reached by belief without a single accepted match
 //!   since it became the target — is searched for around its expected position (a ring of
 //!   sub-goals), then given up: the agent moves on to the next node by dead reckoning;
-//! - the **budget**: the agent calls `Stop` on its last allowed action, and gives up a node after
-//!   `max_cycles_per_node` plan cycles.
+//! - the **budget**: the agent ends the run on its last allowed action (giving up: `lost`, or
+//!   `budget` while still tracking), and gives up a node after `max_cycles_per_node` plan cycles;
+//! - **safety**: every forward step is checked, before it is taken, against what the robot saw
+//!   over its last actions and the target's map near the belief ([`Clearance`], the safety
+//!   module's docs), and a step that fails is not taken;
+//! - the **state** it reports each step ([`Localization`]): tracking, uncertain, or lost, after
+//!   which it takes only confident matches and will not claim to be home by dead reckoning.
 //!
 //! The agent sees only its memory, its new observations, its bumper and the actions it commanded.
 
