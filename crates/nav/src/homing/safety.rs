@@ -331,6 +331,20 @@ mod tests {
     }
 
     #[test]
+    fn a_turn_drifts_along_the_heading_it_starts_from() {
+        let mut c = Clearance::new(SafetyConfig::default(), 0.18);
+        // Something 0.25 m to the left: a turn from the current heading drifts past it, one
+        // started after a 90° turn left drifts into it (0.25 − 0.05 < 0.18 + 0.05).
+        c.observed(&one_obstacle(-0.25, 0.0), 0.1);
+        assert!(c.turn_is_clear(0.0));
+        assert!(!c.turn_is_clear(std::f64::consts::FRAC_PI_2));
+        assert!(c.turn_is_clear(-std::f64::consts::FRAC_PI_2), "turned right, it is behind");
+        let towards = c.turn_clearance(std::f64::consts::FRAC_PI_2);
+        assert!((towards - 0.20).abs() < 0.03, "{towards}");
+        assert_eq!(c.turn_clearance(-std::f64::consts::FRAC_PI_2), f64::INFINITY);
+    }
+
+    #[test]
     fn obstacles_reach_the_planner_in_the_frame_asked_for() {
         let mut c = Clearance::new(SafetyConfig::default(), 0.18);
         c.observed(&one_obstacle(0.0, -1.0), 0.1);
