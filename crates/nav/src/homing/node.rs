@@ -8,6 +8,7 @@ use crate::error::{NavError, Result};
 use crate::memory::Memory;
 use crate::planner::{CellState, PlannerConfig, plan};
 use std::collections::VecDeque;
+use std::sync::Arc;
 use tlo2m_core::{Action, FORWARD_STEP_M, FloorPoint, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
 use tlo2m_mapping::{Channel, FeatureMode, O2m, O2mBuilder, PanoramaView};
 use tlo2m_matching::{Matcher, PreparedMap};
@@ -87,8 +88,8 @@ pub struct NodeHoming<'m> {
     clearance: Clearance,
     /// Turns away from an unsafe step since the last forward step.
     safety_turns: usize,
-    /// The step of the last frame and its O2M.
-    looked: Option<(usize, O2m)>,
+    /// The step of the last frame and its O2M (shared, not copied: a map is 1 MB).
+    looked: Option<(usize, Arc<O2m>)>,
     /// The last plan's waypoints and goal (target frame).
     path: Option<(Vec<FloorPoint>, FloorPoint)>,
     queue: VecDeque<Action>,
@@ -423,16 +424,17 @@ impl<'m> NodeHoming<'m> {
 
     /// One localise–decide–plan cycle; returns the first action of the new plan.
     /// The O2M of this step's frame (built once a step), its obstacles remembered.
-    fn look(&mut self, obs: &Observation) -> Result<O2m> {
+    fn look(&mut self, obs: &Observation) -> Result<Arc<O2m>> {
         if let Some((step, map)) = &self.looked
             && *step == self.steps
         {
-            return Ok(map.clone());
+            return Ok(Arc::clone(map));
         }
         let view = PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
         let current = self.builder.from_panorama(self.memory.config.o2m, &view).map_err(NavError::mapping)?;
         self.clearance.observed(&current, self.config.occupied_log_odds);
-        self.looked = Some((self.steps, current.clone()));
+        let current = Arc::new(current);
+        self.looked = Some((self.steps, Arc::clone(&current)));
         Ok(current)
     }
 
@@ -639,22 +641,17 @@ impl<'m> NodeHoming<'m> {
                 // The last step home: no turn follows it, so it needs no margin for one.
                 return Ok(Action::MoveForward);
             }
-            if self.target.node == 0 {
-                let reason = if self.localized_on_target { StopReason::Home } else { StopReason::Lost };
-                self.events.push(HomingEvent::Reached {
-                    step: self.steps,
-                    node: 0,
-                    localized: self.localized_on_target,
-                });
-                return Ok(self.stop(reason));
-            }
             self.events.push(HomingEvent::Reached {
                 step: self.steps,
                 node: self.target.node,
                 localized: self.localized_on_target,
             });
+            if self.target.node == 0 {
+                let reason = if self.localized_on_target { StopReason::Home } else { StopReason::Lost };
+                return Ok(self.stop(reason));
+            }
             self.advance_target()?;
-            let current = self.looked.as_ref().map(|(_, m)| m.clone());
+            let current = self.looked.as_ref().map(|(_, m)| Arc::clone(m));
             if let Some(current) = current {
                 let (query, _) = occupancy_planes(&current, self.features);
                 self.localize_any(&query)?;
