@@ -182,16 +182,20 @@ impl Clearance {
     /// Whether a forward step from here keeps its clearance to every remembered obstacle: the
     /// disc swept along the heading for `max_step_m` stays `margin_m` beyond the radius of each
     /// obstacle ahead (those behind the robot's centre cannot be reached moving forward), or at
-    /// least does not come closer to them than the robot stands now (a robot that starts in a
-    /// tight spot may leave it along a wall, but not towards one).
+    /// least touches nothing ([`Clearance::forward_is_clear`]) and comes no closer to anything
+    /// than the robot stands now (a robot that starts in a tight spot may leave it along a wall,
+    /// but not towards one, nor towards something else farther off: being close to one thing
+    /// already is no licence to close in on another).
     pub fn forward_is_safe(&self) -> bool {
-        self.forward_keeps(self.radius_m + self.config.margin_m)
+        let (swept, now) = self.forward_distances();
+        swept >= self.radius_m + self.config.margin_m
+            || (swept >= now - CLOSER_TOLERANCE_M && swept >= self.radius_m + self.config.contact_margin_m)
     }
 
-    /// Whether a forward step from here touches nothing remembered: as
-    /// [`Clearance::forward_is_safe`] without the margin (a tight spot's way out).
+    /// Whether a forward step from here touches nothing remembered: the swept disc stays
+    /// `contact_margin_m` beyond the radius of everything ahead (a tight spot's way out).
     pub fn forward_is_clear(&self) -> bool {
-        self.forward_keeps(self.radius_m + self.config.contact_margin_m)
+        self.forward_distances().0 >= self.radius_m + self.config.contact_margin_m
     }
 
     /// Whether a turn started `offset_rad` from the current heading (positive: to the left)
@@ -220,14 +224,16 @@ impl Clearance {
         least
     }
 
-    fn forward_keeps(&self, keep: f64) -> bool {
+    /// The least distance from the disc's centre, swept along the heading for `max_step_m`, to a
+    /// remembered obstacle ahead, and the least distance to one now (∞ when none), metres.
+    fn forward_distances(&self) -> (f64, f64) {
         let (mut swept, mut now) = (f64::INFINITY, f64::INFINITY);
         for (along, lateral) in self.ahead() {
             let t = along.min(self.config.max_step_m);
             swept = swept.min((along - t).hypot(lateral));
             now = now.min(along.hypot(lateral));
         }
-        swept >= keep || swept >= now - CLOSER_TOLERANCE_M
+        (swept, now)
     }
 
     /// Of the two turns, the one towards the side with fewer remembered obstacles within reach
@@ -268,9 +274,14 @@ mod tests {
     use tlo2m_core::LocalGrid;
     use tlo2m_mapping::O2mConfig;
 
-    /// An O2M whose only occupied cell holds the body-frame point (x, z).
+    /// An O2M of 5 cm cells whose only occupied cell holds the body-frame point (x, z).
     fn one_obstacle(x: f64, z: f64) -> O2m {
-        let config = O2mConfig { grid: LocalGrid::new(64, 64, 0.05), ..O2mConfig::default() };
+        obstacle_on(0.05, x, z)
+    }
+
+    /// As [`one_obstacle`] with cells of `cell_m` (64 × 64 of them, centred on the robot).
+    fn obstacle_on(cell_m: f64, x: f64, z: f64) -> O2m {
+        let config = O2mConfig { grid: LocalGrid::new(64, 64, cell_m), ..O2mConfig::default() };
         let (c, r) = config.grid.cell_of(x, z).unwrap();
         let mut log_odds = O2m::new(config).unwrap().log_odds().to_vec();
         log_odds[Channel::Occupancy.index() * config.grid.len() + r * config.grid.width + c] = 2.0;
@@ -295,18 +306,32 @@ mod tests {
     #[test]
     fn a_robot_in_a_tight_spot_may_leave_along_a_wall_but_not_towards_it() {
         let mut c = Clearance::new(SafetyConfig::default(), 0.18);
-        // A wall 0.2 m to the right, beside and ahead: inside the margin, but a step along it
-        // comes no closer.
+        // A wall 0.25 m to the right (cell centres, 2 cm cells), beside and ahead: inside the
+        // margin (0.18 + 0.08), beyond contact (0.18 + 0.05), and a step along it comes no closer.
         for k in 0..10 {
-            c.observed(&one_obstacle(0.2, -0.05 * f64::from(k)), 0.1);
+            c.observed(&obstacle_on(0.02, 0.25, -0.05 * f64::from(k) - 0.01), 0.1);
         }
-        assert!(!c.forward_is_safe() || c.forward_is_clear());
+        assert!(c.forward_is_clear());
         assert!(c.forward_is_safe(), "along the wall");
         // Turned 30° towards it, the step closes in on the wall: neither safe nor clear.
         c.moved(0.0, -30f64.to_radians());
         assert!(!c.forward_is_safe());
         assert!(!c.forward_is_clear());
         assert!(c.freer_side_is_left(), "the wall is on the right");
+    }
+
+    #[test]
+    fn standing_close_to_one_thing_is_no_licence_to_close_in_on_another() {
+        let mut c = Clearance::new(SafetyConfig::default(), 0.18);
+        // A chair 0.49 m ahead: a 0.3 m step ends 0.19 m from its cell, touching.
+        c.observed(&obstacle_on(0.02, 0.01, -0.49), 0.1);
+        assert!(!c.forward_is_clear() && !c.forward_is_safe());
+        // The robot stands 0.21 m from a wall on its right as well: the step comes only 2 cm
+        // closer to anything than the robot is now (within the 2.5 cm tolerance), yet it would
+        // touch the chair, so it stays refused.
+        c.observed(&obstacle_on(0.02, 0.21, -0.01), 0.1);
+        assert!(!c.forward_is_clear());
+        assert!(!c.forward_is_safe(), "being close to the wall is no licence to touch the chair");
     }
 
     #[test]
