@@ -6,8 +6,8 @@ use crate::util::{progress, write_json};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use tlo2m_eval::bench::{
-    BenchConfig, BenchReport, Shard, SweepSpec, merge_dirs, run_bench, run_sweep, table, write_figures,
-    write_outputs,
+    BenchConfig, BenchReport, Shard, StudySpec, SweepSpec, merge_dirs, run_bench, run_study, run_sweep,
+    table, write_figures, write_outputs,
 };
 use tlo2m_nav::Method;
 
@@ -17,6 +17,7 @@ use tlo2m_nav::Method;
 /// Examples:
 ///   tlo2m bench --out out/bench                      (12 test houses × 10 episodes, 5 methods)
 ///   tlo2m bench --sweep length --out out/sweep-length
+///   tlo2m bench --study classes --out out/class-study   (tlo2m_no_class against tlo2m, 6 conditions)
 ///   tlo2m bench --full --shard 3/8 --out out/shard3   (then: tlo2m bench merge out/shard*)
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
@@ -77,13 +78,19 @@ struct RunArgs {
     /// --out sweep.json, episodes.jsonl (each line tagged with its `sweep_value`) and a plot.
     #[arg(long, conflicts_with = "shard")]
     sweep: Option<SweepSpec>,
+    /// The class study: `classes` runs the benchmark under each condition (default, noise_x2,
+    /// oracle_masks, depth_3m, camera_0_4m, no_registration) with `tlo2m_no_class` and `tlo2m`
+    /// (or the first two --methods), or chosen ones (`classes=default,noise_x2`); a table of the
+    /// paired tests and localisation, and with --out study.json and episodes.jsonl.
+    #[arg(long, conflicts_with_all = ["shard", "sweep"])]
+    study: Option<StudySpec>,
     /// Worker threads (default: every core).
     #[arg(long)]
     threads: Option<usize>,
     /// Output folder: results.json, episodes.jsonl, config.json and figures (PNG).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Write results.json (or sweep.json) here as well.
+    /// Write results.json (or sweep.json, study.json) here as well.
     #[arg(long)]
     json: Option<PathBuf>,
 }
@@ -93,9 +100,10 @@ pub fn run(a: Args) -> Result<()> {
         Some(Sub::Merge { dirs, out, json }) => run_merge(&dirs, out.as_deref(), json.as_deref()),
         None => {
             let a = a.run;
-            match &a.sweep {
-                None => run_one(&a),
-                Some(spec) => run_sweep_cmd(&a, spec),
+            match (&a.sweep, &a.study) {
+                (Some(spec), _) => run_sweep_cmd(&a, spec),
+                (None, Some(spec)) => run_study_cmd(&a, spec),
+                (None, None) => run_one(&a),
             }
         }
     }
@@ -199,6 +207,28 @@ fn run_sweep_cmd(a: &RunArgs, spec: &SweepSpec) -> Result<()> {
     let json = sweep.to_json(timing)?;
     if let Some(dir) = &a.out {
         sweep.write(dir, &json)?;
+        println!("wrote {}", dir.display());
+    }
+    if let Some(path) = &a.json {
+        write_json(path, &json)?;
+    }
+    Ok(())
+}
+
+fn run_study_cmd(a: &RunArgs, spec: &StudySpec) -> Result<()> {
+    let mut base = config_from(a, 10);
+    if a.methods.is_empty() {
+        base.methods = vec![Method::Tlo2mNoClass, Method::Tlo2m];
+    }
+    base.validate()?;
+    let total = base.scenes.len() * base.episodes_per_scene * spec.conditions.len();
+    let (study, timing, words) =
+        timed(&pool(a.threads)?, total, |progress| run_study(&base, spec, progress))?;
+    print!("{}", study.table());
+    println!("{words}");
+    let json = study.to_json(timing)?;
+    if let Some(dir) = &a.out {
+        study.write(dir, &json)?;
         println!("wrote {}", dir.display());
     }
     if let Some(path) = &a.json {

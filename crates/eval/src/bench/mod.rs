@@ -21,6 +21,7 @@ mod compare;
 mod figures;
 mod merge;
 mod output;
+mod study;
 mod sweep;
 mod table;
 
@@ -28,6 +29,7 @@ pub use compare::{Paired, Rate, Rates};
 pub use figures::write_figures;
 pub use merge::{MergeError, Merged, merge, merge_dirs, read_shard};
 pub use output::{episodes_jsonl, write_json, write_outputs};
+pub use study::{Condition, LocalisationSummary, StudyReport, StudySpec, StudySpecError, run_study};
 pub use sweep::{SweepKind, SweepReport, SweepSpec, SweepSpecError, run_sweep};
 pub use table::table;
 
