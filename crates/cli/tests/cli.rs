@@ -382,7 +382,10 @@ fn a_tiny_bench_is_the_same_on_one_or_two_threads_and_merged_from_shards() {
     assert_usage_error(&["bench", "--study", "roads"], &["--study", "roads", "`classes`"]);
     assert_usage_error(&["bench", "--study", "classes=default,fog"], &["--study", "\"fog\"", "noise_x2"]);
     assert_usage_error(&["bench", "--study", "classes", "--sweep", "noise"], &["--study", "--sweep"]);
-    assert_clean_failure(&["bench", "--study", "classes", "--methods", "tlo2m", "--episodes", "1"], &["two methods"]);
+    assert_clean_failure(
+        &["bench", "--study", "classes", "--methods", "tlo2m", "--episodes", "1"],
+        &["two methods"],
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

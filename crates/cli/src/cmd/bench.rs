@@ -221,6 +221,9 @@ fn run_study_cmd(a: &RunArgs, spec: &StudySpec) -> Result<()> {
         base.methods = vec![Method::Tlo2mNoClass, Method::Tlo2m];
     }
     base.validate()?;
+    if base.methods.len() < 2 {
+        bail!("a study compares two methods: give at least two (--methods a,b)");
+    }
     let total = base.scenes.len() * base.episodes_per_scene * spec.conditions.len();
     let (study, timing, words) =
         timed(&pool(a.threads)?, total, |progress| run_study(&base, spec, progress))?;
