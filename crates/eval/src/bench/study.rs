@@ -200,12 +200,19 @@ impl StudyReport {
         report.paired().into_iter().find(|p| p.a == a && p.b == b)
     }
 
+    /// The level below which a condition's p-value calls its difference significant: 0.05
+    /// shared among the conditions (Bonferroni), since each is a test of its own.
+    pub fn alpha(&self) -> f64 {
+        0.05 / self.rows.len().max(1) as f64
+    }
+
     fn localisation(report: &BenchReport, method: &str) -> LocalisationSummary {
         LocalisationSummary::of(report.episodes.iter().filter(|e| e.method == method))
     }
 
     /// The table: per condition, each method's success, the discordant episodes and p-value,
-    /// and each method's median belief error and matches taken; lines end in `\n`.
+    /// and each method's median belief error and matches taken, then the conditions whose
+    /// difference is significant at [`StudyReport::alpha`]; lines end in `\n`.
     pub fn table(&self) -> String {
         let (a, b) = self.pair();
         let mut t = String::new();
@@ -241,12 +248,30 @@ impl StudyReport {
                 format!("{:.1}/{:.1}", la.matches_accepted_per_run, lb.matches_accepted_per_run),
             );
         }
+        let alpha = self.alpha();
+        let significant: Vec<&str> = self
+            .rows
+            .iter()
+            .filter(|(_, r)| self.paired(r).is_some_and(|p| p.p_value < alpha))
+            .map(|(c, _)| c.name())
+            .collect();
+        let verdict = if significant.is_empty() {
+            "none: no measurable difference under any condition".to_string()
+        } else {
+            significant.join(", ")
+        };
+        let _ = writeln!(
+            t,
+            "significant at p < {alpha:.4} (0.05 over {} conditions): {verdict}",
+            self.rows.len()
+        );
         t
     }
 
-    /// `study.json`: the base configuration, and per condition its name, its run's digest (as
-    /// `results.json` would give it), the per-method aggregates and localisation summaries, and
-    /// the paired test; `timing` is the caller's wall-clock fields.
+    /// `study.json`: the base configuration, the significance level ([`StudyReport::alpha`]),
+    /// and per condition its name, its run's digest (as `results.json` would give it), the
+    /// per-method aggregates and localisation summaries, and the paired test; `timing` is the
+    /// caller's wall-clock fields.
     pub fn to_json(&self, timing: serde_json::Value) -> Result<serde_json::Value, EvalError> {
         let conditions: Vec<serde_json::Value> = self
             .rows
@@ -269,7 +294,9 @@ impl StudyReport {
             })
             .collect();
         let base = serde_json::to_value(&self.base)?;
-        Ok(serde_json::json!({ "config": base, "conditions": conditions, "timing": timing }))
+        Ok(
+            serde_json::json!({ "config": base, "alpha": self.alpha(), "conditions": conditions, "timing": timing }),
+        )
     }
 
     /// Writes `study.json` (`study`, from [`StudyReport::to_json`]) and every episode of every
@@ -331,6 +358,18 @@ mod tests {
     /// An episode whose homing steps believed the agent `errors` metres off (along x), with
     /// `accepted` and `refused` matches.
     fn episode(errors: &[f64], accepted: usize, refused: usize) -> EpisodeResult {
+        episode_of(tlo2m_nav::Method::Tlo2m, 0, true, errors, accepted, refused)
+    }
+
+    /// As [`episode`], of `method`, episode `e`, home or not.
+    fn episode_of(
+        method: tlo2m_nav::Method,
+        e: usize,
+        success: bool,
+        errors: &[f64],
+        accepted: usize,
+        refused: usize,
+    ) -> EpisodeResult {
         let pose = |x: f64| serde_json::json!({ "x": x, "z": 0.0, "yaw": 0.0 });
         let steps: Vec<_> = errors
             .iter()
@@ -350,10 +389,10 @@ mod tests {
             })
             .collect();
         serde_json::from_value(serde_json::json!({
-            "scene": "s", "scene_index": 0, "episode": 0, "seed": 0, "method": "tlo2m",
+            "scene": "s", "scene_index": 0, "episode": e, "seed": e, "method": method.name(),
             "outbound_actions": 10, "nodes": 1, "sparsity": 0.1, "map_bytes": 1, "homing_actions": errors.len(),
-            "collisions": 0, "stopped": true, "success": true, "success_0_2m": true,
-            "success_1_0m": true, "final_distance_m": 0.1, "geodesic_m": 1.0, "path_length_m": 1.0, "spl": 1.0,
+            "collisions": 0, "stopped": true, "success": success, "success_0_2m": success,
+            "success_1_0m": success, "final_distance_m": 0.1, "geodesic_m": 1.0, "path_length_m": 1.0, "spl": 1.0,
             "ms_per_step": 1.0, "build_ms_per_step": 1.0, "outbound": [], "node_true_poses": [],
             "node_believed_poses": [], "steps": steps, "final_pose": pose(0.0), "events": events
         }))
@@ -369,5 +408,43 @@ mod tests {
         assert!((s.matches_accepted_per_run - 2.0).abs() < 1e-9, "{s:?}");
         let none = LocalisationSummary::of(std::iter::empty::<&EpisodeResult>());
         assert!(none.belief_error_m_median.is_nan() && none.matches_accepted_per_run.is_nan());
+    }
+
+    #[test]
+    fn the_table_names_the_conditions_significant_over_all_of_them() {
+        use tlo2m_nav::Method;
+        let (a, b) = (Method::Tlo2mNoClass, Method::Tlo2m);
+        let base = BenchConfig {
+            scenes: vec!["s".into()],
+            episodes_per_scene: 12,
+            methods: vec![a, b],
+            seed: 0,
+            run: Default::default(),
+            shard: Default::default(),
+        };
+        // Under the first condition only `b` comes home (12 discordant episodes: p = 2⁻¹¹),
+        // under the second both always do.
+        let report = |b_only: bool| {
+            let episodes: Vec<EpisodeResult> = (0..12)
+                .flat_map(|e| [episode_of(a, e, !b_only, &[0.1], 1, 0), episode_of(b, e, true, &[0.1], 1, 0)])
+                .collect();
+            BenchReport {
+                methods: super::super::summarize(&base.methods, &episodes),
+                config: base.clone(),
+                episodes,
+            }
+        };
+        let study = StudyReport {
+            base: base.clone(),
+            rows: vec![(Condition::NoRegistration, report(true)), (Condition::NoiseX2, report(false))],
+        };
+        assert_eq!(study.alpha(), 0.025);
+        let table = study.table();
+        assert!(table.contains("(0.05 over 2 conditions): no_registration\n"), "{table}");
+        let json = study.to_json(serde_json::json!({})).unwrap();
+        assert_eq!(json["conditions"][0]["paired"]["only_b"], 12);
+        assert_eq!(json["conditions"][1]["condition"], "noise_x2");
+        let quiet = StudyReport { base: base.clone(), rows: vec![(Condition::NoiseX2, report(false))] };
+        assert!(quiet.table().contains("none: no measurable difference"), "{}", quiet.table());
     }
 }
