@@ -99,7 +99,8 @@ impl Method {
     }
 
     /// Its homing agent, from the shared settings `base`: `tlo2m_bumper` turns the safety layer
-    /// and the lost agent's strict gate off (the agent as it was before either); every other map-based method homes with `base` as it is.
+    /// and the lost agent's strict gate off (the agent as it was before either); every other
+    /// map-based method homes with `base` as it is.
     pub fn homing(self, base: &HomingConfig) -> HomingConfig {
         let mut h = base.clone();
         if self == Method::Tlo2mBumper {

@@ -205,12 +205,22 @@ fn run_sweep_cmd(a: &RunArgs, spec: &SweepSpec) -> Result<()> {
     print!("{}", sweep.table());
     println!("{words}");
     let json = sweep.to_json(timing)?;
+    write_folder_and_json(a, &json, |dir| sweep.write(dir, &json))
+}
+
+/// Writes a sweep's or a study's folder (by `write`) where --out says, and its JSON where
+/// --json says.
+fn write_folder_and_json(
+    a: &RunArgs,
+    json: &serde_json::Value,
+    write: impl FnOnce(&Path) -> std::result::Result<(), tlo2m_eval::EvalError>,
+) -> Result<()> {
     if let Some(dir) = &a.out {
-        sweep.write(dir, &json)?;
+        write(dir)?;
         println!("wrote {}", dir.display());
     }
     if let Some(path) = &a.json {
-        write_json(path, &json)?;
+        write_json(path, json)?;
     }
     Ok(())
 }
@@ -230,12 +240,5 @@ fn run_study_cmd(a: &RunArgs, spec: &StudySpec) -> Result<()> {
     print!("{}", study.table());
     println!("{words}");
     let json = study.to_json(timing)?;
-    if let Some(dir) = &a.out {
-        study.write(dir, &json)?;
-        println!("wrote {}", dir.display());
-    }
-    if let Some(path) = &a.json {
-        write_json(path, &json)?;
-    }
-    Ok(())
+    write_folder_and_json(a, &json, |dir| study.write(dir, &json))
 }

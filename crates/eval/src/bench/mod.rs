@@ -225,6 +225,23 @@ pub fn jobs(config: &BenchConfig) -> Vec<(usize, usize)> {
     (0..config.scenes.len() * e).filter(|&j| config.shard.contains(j)).map(|j| (j / e, j % e)).collect()
 }
 
+/// Runs the benchmark once per configuration, in order (a sweep's points, a study's
+/// conditions); `progress(done, total)` after each job, counted over all of them.
+pub(crate) fn run_each(
+    configs: &[BenchConfig],
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<BenchReport>, EvalError> {
+    let per_run: Vec<usize> = configs.iter().map(|c| c.scenes.len() * c.episodes_per_scene).collect();
+    let total = per_run.iter().sum();
+    let mut offset = 0;
+    let mut reports = Vec::with_capacity(configs.len());
+    for (config, n) in configs.iter().zip(per_run) {
+        reports.push(run_bench(config, &|d, _| progress(offset + d, total))?);
+        offset += n;
+    }
+    Ok(reports)
+}
+
 /// Runs the benchmark (the jobs of its shard); `progress(done, total)` after each job.
 pub fn run_bench(
     config: &BenchConfig,

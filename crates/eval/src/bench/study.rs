@@ -8,7 +8,7 @@
 //! integration at dead-reckoned poses.
 
 use super::output::{episodes_jsonl, write_json};
-use super::{BenchConfig, BenchReport, Paired, run_bench};
+use super::{BenchConfig, BenchReport, Paired, run_each};
 use crate::EvalError;
 use crate::homing::EpisodeResult;
 use serde::Serialize;
@@ -177,14 +177,8 @@ pub fn run_study(
     if base.methods.len() < 2 {
         return Err(EvalError::Invalid("a study compares two methods: give at least two".into()));
     }
-    let per_condition = base.scenes.len() * base.episodes_per_scene;
-    let total = per_condition * spec.conditions.len();
-    let mut rows = Vec::with_capacity(spec.conditions.len());
-    for (k, &condition) in spec.conditions.iter().enumerate() {
-        let config = condition.apply(base);
-        let offset = k * per_condition;
-        rows.push((condition, run_bench(&config, &|d, _| progress(offset + d, total))?));
-    }
+    let configs: Vec<BenchConfig> = spec.conditions.iter().map(|c| c.apply(base)).collect();
+    let rows = spec.conditions.iter().copied().zip(run_each(&configs, progress)?).collect();
     Ok(StudyReport { base: base.clone(), rows })
 }
 

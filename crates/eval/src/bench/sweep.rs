@@ -2,7 +2,7 @@
 //! multipliers, one report per point.
 
 use super::output::{episodes_jsonl, write_json};
-use super::{BenchConfig, BenchReport, MethodSummary, run_bench};
+use super::{BenchConfig, BenchReport, MethodSummary, run_each};
 use crate::EvalError;
 use crate::chart::{Chart, Series};
 use serde::{Deserialize, Serialize};
@@ -163,15 +163,8 @@ pub fn run_sweep(
     spec: &SweepSpec,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<SweepReport, EvalError> {
-    let per_point = base.scenes.len() * base.episodes_per_scene;
-    let total = per_point * spec.points.len();
-    let mut rows = Vec::with_capacity(spec.points.len());
-    for (k, &v) in spec.points.iter().enumerate() {
-        let config = spec.kind.at(base, v);
-        let offset = k * per_point;
-        let report = run_bench(&config, &|d, _| progress(offset + d, total))?;
-        rows.push((v, report));
-    }
+    let configs: Vec<BenchConfig> = spec.points.iter().map(|&v| spec.kind.at(base, v)).collect();
+    let rows = spec.points.iter().copied().zip(run_each(&configs, progress)?).collect();
     Ok(SweepReport { spec: spec.clone(), base: base.clone(), rows })
 }
 

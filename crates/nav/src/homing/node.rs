@@ -520,24 +520,14 @@ impl<'m> NodeHoming<'m> {
         // No path with the agent's radius (pressed against an obstacle after a bump, or a door
         // narrowed by noisy cells): try again with a smaller disc before heading straight.
         // With the safety layer, first with a margin beyond the radius.
-        let margin = self.clearance.config().enabled.then_some(self.clearance.config().plan_margin_m);
-        let wide = margin.filter(|m| *m > 0.0).and_then(|m| {
-            let wide = PlannerConfig {
-                agent_radius_m: self.config.planner.agent_radius_m + m,
-                ..self.config.planner
-            };
-            plan(&self.grid, &cells, start, goal, &wide)
+        let radius = self.config.planner.agent_radius_m;
+        let margin =
+            if self.clearance.config().enabled { self.clearance.config().plan_margin_m } else { 0.0 };
+        let wide = (margin > 0.0).then_some(radius + margin);
+        let mut radii = wide.into_iter().chain([radius]).chain(TIGHT_RADIUS_FACTORS.map(|f| radius * f));
+        let path = radii.find_map(|agent_radius_m| {
+            plan(&self.grid, &cells, start, goal, &PlannerConfig { agent_radius_m, ..self.config.planner })
         });
-        let path =
-            wide.or_else(|| plan(&self.grid, &cells, start, goal, &self.config.planner)).or_else(|| {
-                TIGHT_RADIUS_FACTORS.iter().find_map(|f| {
-                    let tight = PlannerConfig {
-                        agent_radius_m: self.config.planner.agent_radius_m * f,
-                        ..self.config.planner
-                    };
-                    plan(&self.grid, &cells, start, goal, &tight)
-                })
-            });
         let actions = if self.bumps_in_row >= ESCAPE_AFTER_BUMPS {
             // Stuck against something the map does not explain (the belief is off by a few cm
             // at a door frame, or the obstacle is too low to see up close): face back the way
@@ -737,7 +727,8 @@ impl Homer for NodeHoming<'_> {
             // What the robot remembers is too old to step on: a fresh frame for the check.
             self.look(sensor.observe()?)?;
         }
-        if action == Action::MoveForward && safety.enabled {
+        if action == Action::MoveForward && safety.enabled && !looked {
+            // The plan came from the queue: the belief has moved since its cycle placed these.
             self.map_obstacles_near();
         }
         if action == Action::MoveForward && safety.enabled && !self.clearance.forward_is_safe() {
@@ -751,7 +742,6 @@ impl Homer for NodeHoming<'_> {
                 let cycles = self.cycles_on_target;
                 action = self.cycle(sensor.observe()?)?;
                 self.cycles_on_target = self.cycles_on_target.min(cycles.max(1));
-                self.map_obstacles_near();
             }
             if action == Action::MoveForward && !self.clearance.forward_is_safe() {
                 action = self.closer_look()?;
