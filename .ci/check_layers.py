@@ -15,6 +15,7 @@ ALLOWED = {
     "tlo2m-learn": {"tlo2m-core", "tlo2m-sequence", "tlo2m-mapping", "tlo2m-matching"},
     "tlo2m-nav": {"tlo2m-core", "tlo2m-sequence", "tlo2m-mapping", "tlo2m-matching", "tlo2m-learn"},
     "tlo2m-eval": None,  # anything but the cli
+    "tlo2m-fuzz": {"tlo2m-core", "tlo2m-sequence", "tlo2m-sim", "tlo2m-nav", "tlo2m-learn"},
     "tlo2m-cli": None,
 }
 # The agent must never reach ground truth, not even through another crate.

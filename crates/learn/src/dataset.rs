@@ -11,9 +11,11 @@
 //!   each sample was scored against (itself first) and the normalised scores;
 //! - `labels.json`: the label distribution and the threshold of the binary target (written last).
 //!
-//! Shards are binary: the 8-byte magic `TLO2MDS1`, a little-endian `u64` header length, a JSON
-//! header, then the payload arrays, little-endian. They are written atomically, so a shard that
-//! exists is complete, and a restarted run skips it.
+//! Shards are binary: the 8-byte magic `TLO2MDS2`, a little-endian `u64` header length, the
+//! CRC-32 (IEEE, little-endian `u32`) of everything after it, a JSON header, then the payload
+//! arrays, little-endian. They are written atomically, so a shard that exists is complete, and a
+//! restarted run skips it; the checksum finds one that was damaged since. Shards of the first
+//! format (`TLO2MDS1`: no checksum) are still read.
 
 use std::path::{Path, PathBuf};
 
@@ -22,7 +24,10 @@ use tlo2m_sequence::Observation;
 
 use crate::error::{LearnError, Result};
 
-const MAGIC: &[u8; 8] = b"TLO2MDS1";
+/// The magic of the shards written now (with a checksum).
+const MAGIC: &[u8; 8] = b"TLO2MDS2";
+/// The magic of the first shard format (no checksum), still read.
+const MAGIC_V1: &[u8; 8] = b"TLO2MDS1";
 
 /// How a dataset was made: the contents of `dataset.json`. A restart must ask for the same.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,31 +72,41 @@ impl Manifest {
 
     /// The sample range of shard `s`.
     pub fn shard_range(&self, s: usize) -> std::ops::Range<usize> {
-        let a = (s * self.shard_size).min(self.samples);
-        a..((s + 1) * self.shard_size).min(self.samples)
+        let at = |k: usize| k.saturating_mul(self.shard_size).min(self.samples);
+        at(s)..at(s.saturating_add(1))
     }
 
-    /// The scene index of sample `i`.
+    /// The scene index of sample `i` (in 128 bits: `i · scenes` need not fit a `usize`).
     pub fn scene_of(&self, i: usize) -> usize {
-        (i * self.scenes.len())
-            .checked_div(self.samples)
-            .unwrap_or(0)
-            .min(self.scenes.len().saturating_sub(1))
+        let scene = (i as u128 * self.scenes.len() as u128).checked_div(self.samples as u128).unwrap_or(0);
+        (scene as usize).min(self.scenes.len().saturating_sub(1))
     }
 
     /// Reads `dir/dataset.json`.
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join("dataset.json");
         let bytes = tlo2m_sequence::read_input(&path).map_err(LearnError::io(&path))?;
-        let m: Manifest =
-            serde_json::from_slice(&bytes).map_err(|e| LearnError::format(&path, e.to_string()))?;
+        let m: Manifest = serde_json::from_slice(&bytes)
+            .map_err(|e| LearnError::format(&path, tlo2m_sequence::one_line(e)))?;
         if m.format != MANIFEST_FORMAT {
             return Err(LearnError::format(
                 &path,
-                format!("format {:?}, expected {MANIFEST_FORMAT:?}", m.format),
+                format!("format {}, expected {MANIFEST_FORMAT:?}", tlo2m_sequence::excerpt(&m.format)),
             ));
         }
-        Ok(m)
+        let wrong = if m.scenes.is_empty() {
+            Some("no scenes".to_string())
+        } else if m.shard_size == 0 {
+            Some("shard_size 0: expected 1 or more".to_string())
+        } else if m.refs == 0 || m.refs > m.samples {
+            Some(format!("refs {}: expected 1 to samples ({})", m.refs, m.samples))
+        } else {
+            None
+        };
+        match wrong {
+            Some(reason) => Err(LearnError::format(&path, reason)),
+            None => Ok(m),
+        }
     }
 }
 
@@ -178,30 +193,56 @@ impl ScoreShard {
 fn encode(header: &impl Serialize, payload: &[&[u8]]) -> Result<Vec<u8>> {
     let h = serde_json::to_vec(header).map_err(|e| LearnError::Input(e.to_string()))?;
     let total: usize = payload.iter().map(|p| p.len()).sum();
-    let mut out = Vec::with_capacity(16 + h.len() + total);
+    let mut out = Vec::with_capacity(20 + h.len() + total);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&(h.len() as u64).to_le_bytes());
+    out.extend_from_slice(&[0; 4]);
     out.extend_from_slice(&h);
     for p in payload {
         out.extend_from_slice(p);
     }
+    let crc = crc32fast::hash(&out[20..]);
+    out[16..20].copy_from_slice(&crc.to_le_bytes());
     Ok(out)
 }
 
 fn decode<'a, H: for<'de> Deserialize<'de>>(path: &Path, bytes: &'a [u8]) -> Result<(H, &'a [u8])> {
-    if bytes.len() < 16 || &bytes[..8] != MAGIC {
-        return Err(LearnError::format(path, "not a tlo2m dataset shard (bad magic)"));
-    }
-    let mut n = [0u8; 8];
-    n.copy_from_slice(&bytes[8..16]);
-    let n = u64::from_le_bytes(n) as usize;
-    let end = 16usize.checked_add(n).filter(|&e| e <= bytes.len());
-    let Some(end) = end else {
-        return Err(LearnError::format(path, "truncated header"));
+    let checked = match bytes.get(..8) {
+        Some(m) if m == MAGIC => true,
+        Some(m) if m == MAGIC_V1 => false,
+        _ => return Err(LearnError::format(path, "not a tlo2m dataset shard (bad magic)")),
     };
-    let header =
-        serde_json::from_slice(&bytes[16..end]).map_err(|e| LearnError::format(path, e.to_string()))?;
+    let start = if checked { 20 } else { 16 };
+    if bytes.len() < start {
+        return Err(LearnError::format(path, "truncated header"));
+    }
+    let word = |a: usize, b: usize| bytes[a..b].iter().rev().fold(0u64, |acc, &x| (acc << 8) | x as u64);
+    if checked && crc32fast::hash(&bytes[20..]) != word(16, 20) as u32 {
+        return Err(LearnError::format(
+            path,
+            "checksum mismatch: the shard was damaged after it was written",
+        ));
+    }
+    let n = word(8, 16);
+    let end = usize::try_from(n).ok().and_then(|n| start.checked_add(n)).filter(|&e| e <= bytes.len());
+    let Some(end) = end else {
+        return Err(LearnError::format(
+            path,
+            format!("header of {n} bytes announced, the file has {}", bytes.len()),
+        ));
+    };
+    let header = serde_json::from_slice(&bytes[start..end])
+        .map_err(|e| LearnError::format(path, format!("header: {}", tlo2m_sequence::one_line(e))))?;
     Ok((header, &bytes[end..]))
+}
+
+/// `count × per_sample` payload bytes, or an error naming the shard when the header's sizes
+/// overflow.
+fn payload_len(path: &Path, count: usize, per_sample: &[usize]) -> Result<usize> {
+    per_sample
+        .iter()
+        .try_fold(count, |acc, &f| acc.checked_mul(f))
+        .ok_or_else(|| LearnError::format(path, "the header's sizes overflow"))
 }
 
 fn take<'a>(path: &Path, rest: &mut &'a [u8], n: usize) -> Result<&'a [u8]> {
@@ -249,10 +290,13 @@ impl PanoramaShard {
         if h.kind != "panoramas" || h.scenes.len() != h.count || h.poses.len() != h.count {
             return Err(LearnError::format(path, "not a panorama shard"));
         }
-        let n = h.width * h.height;
-        let rgb = take(path, &mut rest, h.count * 3 * n)?;
-        let depth = take(path, &mut rest, h.count * 2 * n)?;
-        let semantic = take(path, &mut rest, h.count * n)?;
+        let n = payload_len(path, 1, &[h.width, h.height])?;
+        let rgb = take(path, &mut rest, payload_len(path, h.count, &[3, n])?)?;
+        let depth = take(path, &mut rest, payload_len(path, h.count, &[2, n])?)?;
+        let semantic = take(path, &mut rest, payload_len(path, h.count, &[n])?)?;
+        if !rest.is_empty() {
+            return Err(LearnError::format(path, format!("{} bytes after the payload", rest.len())));
+        }
         let samples = (0..h.count)
             .map(|i| Sample {
                 scene: h.scenes[i],
@@ -303,9 +347,12 @@ impl ScoreShard {
         if h.kind != "scores" {
             return Err(LearnError::format(path, "not a score shard"));
         }
-        let n = h.count * h.refs;
-        let idx = take(path, &mut rest, 4 * n)?;
-        let sc = take(path, &mut rest, 4 * n)?;
+        let bytes = payload_len(path, h.count, &[h.refs, 4])?;
+        let idx = take(path, &mut rest, bytes)?;
+        let sc = take(path, &mut rest, bytes)?;
+        if !rest.is_empty() {
+            return Err(LearnError::format(path, format!("{} bytes after the payload", rest.len())));
+        }
         let u32s =
             |b: &[u8]| b.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
         let indices: Vec<u32> = u32s(idx);
@@ -370,7 +417,7 @@ pub fn read_samples<T>(
 pub fn read_label_summary(dir: &Path) -> Result<LabelSummary> {
     let path = dir.join("labels.json");
     let bytes = tlo2m_sequence::read_input(&path).map_err(LearnError::io(&path))?;
-    serde_json::from_slice(&bytes).map_err(|e| LearnError::format(&path, e.to_string()))
+    serde_json::from_slice(&bytes).map_err(|e| LearnError::format(&path, tlo2m_sequence::one_line(e)))
 }
 
 /// Writes `bytes` atomically, naming the file in errors.

@@ -81,3 +81,55 @@ fn shards_round_trip_and_refuse_garbage() {
     assert!(e.to_string().contains("x.bin"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn shards_are_checksummed_and_the_first_format_still_reads() {
+    let shard = PanoramaShard { first: 7, samples: vec![sample(1), sample(3)] };
+    let bytes = shard.to_bytes().unwrap();
+    assert_eq!(&bytes[..8], b"TLO2MDS2");
+    // One bit flipped in the payload, where no length check would see it.
+    let mut damaged = bytes.clone();
+    let last = damaged.len() - 1;
+    damaged[last] ^= 1;
+    let e = PanoramaShard::from_bytes(Path::new("d.bin"), &damaged).unwrap_err();
+    assert!(e.to_string().contains("d.bin") && e.to_string().contains("checksum"), "{e}");
+    // The first format: the same header and payload without the checksum.
+    let v1 = [b"TLO2MDS1".as_slice(), &bytes[8..16], &bytes[20..]].concat();
+    assert_eq!(PanoramaShard::from_bytes(Path::new("v1.bin"), &v1).unwrap(), shard);
+}
+
+#[test]
+fn shard_headers_whose_sizes_overflow_are_refused() {
+    let header = br#"{"kind":"scores","first":0,"count":4611686018427387904,"refs":8}"#;
+    let bytes = [b"TLO2MDS1".as_slice(), &(header.len() as u64).to_le_bytes(), header].concat();
+    let e = ScoreShard::from_bytes(Path::new("o.bin"), &bytes).unwrap_err();
+    assert!(e.to_string().contains("o.bin") && e.to_string().contains("overflow"), "{e}");
+    let header = br#"{"kind":"panoramas","first":0,"count":0,"width":4294967296,"height":4294967296,"scenes":[],"poses":[]}"#;
+    let bytes = [b"TLO2MDS1".as_slice(), &(header.len() as u64).to_le_bytes(), header].concat();
+    let e = PanoramaShard::from_bytes(Path::new("o.bin"), &bytes).unwrap_err();
+    assert!(e.to_string().contains("overflow"), "{e}");
+}
+
+#[test]
+fn manifests_that_cannot_be_are_refused() {
+    let dir = std::env::temp_dir().join(format!("tlo2m-learn-manifest-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = r#""format":"tlo2m-localizability","seed":1,"detector":"default","scoring":{}"#;
+    let cases = [
+        (r#""scenes":[],"samples":4,"refs":2,"shard_size":2"#, "no scenes"),
+        (r#""scenes":["a"],"samples":4,"refs":2,"shard_size":0"#, "shard_size 0"),
+        (r#""scenes":["a"],"samples":4,"refs":5,"shard_size":2"#, "refs 5"),
+    ];
+    for (fields, want) in cases {
+        std::fs::write(dir.join("dataset.json"), format!("{{{good},{fields}}}")).unwrap();
+        let e = tlo2m_learn::dataset::Manifest::read(&dir).unwrap_err().to_string();
+        assert!(e.contains("dataset.json") && e.contains(want), "{e}");
+    }
+    // Sample indices near usize::MAX still give a scene in range.
+    let huge = format!(r#"{{{good},"scenes":["a","b"],"samples":{},"refs":2,"shard_size":4}}"#, usize::MAX);
+    std::fs::write(dir.join("dataset.json"), huge).unwrap();
+    let m = tlo2m_learn::dataset::Manifest::read(&dir).unwrap();
+    assert_eq!(m.scene_of(usize::MAX - 1), 1);
+    assert_eq!(m.shard_range(usize::MAX), usize::MAX..usize::MAX);
+    std::fs::remove_dir_all(&dir).ok();
+}

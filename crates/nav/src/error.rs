@@ -90,7 +90,7 @@ pub enum MapFormatError {
     #[error("checksum mismatch: the file is damaged")]
     Checksum,
     /// The body does not decode.
-    #[error("unreadable map body: {0}")]
+    #[error("unreadable map body: {}", tlo2m_sequence::one_line(.0))]
     Body(#[source] rmp_serde::decode::Error),
     /// A node's map does not decode.
     #[error("node {node}: {message}")]

@@ -89,3 +89,57 @@ fn metres(m: f32) -> String {
 
 /// Result alias of this crate.
 pub type Result<T, E = SequenceError> = std::result::Result<T, E>;
+
+/// How much of an offending line or field an error message quotes, characters.
+pub const EXCERPT_CHARS: usize = 60;
+
+/// `text` quoted for an error message (escapes shown as `{:?}` shows them), cut to
+/// [`EXCERPT_CHARS`] characters with `…` after: a line of a damaged file can be megabytes long,
+/// and an error is one line for people.
+pub fn excerpt(text: &str) -> String {
+    let mut chars = text.chars();
+    let head: String = chars.by_ref().take(EXCERPT_CHARS).collect();
+    let more = if chars.next().is_some() { "…" } else { "" };
+    format!("{head:?}{more}")
+}
+
+/// How long a message from another library may run in one of ours, characters.
+pub const MESSAGE_CHARS: usize = 300;
+
+/// A message from another library (a decoder's error, which may quote the input) as one line of
+/// at most [`MESSAGE_CHARS`] characters: control characters escaped, the rest cut with `…`.
+pub fn one_line(message: impl std::fmt::Display) -> String {
+    let text = message.to_string();
+    let mut out = String::new();
+    for (n, c) in text.chars().enumerate() {
+        if n == MESSAGE_CHARS {
+            out.push('…');
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn foreign_messages_become_one_short_line() {
+        assert_eq!(super::one_line("unknown variant `a\nb`"), "unknown variant `a\\nb`");
+        assert_eq!(super::one_line("a\nb\tc"), "a\\nb\\tc");
+        let long = super::one_line("y".repeat(1000));
+        assert_eq!(long.chars().count(), super::MESSAGE_CHARS + 1);
+    }
+
+    #[test]
+    fn excerpts_are_short_and_quoted() {
+        assert_eq!(super::excerpt("0.1 rgb/a.png"), "\"0.1 rgb/a.png\"");
+        let long = "x\u{c}".repeat(500);
+        let e = super::excerpt(&long);
+        assert!(e.ends_with('…') && e.chars().count() < 200, "{e}");
+    }
+}

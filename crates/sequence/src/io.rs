@@ -43,8 +43,12 @@ pub fn read_input(path: impl AsRef<Path>) -> std::io::Result<Vec<u8>> {
 
 /// [`read_input`] as UTF-8 text.
 pub fn read_input_to_string(path: impl AsRef<Path>) -> std::io::Result<String> {
-    String::from_utf8(read_input(path)?)
-        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {e}")))
+    String::from_utf8(read_input(path)?).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text: {}", crate::one_line(e)),
+        )
+    })
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed and synced, then
@@ -109,7 +113,7 @@ fn open(path: &Path) -> Result<image::DynamicImage> {
     let bytes = crate::read_input(path).map_err(io_err(path))?;
     image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| SequenceError::Image {
         path: path.to_path_buf(),
-        message: format!("not a readable PNG: {e}"),
+        message: format!("not a readable PNG: {}", crate::one_line(e)),
     })
 }
 

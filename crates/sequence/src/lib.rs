@@ -48,7 +48,7 @@ mod tum_export;
 pub use any::{AnySequence, FrameImage, SequenceFrame, SequenceKind};
 pub use depth_check::{DepthScaleCheck, MAX_MEDIAN_DEPTH_M, MIN_MEDIAN_DEPTH_M};
 
-pub use error::SequenceError;
+pub use error::{EXCERPT_CHARS, MESSAGE_CHARS, SequenceError, excerpt, one_line};
 pub use io::{
     MAX_INPUT_BYTES, read_input, read_input_to_string, read_png_gray8, read_png_rgb8, read_png_u16,
     write_atomically, write_png_gray8, write_png_rgb8, write_png_u16,

@@ -186,12 +186,14 @@ impl SequenceReader {
             },
             _ => SequenceError::Io { path: path.clone(), source },
         })?;
-        let info: SequenceInfo = serde_json::from_slice(&bytes)
-            .map_err(|e| SequenceError::Format { path: path.clone(), message: format!("malformed: {e}") })?;
+        let info: SequenceInfo = serde_json::from_slice(&bytes).map_err(|e| SequenceError::Format {
+            path: path.clone(),
+            message: format!("malformed: {}", crate::one_line(e)),
+        })?;
         if info.format != FORMAT_NAME {
             return Err(SequenceError::Format {
                 path,
-                message: format!("format is {:?}, expected {FORMAT_NAME:?}", info.format),
+                message: format!("format is {}, expected {FORMAT_NAME:?}", crate::excerpt(&info.format)),
             });
         }
         if info.version > FORMAT_VERSION {
@@ -306,7 +308,7 @@ fn parse_actions(path: &Path, text: &str) -> Result<Vec<StepRecord>> {
         }
         let bad = |why: &str| SequenceError::Format {
             path: path.to_path_buf(),
-            message: format!("line {}: {why}: {line:?}", n + 1),
+            message: format!("line {}: {why}: {}", n + 1, crate::excerpt(line)),
         };
         let f: Vec<&str> = line.split_whitespace().collect();
         if f.len() != 3 {

@@ -69,7 +69,11 @@ pub fn read_groundtruth(path: &Path) -> Result<Vec<StampedPose>> {
             line.split_whitespace().map(str::parse).collect::<std::result::Result<_, _>>().map_err(|_| {
                 SimError::Parse {
                     path: path.to_path_buf(),
-                    message: format!("line {}: expected 8 numbers, found {line:?}", n + 1),
+                    message: format!(
+                        "line {}: expected 8 numbers, found {}",
+                        n + 1,
+                        tlo2m_sequence::excerpt(line)
+                    ),
                 }
             })?;
         if v.len() != 8 || v.iter().any(|x| !x.is_finite()) {

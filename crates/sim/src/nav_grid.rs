@@ -134,7 +134,12 @@ impl DistanceField {
 const NEIGHBOURS: [(i64, i64); 8] = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)];
 
 impl NavGrid {
-    /// Computes the navigability of `scene` (with its `bvh`). Fails when nothing is navigable.
+    /// The most cells a navigability grid may have (a floor of 200 m × 200 m at the default
+    /// 2.5 cm); a larger extent is refused as a scene whose units are not metres.
+    pub const MAX_CELLS: f64 = 64e6;
+
+    /// Computes the navigability of `scene` (with its `bvh`). Fails when nothing is navigable,
+    /// or when the floor would need more than [`NavGrid::MAX_CELLS`] cells.
     pub fn build(scene: &Scene, bvh: &Bvh, config: NavGridConfig) -> Result<Self> {
         let (lo, hi) = scene.bounds();
         let pad = 2.0 * config.cell_m;
@@ -143,7 +148,7 @@ impl NavGrid {
         // integer cell counts, whose casts saturate.
         let cells_along = |extent: f32| ((extent as f64 + 2.0 * pad) / config.cell_m).ceil();
         let cells = cells_along(hi.x - lo.x) * cells_along(hi.z - lo.z);
-        if !(cells.is_finite() && cells <= 64_000_000.0) {
+        if !(cells.is_finite() && cells <= Self::MAX_CELLS) {
             return Err(invalid(format!(
                 "floor extent {:.0} m × {:.0} m is too large for a {} m navigability grid (units not metres?)",
                 hi.x - lo.x,

@@ -37,14 +37,17 @@ pub fn read_camera_file(dir: &Path) -> Result<Option<TumCameraFile>> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(source) => return Err(SequenceError::Io { path, source }),
     };
-    let file: TumCameraFile = serde_json::from_slice(&bytes)
-        .map_err(|e| SequenceError::Format { path: path.clone(), message: format!("malformed: {e}") })?;
+    let file: TumCameraFile = serde_json::from_slice(&bytes).map_err(|e| SequenceError::Format {
+        path: path.clone(),
+        message: format!("malformed: {}", crate::one_line(e)),
+    })?;
     if file.format != CAMERA_FILE_FORMAT || file.version > 1 {
         return Err(SequenceError::Format {
             path,
             message: format!(
-                "format {:?} version {}, expected {CAMERA_FILE_FORMAT:?} version 1",
-                file.format, file.version
+                "format {} version {}, expected {CAMERA_FILE_FORMAT:?} version 1",
+                crate::excerpt(&file.format),
+                file.version
             ),
         });
     }
@@ -78,7 +81,10 @@ impl crate::TumOptions {
             let p =
                 serde_json::from_slice::<tlo2m_core::Pinhole>(&bytes).map_err(|e| SequenceError::Format {
                     path: path.to_path_buf(),
-                    message: format!("neither a camera.json nor width/height/fx/fy/cx/cy: {e}"),
+                    message: format!(
+                        "neither a camera.json nor width/height/fx/fy/cx/cy: {}",
+                        crate::one_line(e)
+                    ),
                 })?;
             self.intrinsics = crate::TumIntrinsics::Explicit(p);
         }

@@ -40,7 +40,7 @@ pub(super) fn line_err(path: &Path, line: usize, message: impl Into<String>) -> 
 fn parse_timestamp(path: &Path, line: usize, field: &str) -> Result<f64> {
     match field.parse::<f64>() {
         Ok(t) if t.is_finite() => Ok(t),
-        _ => Err(line_err(path, line, format!("bad timestamp {field:?}"))),
+        _ => Err(line_err(path, line, format!("bad timestamp {}", crate::excerpt(field)))),
     }
 }
 
@@ -77,7 +77,11 @@ pub fn parse_tum_list(path: &Path, text: &str) -> Result<Vec<TumEntry>> {
     for (line, l) in content_lines(text) {
         let fields: Vec<&str> = l.split_whitespace().collect();
         let [t, file] = fields[..] else {
-            return Err(line_err(path, line, format!("expected `timestamp filename`, found {l:?}")));
+            return Err(line_err(
+                path,
+                line,
+                format!("expected `timestamp filename`, found {}", crate::excerpt(l)),
+            ));
         };
         let t = parse_timestamp(path, line, t)?;
         check_order(path, line, t, out.last().map(|e| (e.timestamp_s, e.line)))?;
@@ -110,7 +114,7 @@ pub fn parse_tum_trajectory(path: &Path, text: &str) -> Result<Vec<TumPose>> {
         for (x, f) in v.iter_mut().zip(&fields[1..]) {
             *x = match f.parse::<f64>() {
                 Ok(x) if x.is_finite() => x,
-                _ => return Err(line_err(path, line, format!("bad number {f:?}"))),
+                _ => return Err(line_err(path, line, format!("bad number {}", crate::excerpt(f)))),
             };
         }
         let q = DQuat::from_xyzw(v[3], v[4], v[5], v[6]);

@@ -74,8 +74,8 @@ fn parse_document(bytes: &[u8]) -> std::result::Result<Gltf, String> {
             _ => return Err("not a valid GLB file: truncated or inconsistent header".into()),
         }
     }
-    let gltf =
-        Gltf::from_slice_without_validation(bytes).map_err(|e| format!("not a valid glTF file: {e}"))?;
+    let gltf = Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| format!("not a valid glTF file: {}", tlo2m_sequence::one_line(e)))?;
     let root = gltf.document.as_json();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, primitive) in mesh.primitives.iter().enumerate() {
@@ -114,7 +114,9 @@ fn load_buffers(path: &Path, gltf: &Gltf) -> Result<Vec<Vec<u8>>> {
             })?,
             ::gltf::buffer::Source::Uri(uri) => {
                 if let Some(data_uri) = uri.strip_prefix("data:") {
-                    decode_data_uri(data_uri).map_err(|e| parse(format!("buffer {i}: data URI: {e}")))?
+                    decode_data_uri(data_uri).map_err(|e| {
+                        parse(format!("buffer {i}: data URI: {}", tlo2m_sequence::one_line(e)))
+                    })?
                 } else if has_scheme(uri) {
                     return Err(parse(format!(
                         "buffer {i}: URI {uri:?} is not supported (only relative file paths and data: URIs)"
@@ -122,7 +124,13 @@ fn load_buffers(path: &Path, gltf: &Gltf) -> Result<Vec<Vec<u8>>> {
                 } else {
                     let relative = percent_decode(uri)
                         .and_then(|b| String::from_utf8(b).map_err(|_| "not UTF-8 once decoded".to_owned()))
-                        .map_err(|e| parse(format!("buffer {i}: URI {uri:?}: {e}")))?;
+                        .map_err(|e| {
+                            parse(format!(
+                                "buffer {i}: URI {}: {}",
+                                tlo2m_sequence::excerpt(uri),
+                                tlo2m_sequence::one_line(e)
+                            ))
+                        })?;
                     let file = dir.join(relative);
                     tlo2m_sequence::read_input(&file).map_err(|source| SimError::Io { path: file, source })?
                 }
@@ -229,7 +237,7 @@ impl Walker<'_> {
             return Err(format!("{what}: no POSITION attribute"));
         };
         check_accessor(&position_accessor, &[DataType::F32], Dimensions::Vec3, self.buffers)
-            .map_err(|e| format!("{what}: POSITION: {e}"))?;
+            .map_err(|e| format!("{what}: POSITION: {}", tlo2m_sequence::one_line(e)))?;
         if let Some(indices) = primitive.indices() {
             check_accessor(
                 &indices,
@@ -237,7 +245,7 @@ impl Walker<'_> {
                 Dimensions::Scalar,
                 self.buffers,
             )
-            .map_err(|e| format!("{what}: indices: {e}"))?;
+            .map_err(|e| format!("{what}: indices: {}", tlo2m_sequence::one_line(e)))?;
         }
         let reader = primitive.reader(|b| self.buffers.get(b.index()).map(Vec::as_slice));
         let positions: Vec<Vec3> = reader
@@ -385,7 +393,7 @@ fn decode_base64(s: &str) -> std::result::Result<Vec<u8>, String> {
             .with_decode_padding_mode(base64::engine::DecodePaddingMode::Indifferent)
             .with_decode_allow_trailing_bits(true),
     );
-    engine.decode(s).map_err(|e| format!("base64: {e}"))
+    engine.decode(s).map_err(|e| format!("base64: {}", tlo2m_sequence::one_line(e)))
 }
 
 /// Decodes `%XX` escapes (RFC 3986); other bytes pass through.

@@ -120,9 +120,12 @@ pub(crate) fn obj_parts(
             load_mtl(mtl_path)
         };
         let bytes = bytes.ok_or(tobj::LoadError::OpenFileFailed)?;
+        if !mtl_colours_complete(&bytes) {
+            return Err(tobj::LoadError::MaterialParseError);
+        }
         tobj::load_mtl_buf(&mut BufReader::new(bytes.as_slice()))
     })
-    .map_err(|e| format!("not a valid OBJ file: {e}"))?;
+    .map_err(|e| format!("not a valid OBJ file: {}", tlo2m_sequence::one_line(e)))?;
     // A missing or malformed material library only costs the colours (module docs).
     let materials = materials.unwrap_or_default();
 
@@ -161,6 +164,17 @@ pub(crate) fn obj_parts(
         return Err("no faces (an OBJ scene needs at least one `f` line with three vertices)".into());
     }
     Ok(parts)
+}
+
+/// Whether every colour line of a material library (`Ka`, `Kd`, `Ks`, `Ke`) has three values:
+/// `tobj` 4.0.5 panics on one with fewer (its `parse_float3` unwraps a short array; found by
+/// fuzzing, fuzz/regressions/obj/), so such a library is refused before `tobj` reads it, and
+/// costs only the colours, as any malformed library does.
+fn mtl_colours_complete(bytes: &[u8]) -> bool {
+    String::from_utf8_lossy(bytes).lines().all(|line| {
+        let mut words = line.split_whitespace();
+        !matches!(words.next(), Some("Ka" | "Kd" | "Ks" | "Ke")) || words.count() >= 3
+    })
 }
 
 /// Checks that every `v` line gives finite coordinates (after the optional `w` division), so

@@ -39,7 +39,11 @@ impl Importer<'_, '_> {
         let model = match self.model(model_attr) {
             Ok(m) => m,
             Err(e) => {
-                self.warnings.push(format!("piece {name:?} (line {line}): {e}, skipped"));
+                self.warnings.push(format!(
+                    "piece {} (line {line}): {}, skipped",
+                    tlo2m_sequence::excerpt(&name),
+                    tlo2m_sequence::one_line(e)
+                ));
                 return Ok(());
             }
         };

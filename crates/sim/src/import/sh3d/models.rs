@@ -84,7 +84,7 @@ impl Importer<'_, '_> {
         let bytes = match self.models.read(entry) {
             Ok(Some(b)) => b,
             Ok(None) => return Err(format!("model {entry} not found")),
-            Err(e) => return Err(format!("model {entry}: {e}")),
+            Err(e) => return Err(format!("model {entry}: {}", tlo2m_sequence::one_line(e))),
         };
         if !entry.to_ascii_lowercase().ends_with(".obj") {
             return Err(format!("model {entry}: only OBJ models are read"));
@@ -97,7 +97,7 @@ impl Importer<'_, '_> {
             let full = if dir.is_empty() { name } else { format!("{dir}/{name}") };
             models.read(&full).ok().flatten()
         })
-        .map_err(|e| format!("model {entry}: {e}"))?;
+        .map_err(|e| format!("model {entry}: {}", tlo2m_sequence::one_line(e)))?;
         Ok(Rc::new(parts))
     }
 }

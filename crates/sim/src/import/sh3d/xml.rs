@@ -75,9 +75,11 @@ pub(super) fn import_xml(
     options: &Sh3dOptions,
 ) -> Result<Sh3dImport> {
     let parse = |message: String| SimError::Parse { path: path.to_path_buf(), message };
-    let text = std::str::from_utf8(xml).map_err(|e| parse(format!("Home.xml is not UTF-8: {e}")))?;
+    let text = std::str::from_utf8(xml)
+        .map_err(|e| parse(format!("Home.xml is not UTF-8: {}", tlo2m_sequence::one_line(e))))?;
     let opts = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
-    let doc = Document::parse_with_options(text, opts).map_err(|e| parse(format!("not valid XML: {e}")))?;
+    let doc = Document::parse_with_options(text, opts)
+        .map_err(|e| parse(format!("not valid XML: {}", tlo2m_sequence::one_line(e))))?;
     let home = doc.root_element();
     if home.tag_name().name() != "home" {
         return Err(parse(format!("the root element is <{}>, not <home>", home.tag_name().name())));
