@@ -9,13 +9,14 @@
 # written to fuzz/artifacts/TARGET/ and makes the script exit non-zero. Add it, named after
 # what it found, to fuzz/regressions/TARGET/ so that `cargo test` replays it from then on.
 # The last lines of libFuzzer's log (executions, corpus size, coverage) go to
-# fuzz/runs/TARGET/log.
+# fuzz/runs/TARGET/log. TLO2M_FUZZ_BIN=PATH runs a driver built before (no build), e.g. a copy
+# kept for a long campaign while the sources change.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 HOST="$(rustc -vV | sed -n 's/^host: //p')"
 export CARGO_TARGET_DIR="${TLO2M_FUZZ_TARGET_DIR:-$PWD/fuzz/target}"
-BIN="$CARGO_TARGET_DIR/$HOST/release/tlo2m-fuzz"
+BIN="${TLO2M_FUZZ_BIN:-$CARGO_TARGET_DIR/$HOST/release/tlo2m-fuzz}"
 
 build() {
   # libFuzzer's coverage instrumentation with rustc's stable codegen options (what cargo-fuzz
@@ -41,14 +42,14 @@ max_len() {
 case "${1:-}" in
   --list) targets; exit 0 ;;
   --build) build; exit 0 ;;
-  ""|-h|--help) sed -n '2,13p' "$0"; exit 2 ;;
+  ""|-h|--help) sed -n '2,16p' "$0"; exit 2 ;;
 esac
 TARGET="$1"
 SECONDS_TO_RUN="${2:?usage: scripts/fuzz.sh TARGET SECONDS}"
 targets | grep -qx "$TARGET" || { echo "fuzz.sh: no target $TARGET (scripts/fuzz.sh --list)" >&2; exit 2; }
 [ -d "fuzz/corpus/$TARGET" ] || { echo "fuzz.sh: no seed corpus fuzz/corpus/$TARGET" >&2; exit 2; }
 
-build
+[ -n "${TLO2M_FUZZ_BIN:-}" ] || build
 RUN="fuzz/runs/$TARGET"
 ART="fuzz/artifacts/$TARGET"
 mkdir -p "$RUN/corpus" "$ART"

@@ -23,6 +23,7 @@
 #![deny(missing_docs)]
 
 mod action;
+pub mod budget;
 mod camera;
 mod class;
 mod grid;

@@ -66,11 +66,16 @@ impl Default for O2mConfig {
 }
 
 impl O2mConfig {
-    /// Checks that the config can describe a map: a non-empty grid, finite values, an obstacle
-    /// band with `min < max`, hits positive, misses negative, `min_log_odds < 0 < max_log_odds`
-    /// and a positive range.
+    /// Checks that the config can describe a map: a non-empty grid whose planes fit the memory
+    /// budget ([`tlo2m_core::budget`]), finite values, an obstacle band with `min < max`, hits
+    /// positive, misses negative, `min_log_odds < 0 < max_log_odds` and a positive range.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: &str| Err(MappingError::InvalidConfig(m.to_string()));
+        let (w, h) = (self.grid.width, self.grid.height);
+        let planes = [w, h, crate::o2m::NUM_CHANNELS, std::mem::size_of::<f32>()];
+        if let Err(e) = tlo2m_core::budget::bytes_usize(|| format!("an O2M of {w} × {h} cells"), &planes) {
+            return bad(&e.to_string());
+        }
         if self.grid.is_empty() {
             return bad("the grid has no cells");
         }

@@ -32,6 +32,9 @@ pub enum NavError {
     /// A recording could not be read, or its depth is not at the scale of rooms.
     #[error(transparent)]
     Sequence(#[from] tlo2m_sequence::SequenceError),
+    /// A size past the memory budget ([`tlo2m_core::budget`]).
+    #[error(transparent)]
+    OverBudget(#[from] tlo2m_core::budget::OverBudget),
     /// One frame of a recording could not be mapped (or segmented).
     #[error("{path}: frame {frame}")]
     Frame {

@@ -10,8 +10,8 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SequenceError + '_ {
 }
 
 /// The largest file any command reads as an input (scene, map, model, dataset shard, list), bytes:
-/// 2 GiB.
-pub const MAX_INPUT_BYTES: u64 = 2 << 30;
+/// the budget of every input, [`tlo2m_core::budget::MAX_BYTES`] (2 GiB).
+pub const MAX_INPUT_BYTES: u64 = tlo2m_core::budget::MAX_BYTES;
 
 /// Reads an input file whole, refusing what is not a regular file (a folder, a device such as
 /// `/dev/zero`, a pipe) and what is larger than [`MAX_INPUT_BYTES`], so that a wrong path cannot
@@ -109,12 +109,24 @@ pub fn write_png_u16(path: &Path, w: usize, h: usize, v: &[u16]) -> Result<()> {
     encode(path, &img)
 }
 
+/// Decodes a PNG within the memory budget: its header's size is checked against
+/// [`tlo2m_core::budget`] (at 8 bytes a pixel, the widest PNG layout) before any pixel is
+/// decoded, and the decoder's own allocations are capped at the same budget.
 fn open(path: &Path) -> Result<image::DynamicImage> {
     let bytes = crate::read_input(path).map_err(io_err(path))?;
-    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| SequenceError::Image {
+    let unreadable = |e: image::ImageError| SequenceError::Image {
         path: path.to_path_buf(),
         message: format!("not a readable PNG: {}", crate::one_line(e)),
-    })
+    };
+    let reader = || image::ImageReader::with_format(std::io::Cursor::new(&bytes), image::ImageFormat::Png);
+    let (w, h) = reader().into_dimensions().map_err(unreadable)?;
+    tlo2m_core::budget::bytes(|| format!("a {w} × {h} PNG"), &[w.into(), h.into(), 8])
+        .map_err(|e| SequenceError::Image { path: path.to_path_buf(), message: e.to_string() })?;
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(tlo2m_core::budget::MAX_BYTES);
+    let mut reader = reader();
+    reader.limits(limits);
+    reader.decode().map_err(unreadable)
 }
 
 /// Reads an 8-bit RGB PNG: (width, height, bytes). Other layouts are refused.

@@ -91,6 +91,22 @@ impl StoredMemory {
 
     pub(super) fn into_memory(self) -> Result<Memory, MapFormatError> {
         let mut nodes = Vec::with_capacity(self.nodes.len());
+        // What the node maps will hold once inflated, against the memory budget, before any is.
+        let mut total = 0u64;
+        for (i, n) in self.nodes.iter().enumerate() {
+            let node_err = |message: String| MapFormatError::Node { node: i, message };
+            n.map.config.validate().map_err(|e| node_err(e.to_string()))?;
+            let expected = tlo2m_mapping::NUM_CHANNELS * n.map.config.grid.len();
+            if n.map.cells != expected {
+                return Err(node_err(format!(
+                    "its map claims {} codes, its grid has {expected}",
+                    n.map.cells
+                )));
+            }
+            total = total.saturating_add(expected as u64);
+            tlo2m_core::budget::bytes(|| format!("the node maps up to node {i}"), &[total])
+                .map_err(|e| MapFormatError::Inconsistent(e.to_string()))?;
+        }
         for (i, n) in self.nodes.into_iter().enumerate() {
             let codes = miniz_oxide::inflate::decompress_to_vec_with_limit(&n.map.deflated, n.map.cells)
                 .map_err(|e| MapFormatError::Node {

@@ -295,6 +295,15 @@ fn arc_walls_are_segmented_on_their_arc() {
         }
     }
     std::fs::remove_file(&path).ok();
+    // An extent past a full turn is refused, naming the attribute: 1e30 rad once asked for more
+    // segments than a Vec holds, 30000 rad took seconds (found by fuzzing).
+    for extent in ["1e30", "30000", "-6.3"] {
+        let xml = xml.replace("1.5707964", extent);
+        std::fs::write(&path, xml).unwrap();
+        let e = import_sh3d(&path, &Sh3dOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("arcExtent") && e.contains("full circle"), "{e}");
+    }
+    std::fs::remove_file(&path).ok();
 }
 
 #[test]

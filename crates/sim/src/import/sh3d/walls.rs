@@ -61,6 +61,13 @@ impl Importer<'_, '_> {
         };
         let id = node.attribute("id").map_or_else(|| format!("wall{index}"), str::to_string);
         let arc = a.opt_f32(node, "arcExtent")?.unwrap_or(0.0);
+        // The arc is cut into segments of ARC_STEP_RAD: an extent past a full turn has no
+        // meaning, and a huge one would ask for more segments than memory holds.
+        if arc.abs() > std::f32::consts::TAU + 1e-3 {
+            return Err(
+                a.error(node, format!("arcExtent {arc} rad: an arc wall turns at most a full circle (±2π)"))
+            );
+        }
         let chord = end - start;
         if chord.length() < EPS_CM {
             return Ok(Vec::new());

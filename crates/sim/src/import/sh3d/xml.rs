@@ -37,7 +37,10 @@ impl Attrs<'_, '_> {
             None => Ok(None),
             Some(v) => match v.trim().parse::<f32>() {
                 Ok(x) if x.is_finite() => Ok(Some(x)),
-                _ => Err(self.error(node, format!("attribute {name}={v:?} is not a finite number"))),
+                _ => Err(self.error(
+                    node,
+                    format!("attribute {name}={} is not a finite number", tlo2m_sequence::excerpt(v)),
+                )),
             },
         }
     }
