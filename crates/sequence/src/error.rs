@@ -111,16 +111,16 @@ pub const MESSAGE_CHARS: usize = 300;
 pub fn one_line(message: impl std::fmt::Display) -> String {
     let text = message.to_string();
     let mut out = String::new();
-    for (n, c) in text.chars().enumerate() {
-        if n == MESSAGE_CHARS {
+    let mut chars = 0;
+    for c in text.chars() {
+        // Counted as shown: an escaped control character takes up to ten.
+        let shown: Vec<char> = if c.is_control() { c.escape_debug().collect() } else { vec![c] };
+        if chars + shown.len() > MESSAGE_CHARS {
             out.push('…');
             break;
         }
-        if c.is_control() {
-            out.extend(c.escape_debug());
-        } else {
-            out.push(c);
-        }
+        chars += shown.len();
+        out.extend(shown);
     }
     out
 }
@@ -133,6 +133,9 @@ mod tests {
         assert_eq!(super::one_line("a\nb\tc"), "a\\nb\\tc");
         let long = super::one_line("y".repeat(1000));
         assert_eq!(long.chars().count(), super::MESSAGE_CHARS + 1);
+        // Escapes count as shown (a fuzzed variant name of DEL characters once ran to 1192).
+        let escaped = super::one_line("\u{7f}".repeat(1000));
+        assert!(escaped.chars().count() <= super::MESSAGE_CHARS + 1, "{}", escaped.chars().count());
     }
 
     #[test]
