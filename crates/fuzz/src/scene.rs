@@ -12,10 +12,11 @@ use tlo2m_sim::import::{Sh3dOptions, import_sh3d, load_scene_file};
 use tlo2m_sim::{NavGrid, NavGridConfig, RenderConfig, Renderer, Scene, World};
 
 /// The most cells of a navigability grid a target builds. Building takes time in proportion to
-/// the floor's area (about 75 ns a cell on the 2-core host, several times that instrumented), so
-/// a scene of a legitimate but large extent (a 2 km hall: 2 s at 2.5 cm; a million cells,
-/// 0.1 s here and over 1 s instrumented on a busy host) would pass the driver's 1 s limit with nothing wrong; such a scene gets a coarser grid, which runs the same
-/// code on fewer cells. A scene past [`NavGrid::MAX_CELLS`] keeps the default, and its refusal.
+/// the floor's area (about 75 ns a cell on the 2-core host, several times that instrumented): a
+/// scene of a legitimate but large extent (a 2 km hall: 2 s at 2.5 cm; a million cells: 0.1 s
+/// optimised, over 1 s instrumented on a busy host) would pass the driver's 1 s limit with
+/// nothing wrong. Such a scene gets a coarser grid, which runs the same code on fewer cells; a
+/// scene past [`NavGrid::MAX_CELLS`] keeps the default, and meets its refusal.
 const MAX_CELLS: f64 = 2.5e5;
 
 /// The navigability settings for `scene`: the default, with cells coarse enough for

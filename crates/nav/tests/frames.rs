@@ -221,3 +221,17 @@ fn panorama_map_files_do_not_carry_the_frame_fields() {
     let bytes = m.to_bytes().unwrap();
     assert!(has(&bytes, b"pinhole") && has(&bytes, b"odometry_moves"));
 }
+
+#[test]
+fn a_map_image_past_the_memory_budget_is_refused_naming_it() {
+    let mut m = build(Method::Tlo2m, dead_reckoning_only(), &truth());
+    assert!(m.image(32).unwrap().is_some(), "a short walk draws at 32 px a cell");
+    // A node 300 m away on both axes: the fused map takes its most cells (2048 a side), and at
+    // 32 px a cell the image would be 65 536 px square, 12 GiB.
+    let mut far = m.nodes[0].clone();
+    far.pose = Se2::new(300.0, 300.0, 0.0);
+    m.nodes.push(far);
+    let e = m.image(32).unwrap_err().to_string();
+    assert!(e.contains("65536 × 65536 px map image") && e.contains("GiB"), "{e}");
+    assert!(m.image(1).unwrap().is_some());
+}
