@@ -159,3 +159,43 @@ fn an_agent_handed_another_houses_maps_ends_lost_rather_than_claiming_home() {
         );
     }
 }
+
+/// The true pose of homing step `k` in node `node`'s frame.
+fn truth_in_node(r: &EpisodeResult, k: usize, node: usize) -> tlo2m_core::Se2 {
+    r.node_true_poses[node].inverse().compose(&r.steps[k].true_pose)
+}
+
+#[test]
+fn matches_that_agree_from_different_places_localise_an_agent_whose_single_matches_are_refused() {
+    let w = world();
+    let mut cfg = config(1.0);
+    // No single match is confident enough for any tier: only a consensus can fix the belief.
+    cfg.homing.weak_confidence = 2.0;
+    cfg.homing.min_confidence = 2.0;
+    cfg.homing.strong_confidence = 2.0;
+    let mut off = cfg.clone();
+    off.homing.consensus_matches = 0;
+    let mut fixes = 0;
+    for seed in 1..=3 {
+        let out = outbound(&w, &cfg, seed).unwrap();
+        let (r_off, _) = run_method(&w, &out, Method::DistanceOnly, &off, None).unwrap();
+        assert!(
+            !r_off.events.iter().any(|e| matches!(e, HomingEvent::Match { accepted: true, .. })),
+            "seed {seed}: a match was accepted with every tier and the consensus off"
+        );
+        let (r, _) = run_method(&w, &out, Method::DistanceOnly, &cfg, None).unwrap();
+        for e in &r.events {
+            if let HomingEvent::Match { step, node, pose, accepted, consensus, fallback: false, .. } = e {
+                assert_eq!(accepted, consensus, "seed {seed} step {step}: only the consensus accepts");
+                if *consensus {
+                    fixes += 1;
+                    let truth = truth_in_node(&r, *step, *node);
+                    let err = truth.distance_to(pose);
+                    assert!(err < 0.3, "seed {seed} step {step}: a consensus {err:.2} m from the truth");
+                }
+            }
+        }
+        assert!(!r.false_stop, "seed {seed}");
+    }
+    assert!(fixes > 0, "no consensus in three episodes");
+}

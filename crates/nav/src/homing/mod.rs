@@ -20,6 +20,12 @@
 //! - a **bump** drops the queued actions, marks the cell ahead as an obstacle, and re-plans;
 //! - a **match that is not confident** or falls outside the gate is not used (the belief walks on
 //!   by dead reckoning), and the node last reached is tried instead;
+//! - **matches that agree**: a match no confidence tier accepts is still taken when two others,
+//!   made from places at least 0.2 m away in the last 24 actions and carried to now by
+//!   odometry, give the same pose within 0.1 m and 5° (and it lies within 0.75 m of the
+//!   belief): the consensus that finds an agent again in a big, sparse room, where every single
+//!   match is weak (frames from different places are independent evidence: an ambiguous map's
+//!   wrong peak moves about as the robot moves, its right one stays put);
 //! - a **node that is not found** — its centre reached by belief without a single accepted match
 //!   since it became the target — is searched for around its expected position (a ring of
 //!   sub-goals), then given up: the agent moves on to the next node by dead reckoning;
@@ -80,6 +86,26 @@ pub struct HomingConfig {
     /// of `strong_confidence` until one comes: its belief is no prior to lean on, and the lower
     /// tiers let another place's map in.
     pub strict_when_lost: bool,
+    /// A match that no tier above accepts is accepted when at least this many matches of
+    /// earlier steps agree with it (0: never): each carried to now by the odometry since, within
+    /// `consensus_m` and `consensus_yaw_rad` of it. Frames from different places that all point
+    /// at one pose are evidence that single low-confidence matches are not (a wrong peak of an
+    /// ambiguous map moves about; the right one stays where the robot is).
+    pub consensus_matches: usize,
+    /// Lowest confidence of a match that takes part in a consensus; it must also lie within
+    /// the heading gate and within `consensus_gate_m` of the belief.
+    pub consensus_confidence: f32,
+    /// See `consensus_confidence`, metres.
+    pub consensus_gate_m: f64,
+    /// See `consensus_matches`, metres.
+    pub consensus_m: f64,
+    /// Only matches made at least this far away (by odometry) count towards a consensus,
+    /// metres: frames from one spot share their wrong peaks.
+    pub consensus_baseline_m: f64,
+    /// See `consensus_matches`, radians.
+    pub consensus_yaw_rad: f64,
+    /// Matches older than this many actions take no part in a consensus.
+    pub consensus_actions: usize,
     /// Standard deviation of the belief after an accepted match, metres.
     pub sigma_fix_m: f64,
     /// Growth of the standard deviation per forward step walked blind, metres.
@@ -126,7 +152,11 @@ impl Default for HomingConfig {
     /// bad, unless the confidence is ≥ 0.25 (then 5 bad in all). Within 0.25 m of the belief,
     /// confidence ≥ 0.03 accepts 3 043 good and 33 bad (and those bad ones are at most 0.25 m
     /// from an already-wrong belief); the start node's matches, often right at low confidence,
-    /// needed it (seed 12's failures).
+    /// needed it (seed 12's failures). The consensus came from the lost runs of seed 100 (right
+    /// matches on the start, 0.01–0.03 m off, refused one by one for want of confidence): over
+    /// the 700 episodes of seeds 11 (×5), 12, 13 and 100 (×10) it took success from 0.990 to
+    /// 0.994; its 0.75 m gate keeps out the consistent wrong matches of another house's maps
+    /// (the test of an agent handed them) and of repeated rooms (a consensus 1.2 m off).
     fn default() -> Self {
         Self {
             reach_m: 0.3,
@@ -140,6 +170,13 @@ impl Default for HomingConfig {
             strong_confidence: 0.25,
             strong_gate_m: 1.5,
             strict_when_lost: true,
+            consensus_matches: 2,
+            consensus_confidence: 0.01,
+            consensus_gate_m: 0.75,
+            consensus_m: 0.1,
+            consensus_baseline_m: 0.2,
+            consensus_yaw_rad: 5f64.to_radians(),
+            consensus_actions: 24,
             sigma_fix_m: 0.1,
             sigma_per_step_m: 0.05,
             yaw_gate_rad: 10f64.to_radians(),
@@ -180,6 +217,9 @@ pub enum HomingEvent {
         innovation_m: f64,
         /// Whether the belief took it.
         accepted: bool,
+        /// Accepted because earlier matches agree with it (`HomingConfig::consensus_matches`).
+        #[serde(default)]
+        consensus: bool,
     },
     /// A node's centre was reached (by belief).
     Reached {

@@ -55,6 +55,14 @@ struct TargetMap {
     prepared: PreparedMap,
 }
 
+/// A match no tier accepted, kept for a consensus: the pose it gave (target frame) and the
+/// odometry when it was made.
+struct RecentMatch {
+    pose: Se2,
+    odometry: Se2,
+    step: usize,
+}
+
 /// Homing through the nodes of a TLO2M (see the module docs).
 pub struct NodeHoming<'m> {
     memory: &'m Memory,
@@ -84,6 +92,8 @@ pub struct NodeHoming<'m> {
     search: Option<VecDeque<(f64, f64)>>,
     /// Where the bumper fired, target frame.
     bumps: Vec<(f64, f64)>,
+    /// Matches no tier accepted, for a consensus.
+    recent: VecDeque<RecentMatch>,
     /// What the robot saw lately, and the safety checks against it.
     clearance: Clearance,
     /// Turns away from an unsafe step since the last forward step.
@@ -145,6 +155,7 @@ impl<'m> NodeHoming<'m> {
             searched_home: false,
             search: None,
             bumps: Vec::new(),
+            recent: VecDeque::new(),
             clearance: Clearance::new(config.safety, config.planner.agent_radius_m),
             safety_turns: 0,
             looked: None,
@@ -216,6 +227,7 @@ impl<'m> NodeHoming<'m> {
         };
         let slices: Vec<&[f32]> = query.iter().map(Vec::as_slice).collect();
         let m = self.matcher.match_prepared(&slices, &map.prepared).map_err(NavError::mapping)?;
+        let node = map.node;
         let pose_in_target = to_target.compose(&m.reference_from_query);
         let innovation = pose_in_target.distance_to(&self.belief);
         let yaw_innovation = wrap_angle(pose_in_target.yaw - self.belief.yaw).abs();
@@ -231,17 +243,48 @@ impl<'m> NodeHoming<'m> {
                 && innovation <= self.config.weak_gate_m)
                 || (!lost && m.confidence >= self.config.min_confidence && innovation <= gate)
                 || (m.confidence >= self.config.strong_confidence && innovation <= strong_gate));
+        let consensus = !accepted
+            && m.score > 0.0
+            && yaw_innovation <= yaw_gate
+            && m.confidence >= self.config.consensus_confidence
+            && innovation <= self.config.consensus_gate_m
+            && self.agrees_with_recent(pose_in_target);
+        let accepted = accepted || consensus;
         self.events.push(HomingEvent::Match {
             step: self.steps,
-            node: map.node,
+            node,
             fallback,
             score: m.score,
             confidence: m.confidence,
             pose: m.reference_from_query,
             innovation_m: innovation,
             accepted,
+            consensus,
         });
         Ok(accepted.then_some(pose_in_target))
+    }
+
+    /// Whether at least `consensus_matches` matches made `consensus_baseline_m` or more away,
+    /// carried to now by the odometry, agree with `pose` (target frame); `pose` joins them.
+    fn agrees_with_recent(&mut self, pose: Se2) -> bool {
+        if self.config.consensus_matches == 0 {
+            return false;
+        }
+        let odometry = self.clearance.odometry();
+        let oldest = self.steps.saturating_sub(self.config.consensus_actions);
+        self.recent.retain(|c| c.step >= oldest);
+        let agree = self
+            .recent
+            .iter()
+            .filter(|c| c.odometry.distance_to(&odometry) >= self.config.consensus_baseline_m)
+            .filter(|c| {
+                let carried = c.pose.compose(&c.odometry.inverse().compose(&odometry));
+                carried.distance_to(&pose) <= self.config.consensus_m
+                    && wrap_angle(carried.yaw - pose.yaw).abs() <= self.config.consensus_yaw_rad
+            })
+            .count();
+        self.recent.push_back(RecentMatch { pose, odometry, step: self.steps });
+        agree >= self.config.consensus_matches
     }
 
     /// Searched for a node and did not find it, or too uncertain, since the last fix.
@@ -301,6 +344,9 @@ impl<'m> NodeHoming<'m> {
                 (p[0], p[1])
             })
             .collect();
+        for m in &mut self.recent {
+            m.pose = t_from.compose(&m.pose);
+        }
         self.previous = Some(std::mem::replace(&mut self.target, next));
         self.localized_on_target = false;
         self.cycles_on_target = 0;
