@@ -354,9 +354,10 @@ impl<'m> NodeHoming<'m> {
         Ok(())
     }
 
-    /// The planning grid: the target's map, overlaid with the current map at the belief and the
-    /// bump marks.
-    fn planning_cells(&self, current: &O2m) -> Vec<CellState> {
+    /// The planning grid on `g` (target frame, centred on the target's centre): the target's
+    /// map — over the previous node's map, placed through their edge, when `with_previous` —
+    /// overlaid with the current map at the belief, what the robot saw lately and the bump marks.
+    fn planning_cells(&self, g: &LocalGrid, current: &O2m, with_previous: bool) -> Vec<CellState> {
         let thr = self.config.occupied_log_odds;
         let state = |l: f32| {
             if l > thr {
@@ -367,28 +368,36 @@ impl<'m> NodeHoming<'m> {
                 CellState::Unknown
             }
         };
-        let g = self.grid;
-        let occ = self.target.map.plane(Channel::Occupancy);
-        let mut cells: Vec<CellState> = occ.iter().map(|&l| state(l)).collect();
-        // What the agent sees now is fresher than the node's memory.
-        let cur = current.plane(Channel::Occupancy);
-        let cg = *current.grid();
-        for r in 0..cg.height {
-            for c in 0..cg.width {
-                let s = state(cur[r * cg.width + c]);
-                if s == CellState::Unknown {
-                    continue;
-                }
-                let (x, z) = cg.center(c, r);
-                let p = self.belief.transform_point([x, z]);
-                if let Some((tc, tr)) = g.cell_of(p[0], p[1]) {
-                    let i = tr * g.width + tc;
-                    if s == CellState::Occupied || cells[i] == CellState::Unknown {
-                        cells[i] = s;
+        let mut cells = vec![CellState::Unknown; g.len()];
+        // A map's known cells, placed by `pose` (its frame in the target's); `over` decides
+        // whether a known cell replaces what is there.
+        let mut paint = |map: &O2m, pose: &Se2, over: &dyn Fn(CellState, CellState) -> bool| {
+            let occ = map.plane(Channel::Occupancy);
+            let mg = *map.grid();
+            for r in 0..mg.height {
+                for c in 0..mg.width {
+                    let s = state(occ[r * mg.width + c]);
+                    if s == CellState::Unknown {
+                        continue;
+                    }
+                    let (x, z) = mg.center(c, r);
+                    let p = pose.transform_point([x, z]);
+                    if let Some((tc, tr)) = g.cell_of(p[0], p[1]) {
+                        let i = tr * g.width + tc;
+                        if over(s, cells[i]) {
+                            cells[i] = s;
+                        }
                     }
                 }
             }
+        };
+        if with_previous && let Some(prev) = &self.previous {
+            paint(&prev.map, &self.edge_to_prev(prev.node), &|_, _| true);
         }
+        // The target's map is the one the belief is in; the previous one only fills its gaps.
+        paint(&self.target.map, &Se2::IDENTITY, &|_, _| true);
+        // What the agent sees now is fresher than the node's memory.
+        paint(current, &self.belief, &|s, was| s == CellState::Occupied || was == CellState::Unknown);
         // What it saw lately, where it saw it.
         let seen = self.clearance.obstacles_in(&self.belief);
         for [x, z] in seen.chain(self.bumps.iter().map(|&(x, z)| [x, z])) {
@@ -561,7 +570,7 @@ impl<'m> NodeHoming<'m> {
             self.map_obstacles_near();
         }
         let goal = FloorPoint::from(self.current_goal());
-        let cells = self.planning_cells(current);
+        let cells = self.planning_cells(&self.grid, current, false);
         let start = FloorPoint::new(self.belief.x, self.belief.z);
         // No path with the agent's radius (pressed against an obstacle after a bump, or a door
         // narrowed by noisy cells): try again with a smaller disc before heading straight.
@@ -570,10 +579,19 @@ impl<'m> NodeHoming<'m> {
         let margin =
             if self.clearance.config().enabled { self.clearance.config().plan_margin_m } else { 0.0 };
         let wide = (margin > 0.0).then_some(radius + margin);
-        let mut radii = wide.into_iter().chain([radius]).chain(TIGHT_RADIUS_FACTORS.map(|f| radius * f));
-        let path = radii.find_map(|agent_radius_m| {
-            plan(&self.grid, &cells, start, goal, &PlannerConfig { agent_radius_m, ..self.config.planner })
-        });
+        let radii = || wide.into_iter().chain([radius]).chain(TIGHT_RADIUS_FACTORS.map(|f| radius * f));
+        let attempt = |grid: &LocalGrid, cells: &[CellState]| {
+            radii().find_map(|agent_radius_m| {
+                plan(grid, cells, start, goal, &PlannerConfig { agent_radius_m, ..self.config.planner })
+            })
+        };
+        let mut path = attempt(&self.grid, &cells);
+        if path.is_none() && self.previous.is_some() {
+            // The belief may lie beyond the target's map (a long edge) or the way out of it in
+            // the previous node's: plan on both, on a grid twice the size.
+            let both = LocalGrid::new(2 * self.grid.width, 2 * self.grid.height, self.grid.cell_m());
+            path = attempt(&both, &self.planning_cells(&both, current, true));
+        }
         let actions = if self.bumps_in_row >= ESCAPE_AFTER_BUMPS {
             // Stuck against something the map does not explain (the belief is off by a few cm
             // at a door frame, or the obstacle is too low to see up close): face back the way
