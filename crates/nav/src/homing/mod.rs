@@ -15,7 +15,8 @@
 //! the node it last reached (through their edge), (3) moves the target to the next node when the
 //! belief is within `reach_m` of the target's centre (`home_reach_m` for the start, where it calls
 //! `Stop`), and (4) plans A* on the target's map — overlaid with what it sees now and where its
-//! bumper fired — and queues the first few actions of the plan. What the printed method leaves to
+//! bumper fired; when that gives no path, on the target's and the previous node's maps together
+//! — and queues the first few actions of the plan. What the printed method leaves to
 //! a real robot is decided here:
 //! - a **bump** drops the queued actions, marks the cell ahead as an obstacle, and re-plans;
 //! - a **match that is not confident** or falls outside the gate is not used (the belief walks on
