@@ -175,18 +175,6 @@ pub fn read_png_u16(path: &Path) -> Result<(usize, usize, Vec<u16>)> {
 mod tests {
     use super::*;
 
-    /// CRC-32 (IEEE) of PNG chunks, bit by bit (tests only).
-    fn crc32(bytes: &[u8]) -> u32 {
-        let mut c = !0u32;
-        for &b in bytes {
-            c ^= b as u32;
-            for _ in 0..8 {
-                c = if c & 1 == 1 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-            }
-        }
-        !c
-    }
-
     #[test]
     fn a_png_whose_header_asks_past_the_budget_is_refused_before_decoding() {
         let dir = std::env::temp_dir().join(format!("tlo2m-png-budget-{}", std::process::id()));
@@ -198,7 +186,7 @@ mod tests {
         let mut bytes = std::fs::read(&path).unwrap();
         bytes[16..20].copy_from_slice(&100_000u32.to_be_bytes());
         bytes[20..24].copy_from_slice(&100_000u32.to_be_bytes());
-        let crc = crc32(&bytes[12..29]);
+        let crc = crc32fast::hash(&bytes[12..29]);
         bytes[29..33].copy_from_slice(&crc.to_be_bytes());
         let huge = dir.join("huge.png");
         std::fs::write(&huge, &bytes).unwrap();

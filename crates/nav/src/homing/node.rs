@@ -355,9 +355,9 @@ impl<'m> NodeHoming<'m> {
     }
 
     /// The planning grid on `g` (target frame, centred on the target's centre): the target's
-    /// map — over the previous node's map, placed through their edge, when `with_previous` —
+    /// map — on any grid but its own, over the previous node's map placed through their edge —
     /// overlaid with the current map at the belief, what the robot saw lately and the bump marks.
-    fn planning_cells(&self, g: &LocalGrid, current: &O2m, with_previous: bool) -> Vec<CellState> {
+    fn planning_cells(&self, g: &LocalGrid, current: &O2m) -> Vec<CellState> {
         let thr = self.config.occupied_log_odds;
         let state = |l: f32| {
             if l > thr {
@@ -368,7 +368,13 @@ impl<'m> NodeHoming<'m> {
                 CellState::Unknown
             }
         };
-        let mut cells = vec![CellState::Unknown; g.len()];
+        let own_grid = *g == self.grid;
+        let mut cells: Vec<CellState> = if own_grid {
+            // The plan of every cycle: the target's cells as they are.
+            self.target.map.plane(Channel::Occupancy).iter().map(|&l| state(l)).collect()
+        } else {
+            vec![CellState::Unknown; g.len()]
+        };
         // A map's known cells, placed by `pose` (its frame in the target's); `over` decides
         // whether a known cell replaces what is there.
         let mut paint = |map: &O2m, pose: &Se2, over: &dyn Fn(CellState, CellState) -> bool| {
@@ -391,11 +397,13 @@ impl<'m> NodeHoming<'m> {
                 }
             }
         };
-        if with_previous && let Some(prev) = &self.previous {
-            paint(&prev.map, &self.edge_to_prev(prev.node), &|_, _| true);
+        if !own_grid {
+            if let Some(prev) = &self.previous {
+                paint(&prev.map, &self.edge_to_prev(prev.node), &|_, _| true);
+            }
+            // The target's map is the one the belief is in; the previous one only fills its gaps.
+            paint(&self.target.map, &Se2::IDENTITY, &|_, _| true);
         }
-        // The target's map is the one the belief is in; the previous one only fills its gaps.
-        paint(&self.target.map, &Se2::IDENTITY, &|_, _| true);
         // What the agent sees now is fresher than the node's memory.
         paint(current, &self.belief, &|s, was| s == CellState::Occupied || was == CellState::Unknown);
         // What it saw lately, where it saw it.
@@ -570,7 +578,7 @@ impl<'m> NodeHoming<'m> {
             self.map_obstacles_near();
         }
         let goal = FloorPoint::from(self.current_goal());
-        let cells = self.planning_cells(&self.grid, current, false);
+        let cells = self.planning_cells(&self.grid, current);
         let start = FloorPoint::new(self.belief.x, self.belief.z);
         // No path with the agent's radius (pressed against an obstacle after a bump, or a door
         // narrowed by noisy cells): try again with a smaller disc before heading straight.
@@ -590,7 +598,7 @@ impl<'m> NodeHoming<'m> {
             // The belief may lie beyond the target's map (a long edge) or the way out of it in
             // the previous node's: plan on both, on a grid twice the size.
             let both = LocalGrid::new(2 * self.grid.width, 2 * self.grid.height, self.grid.cell_m());
-            path = attempt(&both, &self.planning_cells(&both, current, true));
+            path = attempt(&both, &self.planning_cells(&both, current));
         }
         let actions = if self.bumps_in_row >= ESCAPE_AFTER_BUMPS {
             // Stuck against something the map does not explain (the belief is off by a few cm
