@@ -6,6 +6,7 @@
 //! All methods of one episode share the outbound walk and its observations (so they differ only
 //! in what they remember and how they use it) and the homing actuation-noise seed.
 
+use crate::homing_run::HomingRun;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use tlo2m_core::{Action, Rng, Se2};
@@ -14,10 +15,9 @@ use tlo2m_nav::{
     PlaceJudge, StopReason, homer_for,
 };
 use tlo2m_sequence::Observation;
-use tlo2m_sim::{Agent, Detector, EpisodeConfig, Observer, RenderConfig, World, generate_episode};
+use tlo2m_sim::{Detector, EpisodeConfig, Observer, RenderConfig, World, generate_episode};
 
-/// Stream tags of the homing phase's randomness.
-const HOMING_MOTION_STREAM: u64 = 0x484F_4D45;
+/// Stream tag of the homing views' detector seeds (the motion's is in [`HomingRun`]).
 const HOMING_VIEW_STREAM: u64 = 0x4849_4557;
 
 /// The detector seed of homing step `k`'s view in episode `episode_seed` (whether or not the
@@ -338,34 +338,21 @@ pub fn home(
     let start = ep.start;
     let world_from_walk = |p: Se2| start.compose(&p);
 
-    let end = *ep.poses.last().ok_or_else(|| fail(HomingFailure::EmptyEpisode))?;
-    let mut agent = Agent::new(
-        &world.nav,
-        end,
-        config.episode.noise,
-        Rng::derived(ep.seed, HOMING_MOTION_STREAM).next_u64(),
-    )
-    .map_err(|e| fail(e.into()))?;
-    let mut homer = homer_for(memory, &config.homing).map_err(|e| fail(e.into()))?;
     let budget = if config.homing.budget_actions > 0 {
         config.homing.budget_actions
     } else {
         3 * memory.outbound_actions().max(1)
     };
+    let mut run = HomingRun::new(world, out, config.episode.noise, budget)?;
+    let mut homer = homer_for(memory, &config.homing).map_err(|e| fail(e.into()))?;
     let mut steps = Vec::new();
     let mut bumped = false;
     let mut agent_s = 0.0;
-    let mut path_length_m = 0.0;
     let mut frames = 0;
-    for k in 0..budget {
-        let pose = agent.pose();
-        let mut sensor = SimSensor {
-            observer: &observer,
-            pose,
-            seed: homing_view_seed(ep.seed, k),
-            frame: None,
-            render_s: 0.0,
-        };
+    while !run.done() {
+        let pose = run.pose();
+        let mut sensor =
+            SimSensor { observer: &observer, pose, seed: run.view_seed(), frame: None, render_s: 0.0 };
         let t = Instant::now();
         let action = homer.act_with(&mut sensor, bumped).map_err(|e| fail(e.into()))?;
         agent_s += t.elapsed().as_secs_f64() - sensor.render_s;
@@ -375,33 +362,16 @@ pub fn home(
             None => world_from_walk(homer.believed_pose()),
         };
         let localization = homer.localization();
-        if action == Action::Stop {
-            steps.push(StepLog {
-                action,
-                true_pose: pose,
-                believed_pose: believed,
-                bumped: false,
-                localization,
-            });
-            break;
-        }
-        let o = agent.step(action);
-        path_length_m += pose.distance_to(&o.pose);
-        bumped = o.collided;
+        bumped = run.step(world, action).is_some_and(|o| o.collided);
         steps.push(StepLog { action, true_pose: pose, believed_pose: believed, bumped, localization });
     }
     let stop_reason = homer.stop_reason();
     let stopped = stop_reason.is_some_and(StopReason::claims_home);
-    let final_pose = agent.pose();
-    let final_distance_m = final_pose.distance_to(&start);
-    let geodesic_m = world
-        .nav
-        .distances_from(start.x, start.z)
-        .ok()
-        .and_then(|f| f.at(end.x, end.z))
-        .unwrap_or_else(|| end.distance_to(&start));
-    let success = stopped && final_distance_m <= config.success_m;
-    let spl = if success { geodesic_m / geodesic_m.max(path_length_m).max(1e-9) } else { 0.0 };
+    let final_pose = run.pose();
+    let final_distance_m = run.distance_to_start_m();
+    let geodesic_m = run.geodesic_m(world);
+    let (success, spl) = run.score(world, stopped, config.success_m);
+    let path_length_m = run.path_length_m();
     let outbound_actions = ep.num_actions();
     let result = EpisodeResult {
         scene: world.scene.name.clone(),

@@ -8,6 +8,7 @@ pub mod chart;
 pub mod dataset;
 mod error;
 pub mod homing;
+pub mod homing_run;
 pub mod learned;
 pub mod localization;
 pub mod pairs;

@@ -97,7 +97,7 @@ pub use graph::{
 };
 pub use homing::{
     Clearance, Homer, HomingConfig, HomingEvent, Localization, NodeHoming, ReverseReplay, SafetyConfig,
-    Sensor, StopReason, homer_for,
+    Sensor, StopReason, homer_for, homer_owning,
 };
 pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
 pub use memory::{

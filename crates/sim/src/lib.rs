@@ -36,7 +36,7 @@ pub use episode::{Episode, EpisodeConfig, generate_episode};
 pub use error::{Result, SimError};
 pub use expert::{Expert, ExpertConfig};
 pub use groundtruth::{StampedPose, read_groundtruth, tum_from_poses, write_groundtruth};
-pub use motion::{Agent, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
+pub use motion::{Agent, Body, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
 pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
 pub use record::{FRAME_INTERVAL_S, Observer, RecordConfig, record_episode};
 pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, texture_color};

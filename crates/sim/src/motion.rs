@@ -196,27 +196,52 @@ pub fn apply_motion(grid: &NavGrid, pose: &Se2, motion: &Motion) -> StepOutcome 
 #[derive(Clone, Debug)]
 pub struct Agent<'a> {
     grid: &'a NavGrid,
-    noise: NoiseModel,
-    rng: Rng,
-    pose: Se2,
+    body: Body,
 }
 
 impl<'a> Agent<'a> {
     /// An agent standing at `pose` (checked to be navigable).
     pub fn new(grid: &'a NavGrid, pose: Se2, noise: NoiseModel, seed: u64) -> crate::Result<Self> {
-        grid.check_pose(&pose)?;
-        Ok(Self { grid, noise, rng: Rng::new(seed), pose })
+        Ok(Self { grid, body: Body::new(grid, pose, noise, seed)? })
     }
 
     /// The true pose (ground truth: for the simulator and the evaluation only).
     pub fn pose(&self) -> Se2 {
-        self.pose
+        self.body.pose()
     }
 
     /// Executes an action with noise and collisions.
     pub fn step(&mut self, action: Action) -> StepOutcome {
+        self.body.step(self.grid, action)
+    }
+}
+
+/// An [`Agent`] without its scene: the true pose and the noise's random stream, moved through a
+/// grid handed to each step, for a caller that owns the scene elsewhere (the Python bindings
+/// keep both in one object). The same seed makes the same moves as an [`Agent`].
+#[derive(Clone, Debug)]
+pub struct Body {
+    noise: NoiseModel,
+    rng: Rng,
+    pose: Se2,
+}
+
+impl Body {
+    /// A body standing at `pose` (checked to be navigable in `grid`).
+    pub fn new(grid: &NavGrid, pose: Se2, noise: NoiseModel, seed: u64) -> crate::Result<Self> {
+        grid.check_pose(&pose)?;
+        Ok(Self { noise, rng: Rng::new(seed), pose })
+    }
+
+    /// The true pose.
+    pub fn pose(&self) -> Se2 {
+        self.pose
+    }
+
+    /// Executes an action with noise and collisions in `grid` (the one the body was placed in).
+    pub fn step(&mut self, grid: &NavGrid, action: Action) -> StepOutcome {
         let motion = self.noise.sample(action, &mut self.rng);
-        let out = apply_motion(self.grid, &self.pose, &motion);
+        let out = apply_motion(grid, &self.pose, &motion);
         self.pose = out.pose;
         out
     }

@@ -40,14 +40,7 @@ impl<'a> Observer<'a> {
 
     /// The camera description written into sequences.
     pub fn camera_info(&self) -> CameraInfo {
-        let c = self.renderer.config();
-        CameraInfo {
-            equirect: c.camera,
-            height_m: c.camera_height_m,
-            depth_units_per_m: 1000.0,
-            min_depth_m: c.min_depth_m,
-            max_depth_m: c.max_depth_m,
-        }
+        self.renderer.config().camera_info()
     }
 
     /// What the agent observes at `pose` (its masks from the detector), and the ground-truth frame.

@@ -44,6 +44,18 @@ impl Default for RenderConfig {
 }
 
 impl RenderConfig {
+    /// The camera these settings make, as the agent is told of it (depth in millimetres on
+    /// disk).
+    pub fn camera_info(&self) -> tlo2m_sequence::CameraInfo {
+        tlo2m_sequence::CameraInfo {
+            equirect: self.camera,
+            height_m: self.camera_height_m,
+            depth_units_per_m: 1000.0,
+            min_depth_m: self.min_depth_m,
+            max_depth_m: self.max_depth_m,
+        }
+    }
+
     /// Checks that a renderer can be made with these settings: a panorama of at least 8 × 2 and
     /// at most 16 Mpixel whose elevations lie strictly between −90° and 90°, depth limits with
     /// 0 < min < max ≤ far, and a depth noise in [0, 0.5).

@@ -412,6 +412,18 @@ pub trait Homer {
     }
 }
 
+/// [`homer_for`] owning its memory: an agent that can be kept apart from where the memory came
+/// from, and handed to another thread (the Python bindings release the interpreter while it
+/// decides).
+pub fn homer_owning(memory: Memory, config: &HomingConfig) -> Result<Box<dyn Homer + Send>> {
+    if memory.method.uses_maps() {
+        let config = memory.method.homing(config);
+        Ok(Box::new(NodeHoming::owning(memory, config)?))
+    } else {
+        Ok(Box::new(ReverseReplay::new(&memory)))
+    }
+}
+
 /// The homing agent for a memory: [`ReverseReplay`] for a memory without nodes built by
 /// `reverse_replay`, [`NodeHoming`] otherwise, with the settings its method asks of `config`
 /// ([`crate::Method::homing`]).

@@ -7,6 +7,7 @@ use super::{Clearance, Homer, HomingConfig, HomingEvent, Localization, Sensor, S
 use crate::error::{NavError, Result};
 use crate::memory::Memory;
 use crate::planner::{CellState, PlannerConfig, plan};
+use std::borrow::Cow;
 use std::collections::VecDeque;
 use std::sync::Arc;
 use tlo2m_core::{Action, FORWARD_STEP_M, FloorPoint, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
@@ -65,7 +66,9 @@ struct RecentMatch {
 
 /// Homing through the nodes of a TLO2M (see the module docs).
 pub struct NodeHoming<'m> {
-    memory: &'m Memory,
+    /// Borrowed by the CLI and the benchmark; owned where no one can lend it (the Python
+    /// bindings).
+    memory: Cow<'m, Memory>,
     config: HomingConfig,
     features: FeatureMode,
     budget: usize,
@@ -118,9 +121,20 @@ fn occupancy_planes(map: &O2m, mode: FeatureMode) -> (Vec<Vec<f32>>, Vec<f32>) {
     (f.channels, f.weights)
 }
 
+impl NodeHoming<'static> {
+    /// [`NodeHoming::new`] owning its memory.
+    pub fn owning(memory: Memory, config: HomingConfig) -> Result<Self> {
+        Self::with(Cow::Owned(memory), config)
+    }
+}
+
 impl<'m> NodeHoming<'m> {
     /// An agent standing where `memory`'s walk ended.
     pub fn new(memory: &'m Memory, config: HomingConfig) -> Result<Self> {
+        Self::with(Cow::Borrowed(memory), config)
+    }
+
+    fn with(memory: Cow<'m, Memory>, config: HomingConfig) -> Result<Self> {
         let last = memory
             .nodes
             .len()
@@ -129,7 +143,7 @@ impl<'m> NodeHoming<'m> {
         let grid = memory.config.o2m.grid;
         let mut matcher = Matcher::new(grid, config.matcher.clone()).map_err(NavError::mapping)?;
         let features = memory.method.features();
-        let target = Self::load_target(memory, last, features, &mut matcher)?;
+        let target = Self::load_target(&memory, last, features, &mut matcher)?;
         let belief = memory.nodes[last].pose.inverse().compose(&memory.end_pose);
         let budget = if config.budget_actions > 0 {
             config.budget_actions
@@ -329,7 +343,7 @@ impl<'m> NodeHoming<'m> {
         let from = self.target.node;
         let to = from - 1;
         let t_from = self.edge_to_prev(from);
-        let next = Self::load_target(self.memory, to, self.features, &mut self.matcher)?;
+        let next = Self::load_target(&self.memory, to, self.features, &mut self.matcher)?;
         // The edge's heading error swings the belief about the node just reached.
         let (edge_sigma, edge_yaw_sigma) = self.edge_sigma(from);
         self.sigma_m += edge_sigma + self.belief.x.hypot(self.belief.z) * edge_yaw_sigma;

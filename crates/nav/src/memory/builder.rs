@@ -132,7 +132,7 @@ pub struct MemoryBuilder<'j> {
     camera: CameraInfo,
     pinhole: Option<PinholeCameraInfo>,
     selector: Selector,
-    judge: Option<&'j mut dyn PlaceJudge>,
+    judge: Option<Box<dyn PlaceJudge + 'j>>,
     builder: O2mBuilder,
     /// The node being grown (`o_c`) and the nodes closed before it.
     nodes: Vec<(Node, O2m)>,
@@ -159,6 +159,17 @@ impl<'j> MemoryBuilder<'j> {
         config: MemoryConfig,
         camera: CameraInfo,
         judge: Option<&'j mut dyn PlaceJudge>,
+    ) -> Result<Self> {
+        Self::owning(method, config, camera, judge.map(|j| Box::new(j) as Box<dyn PlaceJudge + 'j>))
+    }
+
+    /// [`MemoryBuilder::new`] with a judge the builder owns, for a caller that cannot lend one
+    /// for the builder's life (the Python bindings keep the builder in a Python object).
+    pub fn owning(
+        method: Method,
+        config: MemoryConfig,
+        camera: CameraInfo,
+        judge: Option<Box<dyn PlaceJudge + 'j>>,
     ) -> Result<Self> {
         config.o2m.validate().map_err(|e| NavError::Config(e.to_string()))?;
         let mut selection = method.selection(&config.selection);

@@ -56,7 +56,7 @@ pub struct ModelsIdentity {
 }
 
 /// φ and ψ as Algorithm 1 asks them. Implemented by the learned networks; tests script it.
-pub trait PlaceJudge {
+pub trait PlaceJudge: Send {
     /// `φ(I) = 1`: the place is structurally unique.
     fn localizable(&mut self, obs: &Observation) -> Result<bool>;
     /// ψ's embedding of an observation.
@@ -65,6 +65,22 @@ pub trait PlaceJudge {
     fn similarity(&self, a: &[f32], b: &[f32]) -> f32;
     /// Which networks these are.
     fn identity(&self) -> ModelsIdentity;
+}
+
+/// A judge lent to a builder ([`MemoryBuilder::new`]).
+impl<J: PlaceJudge + ?Sized> PlaceJudge for &mut J {
+    fn localizable(&mut self, obs: &Observation) -> Result<bool> {
+        (**self).localizable(obs)
+    }
+    fn embed(&mut self, obs: &Observation) -> Result<Vec<f32>> {
+        (**self).embed(obs)
+    }
+    fn similarity(&self, a: &[f32], b: &[f32]) -> f32 {
+        (**self).similarity(a, b)
+    }
+    fn identity(&self) -> ModelsIdentity {
+        (**self).identity()
+    }
 }
 
 /// Settings of a memory: node selection, the maps, and the registration of observations.

@@ -1,0 +1,208 @@
+//! Scenes and the simulator from Python: `Scene` (a loaded scene with its BVH and navigability
+//! grid; renders and the agent's views), `Robot` (the noisy discrete motion with its bumper) and
+//! `Episode` (an outbound walk drawn as the benchmark draws it).
+
+use crate::convert::{Pose, observation_dict, pose, se2, serialized};
+use crate::error::IntoPy;
+use crate::settings;
+use numpy::IntoPyArray;
+use numpy::ndarray::Array2;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Arc;
+use tlo2m_sim::{Body, EpisodeConfig, Observer, RenderConfig, World};
+
+/// A scene ready to simulate: a procedural house (`house:test/3`, `house:train/0`), a Sweet Home
+/// 3D home (`sh3d:SweetHome3DExample`) or a file (`.obj`, `.gltf`, `.glb`, `.sh3d`).
+#[pyclass(module = "tlo2m._native", frozen)]
+pub struct Scene {
+    pub world: Arc<World>,
+}
+
+#[pymethods]
+impl Scene {
+    /// Loads a scene by name or path (the BVH and the navigability grid are built here).
+    #[staticmethod]
+    fn load(py: Python<'_>, name: &str) -> PyResult<Self> {
+        let world = py.detach(|| World::load(name)).input()?;
+        Ok(Self { world: Arc::new(world) })
+    }
+
+    /// The scene names of a list, as `tlo2m bench --scenes` takes it: `test`, `train`, `sh3d`, a
+    /// folder, or names and files separated by commas.
+    #[staticmethod]
+    fn names(spec: &str) -> PyResult<Vec<String>> {
+        tlo2m_sim::scene_list(spec).input()
+    }
+
+    /// The scene's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.world.scene.name
+    }
+
+    /// What `tlo2m scene info` prints: bounds, objects per class, rooms, navigable area.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        serialized(py, &self.world.info())
+    }
+
+    /// The ground-truth panorama at `pose`: `rgb` (H, W, 3) uint8, `depth` (H, W) float32
+    /// metres, `class_id` (H, W) uint8 (0 none, 1–14), `instance` (H, W) uint32 (object + 1, 0
+    /// where nothing was hit). `seed` fixes the depth noise (none by default).
+    #[pyo3(signature = (pose, seed = 0))]
+    fn render<'py>(&self, py: Python<'py>, pose: Pose, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+        let p = se2(pose)?;
+        let frame = py.detach(|| {
+            let observer = Observer::new(&self.world, RenderConfig::default(), tlo2m_sim::Detector::Oracle);
+            observer.observe(&p, seed).1
+        });
+        let (h, w) = (frame.height, frame.width);
+        let d = PyDict::new(py);
+        d.set_item(
+            "rgb",
+            numpy::ndarray::Array3::from_shape_vec((h, w, 3), frame.rgb).input()?.into_pyarray(py),
+        )?;
+        d.set_item("depth", Array2::from_shape_vec((h, w), frame.depth_m).input()?.into_pyarray(py))?;
+        d.set_item("class_id", Array2::from_shape_vec((h, w), frame.class_id).input()?.into_pyarray(py))?;
+        d.set_item("instance", Array2::from_shape_vec((h, w), frame.instance).input()?.into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// What the agent observes at `pose`: `rgb`, `depth` and `semantic` (the detector's masks,
+    /// `default` or `oracle`), drawn with `seed` as the benchmark draws each view.
+    #[pyo3(signature = (pose, seed = 0, detector = "default"))]
+    fn observe<'py>(
+        &self,
+        py: Python<'py>,
+        pose: Pose,
+        seed: u64,
+        detector: &str,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (p, detector) = (se2(pose)?, settings::detector(detector)?);
+        let obs =
+            py.detach(|| Observer::new(&self.world, RenderConfig::default(), detector).observe(&p, seed).0);
+        observation_dict(py, obs)
+    }
+
+    /// The camera the views come from, as the memory is told of it.
+    #[staticmethod]
+    fn camera<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        serialized(py, &RenderConfig::default().camera_info())
+    }
+
+    /// Whether the robot can stand at `(x, z)` (world metres).
+    fn navigable(&self, x: f64, z: f64) -> bool {
+        self.world.nav.check_pose(&tlo2m_core::Se2::new(x, z, 0.0)).is_ok()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scene({:?})", self.world.scene.name)
+    }
+}
+
+/// A robot in a scene: its true pose, moved by discrete actions with the protocol's actuation
+/// noise; a step that would enter an obstacle stops short and reports the bump.
+#[pyclass(module = "tlo2m._native")]
+pub struct Robot {
+    world: Arc<World>,
+    body: Body,
+}
+
+#[pymethods]
+impl Robot {
+    /// A robot standing at `pose` in `scene` (which must be navigable there), its noise drawn
+    /// from `seed`.
+    #[new]
+    #[pyo3(signature = (scene, pose, seed = 0, noise = "rpf", noise_multiplier = 1.0))]
+    fn new(scene: &Scene, pose: Pose, seed: u64, noise: &str, noise_multiplier: f64) -> PyResult<Self> {
+        let noise = settings::noise(noise, noise_multiplier)?;
+        let body = Body::new(&scene.world.nav, se2(pose)?, noise, seed).input()?;
+        Ok(Self { world: Arc::clone(&scene.world), body })
+    }
+
+    /// The true pose `(x, z, yaw)`.
+    #[getter]
+    fn pose(&self) -> Pose {
+        pose(self.body.pose())
+    }
+
+    /// Executes an action (`move_forward`, `turn_left`, `turn_right`; `stop` does not move):
+    /// returns the new pose and whether the bumper fired.
+    fn step(&mut self, action: &str) -> PyResult<(Pose, bool)> {
+        let a = crate::convert::action(action)?;
+        if a == tlo2m_core::Action::Stop {
+            return Ok((pose(self.body.pose()), false));
+        }
+        let o = self.body.step(&self.world.nav, a);
+        Ok((pose(o.pose), o.collided))
+    }
+}
+
+/// An outbound walk: the expert's way from a random start to a random goal, with the actuation
+/// noise, drawn from `seed` as `tlo2m bench` and `tlo2m record` draw it.
+#[pyclass(module = "tlo2m._native", frozen)]
+pub struct Episode {
+    pub episode: tlo2m_sim::Episode,
+}
+
+#[pymethods]
+impl Episode {
+    /// Draws episode `seed` in `scene`.
+    #[staticmethod]
+    #[pyo3(signature = (scene, seed, noise = "rpf", noise_multiplier = 1.0))]
+    fn sample(
+        py: Python<'_>,
+        scene: &Scene,
+        seed: u64,
+        noise: &str,
+        noise_multiplier: f64,
+    ) -> PyResult<Self> {
+        let config = EpisodeConfig { noise: settings::noise(noise, noise_multiplier)?, ..Default::default() };
+        let world = &scene.world;
+        let episode = py
+            .detach(|| tlo2m_sim::generate_episode(&world.nav, &world.scene.name, &config, seed))
+            .input()?;
+        Ok(Self { episode })
+    }
+
+    /// The seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.episode.seed
+    }
+
+    /// The start pose (where homing must end).
+    #[getter]
+    fn start(&self) -> Pose {
+        pose(self.episode.start)
+    }
+
+    /// Geodesic distance from start to goal, metres.
+    #[getter]
+    fn geodesic_m(&self) -> f64 {
+        self.episode.geodesic_m
+    }
+
+    /// True pose of each observation, `(N, 3)`: x, z, yaw.
+    #[getter]
+    fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let flat: Vec<f64> = self.episode.poses.iter().flat_map(|p| [p.x, p.z, p.yaw]).collect();
+        Ok(Array2::from_shape_vec((self.episode.poses.len(), 3), flat).input()?.into_pyarray(py).into_any())
+    }
+
+    /// The action commanded after each observation (the last one `stop`).
+    #[getter]
+    fn actions(&self) -> Vec<&'static str> {
+        self.episode.actions.iter().map(|a| a.name()).collect()
+    }
+
+    /// Whether the action leading to each pose bumped.
+    #[getter]
+    fn collided(&self) -> Vec<bool> {
+        self.episode.collided.clone()
+    }
+
+    fn __len__(&self) -> usize {
+        self.episode.poses.len()
+    }
+}
