@@ -17,6 +17,7 @@ ALLOWED = {
     "tlo2m-eval": None,  # anything but the cli
     "tlo2m-fuzz": {"tlo2m-core", "tlo2m-sequence", "tlo2m-sim", "tlo2m-nav", "tlo2m-learn"},
     "tlo2m-cli": None,
+    "tlo2m-py": None,  # the Python bindings: a front end like the cli, which it must not need
 }
 # The agent must never reach ground truth, not even through another crate.
 FORBIDDEN_TRANSITIVE = {"tlo2m-nav": {"tlo2m-sim"}, "tlo2m-learn": {"tlo2m-sim"}}

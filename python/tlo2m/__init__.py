@@ -20,6 +20,7 @@ Gymnasium environment and ``tlo2m.rerun`` logs one to the Rerun viewer.
 """
 
 from ._native import (
+    CLASS_COLORS,
     CLASSES,
     MAP_FORMAT_VERSION,
     METHODS,
@@ -31,6 +32,7 @@ from ._native import (
     Robot,
     Scene,
     bench,
+    compose,
     episode_seed,
 )
 
@@ -43,6 +45,7 @@ CLAIMS_HOME = frozenset({"home", "home_by_dead_reckoning", "replayed"})
 __all__ = [
     "ACTIONS",
     "CLAIMS_HOME",
+    "CLASS_COLORS",
     "CLASSES",
     "MAP_FORMAT_VERSION",
     "METHODS",
@@ -54,5 +57,6 @@ __all__ = [
     "Robot",
     "Scene",
     "bench",
+    "compose",
     "episode_seed",
 ]

@@ -61,12 +61,12 @@ class HomingEnv(gymnasium.Env):
         self.success_m = success_m
         self.render_mode = render_mode
         self._sim = _native.HomingEnv(self.scene, method, noise, noise_multiplier, detector, use_models)
-        eq = _native.Scene.camera()["equirect"]
-        h, w = eq["height"], eq["width"]
+        camera = _native.Scene.camera()
+        h, w = camera["equirect"]["height"], camera["equirect"]["width"]
         self.observation_space = spaces.Dict(
             {
                 "rgb": spaces.Box(0, 255, (h, w, 3), np.uint8),
-                "depth": spaces.Box(0.0, np.inf, (h, w), np.float32),
+                "depth": spaces.Box(0.0, camera["max_depth_m"], (h, w), np.float32),
                 "semantic": spaces.Box(0, len(_native.CLASSES), (h, w), np.uint8),
                 "bumped": spaces.Discrete(2),
             }

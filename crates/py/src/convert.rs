@@ -53,14 +53,16 @@ pub fn observation_dict<'py>(py: Python<'py>, obs: Observation) -> PyResult<Boun
 }
 
 /// The array `key` of `obs`, of `T`'s dtype and the given shape.
-fn array<T: numpy::Element + Copy>(obs: &Bound<'_, PyDict>, key: &str, shape: &[usize]) -> PyResult<Vec<T>> {
+fn array<T: numpy::Element + Copy>(
+    obs: &Bound<'_, PyDict>,
+    key: &str,
+    dtype: &str,
+    shape: &[usize],
+) -> PyResult<Vec<T>> {
     let item = obs.get_item(key)?.ok_or_else(|| value(format!("the observation has no {key:?}")))?;
-    let arr: PyReadonlyArrayDyn<'_, T> = item.extract().map_err(|_| {
-        value(format!(
-            "observation[{key:?}]: expected a NumPy array of {}",
-            std::any::type_name::<T>().rsplit("::").next().unwrap_or("")
-        ))
-    })?;
+    let arr: PyReadonlyArrayDyn<'_, T> = item
+        .extract()
+        .map_err(|_| value(format!("observation[{key:?}]: expected a NumPy array of {dtype}")))?;
     if arr.shape() != shape {
         return Err(value(format!("observation[{key:?}] has shape {:?}, expected {shape:?}", arr.shape())));
     }
@@ -78,7 +80,7 @@ pub fn observation_from(obs: &Bound<'_, PyDict>) -> PyResult<Observation> {
     let [h, w] = shape[..] else {
         return Err(value(format!("observation[\"depth\"] has shape {shape:?}, expected (H, W)")));
     };
-    let depth_m: Vec<f32> = array(obs, "depth", &[h, w])?;
+    let depth_m: Vec<f32> = array(obs, "depth", "float32", &[h, w])?;
     if let Some(bad) = depth_m.iter().find(|d| !(d.is_finite() && **d >= 0.0)) {
         return Err(value(format!(
             "observation[\"depth\"] holds {bad}: depths are metres, finite and non-negative (0: no return)"
@@ -87,9 +89,9 @@ pub fn observation_from(obs: &Bound<'_, PyDict>) -> PyResult<Observation> {
     Ok(Observation {
         width: w,
         height: h,
-        rgb: array(obs, "rgb", &[h, w, 3])?,
+        rgb: array(obs, "rgb", "uint8", &[h, w, 3])?,
         depth_m,
-        semantic: array(obs, "semantic", &[h, w])?,
+        semantic: array(obs, "semantic", "uint8", &[h, w])?,
     })
 }
 

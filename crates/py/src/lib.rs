@@ -22,6 +22,12 @@ mod settings;
 
 use pyo3::prelude::*;
 
+/// `a ∘ b`: pose `b`, given in the frame of pose `a`, in the frame `a` is given in.
+#[pyfunction]
+fn compose(a: convert::Pose, b: convert::Pose) -> PyResult<convert::Pose> {
+    Ok(convert::pose(convert::se2(a)?.compose(&convert::se2(b)?)))
+}
+
 /// The native module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -38,6 +44,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("METHODS", methods)?;
     let classes: Vec<&str> = tlo2m_core::ObjectClass::ALL.iter().map(|c| c.name()).collect();
     m.add("CLASSES", classes)?;
+    let colors: Vec<[u8; 3]> = tlo2m_core::ObjectClass::ALL.iter().map(|c| c.color()).collect();
+    m.add("CLASS_COLORS", colors)?;
     m.add("MAP_FORMAT_VERSION", tlo2m_nav::MAP_FORMAT_VERSION)?;
+    m.add_function(wrap_pyfunction!(compose, m)?)?;
     Ok(())
 }

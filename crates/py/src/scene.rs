@@ -90,6 +90,20 @@ impl Scene {
         serialized(py, &RenderConfig::default().camera_info())
     }
 
+    /// The plan view (walls black, objects in their class colours, floor faded where the robot
+    /// cannot stand) at `m_per_px` metres a pixel: `(image, (min_x, min_z))`, the image
+    /// `(rows, cols, 3)` uint8 with rows along world Z and columns along X from that corner.
+    #[pyo3(signature = (m_per_px = 0.05))]
+    fn plan<'py>(&self, py: Python<'py>, m_per_px: f64) -> PyResult<(Bound<'py, PyAny>, (f64, f64))> {
+        if !(m_per_px.is_finite() && m_per_px >= 0.01) {
+            return Err(crate::error::value(format!("m_per_px {m_per_px}: expected at least 0.01")));
+        }
+        let top = py.detach(|| tlo2m_sim::TopDown::render(&self.world, m_per_px));
+        let (h, w) = (top.spec.height, top.spec.width);
+        let image = numpy::ndarray::Array3::from_shape_vec((h, w, 3), top.rgb).input()?.into_pyarray(py);
+        Ok((image.into_any(), (top.spec.min_x, top.spec.min_z)))
+    }
+
     /// Whether the robot can stand at `(x, z)` (world metres).
     fn navigable(&self, x: f64, z: f64) -> bool {
         self.world.nav.check_pose(&tlo2m_core::Se2::new(x, z, 0.0)).is_ok()
