@@ -64,6 +64,19 @@ impl Equirect {
         self.ray_in_camera(u as f32, v as f32)
     }
 
+    /// Every pixel's [`Equirect::ray_at_pixel`], row by row: the same rays, bit for bit, from a
+    /// sine and cosine per column and per row instead of per pixel (a renderer makes them for
+    /// each view it is created for).
+    pub fn rays(&self) -> Vec<Vec3> {
+        let columns: Vec<(f32, f32)> = (0..self.width).map(|u| self.azimuth_of(u as f32).sin_cos()).collect();
+        let mut rays = Vec::with_capacity(self.width * self.height);
+        for v in 0..self.height {
+            let (se, ce) = self.elevation_of(v as f32).sin_cos();
+            rays.extend(columns.iter().map(|&(sa, ca)| Vec3::new(-sa * ce, se, -ca * ce)));
+        }
+        rays
+    }
+
     /// Continuous pixel coordinates (u in [0, W), v) of a direction in the camera frame, `None` for
     /// the zero vector or a direction outside the vertical field of view.
     pub fn project(&self, dir_in_camera: Vec3) -> Option<(f32, f32)> {
@@ -165,6 +178,24 @@ impl Pinhole {
 mod tests {
     use super::*;
     use crate::Rng;
+
+    #[test]
+    fn the_ray_table_is_every_pixel_s_ray_bit_for_bit() {
+        for cam in [Equirect::default(), Equirect::new(37, 5, 1.2), Equirect::new(8, 2, 0.1)] {
+            let rays = cam.rays();
+            assert_eq!(rays.len(), cam.width * cam.height);
+            for v in 0..cam.height {
+                for u in 0..cam.width {
+                    let (a, b) = (rays[v * cam.width + u], cam.ray_at_pixel(u, v));
+                    assert_eq!(
+                        a.to_array().map(f32::to_bits),
+                        b.to_array().map(f32::to_bits),
+                        "pixel ({u}, {v})"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn panorama_conventions() {

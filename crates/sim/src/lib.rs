@@ -39,7 +39,7 @@ pub use groundtruth::{StampedPose, read_groundtruth, tum_from_poses, write_groun
 pub use motion::{Agent, Body, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
 pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
 pub use record::{FRAME_INTERVAL_S, Observer, RecordConfig, record_episode};
-pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, texture_color};
+pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, face_normals, texture_color};
 pub use scene::{
     Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
     linear_to_srgb, srgb_to_linear,

@@ -27,7 +27,12 @@ impl<'a> Observer<'a> {
     /// An observer of `world`.
     pub fn new(world: &'a World, render: RenderConfig, detector: Detector) -> Self {
         Self {
-            renderer: Renderer::new(&world.scene, &world.bvh, render),
+            renderer: Renderer::with_face_normals(
+                &world.scene,
+                &world.bvh,
+                render,
+                std::borrow::Cow::Borrowed(world.face_normals()),
+            ),
             detector,
             clutter: clutter_flags(&world.scene),
         }

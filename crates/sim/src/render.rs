@@ -7,6 +7,7 @@ use crate::scene::{Scene, Texture, linear_to_srgb};
 use glam::Vec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use tlo2m_core::{Equirect, Rng, Se2};
 
 /// Camera height above the floor, metres (docs/protocol.md, "Sensor": 0.88 m).
@@ -122,16 +123,32 @@ pub struct Renderer<'a, B: CastRay = Bvh> {
     rays: Vec<Vec3>,
     /// Unit direction towards the sky light.
     light_dir: Vec3,
-    /// Unit geometric normal of each triangle.
-    normals: Vec<Vec3>,
+    /// Unit geometric normal of each triangle (borrowed from the [`crate::World`] where there
+    /// is one: a scene's normals cost as much as a sixth of a panorama to make).
+    normals: Cow<'a, [Vec3]>,
     /// Linear-to-sRGB table: `powf` per channel would cost as much as the ray cast.
-    srgb: SrgbTable,
+    srgb: &'static SrgbTable,
+}
+
+/// The unit geometric normal of each of `scene`'s triangles, which the shading reads.
+pub fn face_normals(scene: &Scene) -> Vec<Vec3> {
+    (0..scene.triangles.len())
+        .map(|t| {
+            let [a, b, c] = scene.triangle(t);
+            (b - a).cross(c - a).normalize_or_zero()
+        })
+        .collect()
 }
 
 /// Entries of the linear-to-sRGB table; fine enough that every output byte is exact to ±1.
 const SRGB_TABLE_SIZE: usize = 8192;
 
 struct SrgbTable(Vec<u8>);
+
+/// The table, made once a process: its 8192 `powf`s cost as much as a quarter of a panorama,
+/// which a renderer made for one view (the Python bindings' `Scene.observe`, each step of
+/// their environment) would pay every time.
+static SRGB: std::sync::LazyLock<SrgbTable> = std::sync::LazyLock::new(SrgbTable::new);
 
 impl SrgbTable {
     fn new() -> Self {
@@ -152,16 +169,21 @@ impl SrgbTable {
 impl<'a, B: CastRay> Renderer<'a, B> {
     /// A renderer of `scene` through its `bvh` (built from the same scene).
     pub fn new(scene: &'a Scene, bvh: &'a B, config: RenderConfig) -> Self {
-        let cam = config.camera;
-        let rays =
-            (0..cam.height).flat_map(|v| (0..cam.width).map(move |u| cam.ray_at_pixel(u, v))).collect();
-        let normals = (0..scene.triangles.len())
-            .map(|t| {
-                let [a, b, c] = scene.triangle(t);
-                (b - a).cross(c - a).normalize_or_zero()
-            })
-            .collect();
-        Self { scene, bvh, config, rays, light_dir: LIGHT_DIR.normalize(), normals, srgb: SrgbTable::new() }
+        Self::with_face_normals(scene, bvh, config, Cow::Owned(face_normals(scene)))
+    }
+
+    /// [`Renderer::new`] with the scene's [`face_normals`] made already (they are made again
+    /// if they are not one per triangle).
+    pub fn with_face_normals(
+        scene: &'a Scene,
+        bvh: &'a B,
+        config: RenderConfig,
+        normals: Cow<'a, [Vec3]>,
+    ) -> Self {
+        let normals =
+            if normals.len() == scene.triangles.len() { normals } else { Cow::Owned(face_normals(scene)) };
+        let rays = config.camera.rays();
+        Self { scene, bvh, config, rays, light_dir: LIGHT_DIR.normalize(), normals, srgb: &SRGB }
     }
 
     /// The settings.

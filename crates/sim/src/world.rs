@@ -17,6 +17,8 @@ pub struct World {
     pub bvh: Bvh,
     /// Its navigability.
     pub nav: NavGrid,
+    /// Its triangles' normals, which every renderer of the world shades with.
+    normals: Vec<glam::Vec3>,
 }
 
 /// Summary of a scene (`tlo2m scene info`).
@@ -64,7 +66,13 @@ impl World {
     pub fn from_scene(scene: Scene, nav: NavGridConfig) -> Result<Self> {
         let bvh = Bvh::build(&scene);
         let nav = NavGrid::build(&scene, &bvh, nav)?;
-        Ok(Self { scene, bvh, nav })
+        let normals = crate::render::face_normals(&scene);
+        Ok(Self { scene, bvh, nav, normals })
+    }
+
+    /// The unit normal of each of the scene's triangles ([`crate::render::face_normals`]).
+    pub fn face_normals(&self) -> &[glam::Vec3] {
+        &self.normals
     }
 
     /// The scene's summary.
