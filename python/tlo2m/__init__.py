@@ -13,7 +13,7 @@ and comes home along it::
     while not env.done:
         action = agent.act(obs, bumped)
         obs, bumped = env.step(action)
-    print(env.score(agent.stop_reason in tlo2m.CLAIMS_HOME))
+    success, spl = env.score(agent.stop_reason in tlo2m.CLAIMS_HOME)
 
 Everything here is the Rust library's (``tlo2m._native``); ``tlo2m.gym`` wraps the episode as a
 Gymnasium environment and ``tlo2m.rerun`` logs one to the Rerun viewer.

@@ -2,39 +2,39 @@
 world X and Z, radians about +Y (yaw 0 faces −Z, positive turns left)."""
 
 from os import PathLike
-from typing import Any, Optional, Sequence, TypedDict, Union
+from typing import Any, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
-Pose = tuple[float, float, float]
-StrPath = Union[str, PathLike[str]]
+from .types import Frame, Localization, Observation
 
-class Observation(TypedDict):
-    """A panorama as the agent sees it."""
+_Pose = tuple[float, float, float]
+_StrPath = Union[str, PathLike[str]]
 
-    rgb: npt.NDArray[np.uint8]  # (H, W, 3) sRGB
-    depth: npt.NDArray[np.float32]  # (H, W) metres along each ray, 0 = no return
-    semantic: npt.NDArray[np.uint8]  # (H, W) class ids, 0 none, 1–14 CLASSES
-
-class Frame(TypedDict):
-    """A ground-truth render."""
-
-    rgb: npt.NDArray[np.uint8]
-    depth: npt.NDArray[np.float32]
-    class_id: npt.NDArray[np.uint8]
-    instance: npt.NDArray[np.uint32]
-
-class Localization(TypedDict):
-    state: str  # "tracking" | "uncertain" | "lost"
-    sigma_m: float
+__all__ = [
+    "CLASSES",
+    "CLASS_COLORS",
+    "Episode",
+    "Homer",
+    "HomingEnv",
+    "MAP_FORMAT_VERSION",
+    "METHODS",
+    "Memory",
+    "MemoryBuilder",
+    "Robot",
+    "Scene",
+    "bench",
+    "compose",
+    "episode_seed",
+]
 
 METHODS: list[str]
 CLASSES: list[str]
 CLASS_COLORS: list[list[int]]
 MAP_FORMAT_VERSION: int
 
-def compose(a: Pose, b: Pose) -> Pose:
+def compose(a: _Pose, b: _Pose) -> _Pose:
     """``a ∘ b``: pose ``b``, given in the frame of ``a``, in the frame ``a`` is given in."""
 
 def episode_seed(seed: int, scene_index: int, episode: int) -> int:
@@ -50,11 +50,12 @@ def bench(
     detector: str = "default",
     use_models: bool = True,
     threads: Optional[int] = None,
-    out: Optional[StrPath] = None,
+    out: Optional[_StrPath] = None,
     print_table: bool = False,
 ) -> dict[str, Any]:
     """Runs ``tlo2m bench``; returns its results.json as a dict (with ``out``, writes its folder)."""
 
+@final
 class Scene:
     """A scene with its BVH and navigability grid."""
 
@@ -67,19 +68,21 @@ class Scene:
     @property
     def name(self) -> str: ...
     def info(self) -> dict[str, Any]: ...
-    def render(self, pose: Pose, seed: int = 0) -> Frame: ...
-    def observe(self, pose: Pose, seed: int = 0, detector: str = "default") -> Observation: ...
+    def render(self, pose: _Pose, seed: int = 0) -> Frame: ...
+    def observe(self, pose: _Pose, seed: int = 0, detector: str = "default") -> Observation: ...
     def plan(self, m_per_px: float = 0.05) -> tuple[npt.NDArray[np.uint8], tuple[float, float]]: ...
     def navigable(self, x: float, z: float) -> bool: ...
 
+@final
 class Robot:
     """The noisy discrete motion with its bumper."""
 
-    def __init__(self, scene: Scene, pose: Pose, seed: int = 0, noise: str = "rpf", noise_multiplier: float = 1.0) -> None: ...
+    def __new__(cls, scene: Scene, pose: _Pose, seed: int = 0, noise: str = "rpf", noise_multiplier: float = 1.0) -> Robot: ...
     @property
-    def pose(self) -> Pose: ...
-    def step(self, action: str) -> tuple[Pose, bool]: ...
+    def pose(self) -> _Pose: ...
+    def step(self, action: str) -> tuple[_Pose, bool]: ...
 
+@final
 class Episode:
     """An outbound walk, drawn as the benchmark draws it."""
 
@@ -88,7 +91,7 @@ class Episode:
     @property
     def seed(self) -> int: ...
     @property
-    def start(self) -> Pose: ...
+    def start(self) -> _Pose: ...
     @property
     def geodesic_m(self) -> float: ...
     @property
@@ -99,29 +102,31 @@ class Episode:
     def collided(self) -> list[bool]: ...
     def __len__(self) -> int: ...
 
+@final
 class MemoryBuilder:
     """Algorithm 1 online: ``observe`` each panorama, then ``moved`` with the action after it."""
 
-    def __init__(self, method: str = "tlo2m", use_models: bool = True, camera: Optional[dict[str, Any]] = None) -> None: ...
+    def __new__(cls, method: str = "tlo2m", use_models: bool = True, camera: Optional[dict[str, Any]] = None) -> MemoryBuilder: ...
     def observe(self, obs: Observation) -> tuple[str, Optional[int]]: ...
     def moved(self, action_name: str, bumped: bool) -> None: ...
     def finish(self) -> Memory: ...
 
+@final
 class Memory:
     """A TLO2M and its ``.tlo2m`` map file."""
 
     @staticmethod
-    def load(path: StrPath) -> Memory: ...
+    def load(path: _StrPath) -> Memory: ...
     @staticmethod
     def from_bytes(data: bytes) -> Memory: ...
-    def save(self, path: StrPath) -> None: ...
+    def save(self, path: _StrPath) -> None: ...
     def to_bytes(self) -> bytes: ...
     @property
     def method(self) -> str: ...
     @property
     def outbound_actions(self) -> int: ...
     @property
-    def end_pose(self) -> Pose: ...
+    def end_pose(self) -> _Pose: ...
     @property
     def nodes(self) -> list[dict[str, Any]]: ...
     @property
@@ -132,34 +137,36 @@ class Memory:
     def node_map(self, i: int, log_odds: bool = False) -> npt.NDArray[np.float32]: ...
     def __len__(self) -> int: ...
 
+@final
 class Homer:
     """The homing agent of a memory."""
 
-    def __init__(self, memory: Memory, config: Optional[dict[str, Any]] = None) -> None: ...
+    def __new__(cls, memory: Memory, config: Optional[dict[str, Any]] = None) -> Homer: ...
     @staticmethod
     def default_config() -> dict[str, Any]: ...
     def act(self, obs: Observation, bumped: bool) -> str: ...
     @property
     def localization(self) -> Localization: ...
     @property
-    def believed_pose(self) -> Pose: ...
+    def believed_pose(self) -> _Pose: ...
     @property
     def stop_reason(self) -> Optional[str]: ...
     @property
     def events(self) -> list[dict[str, Any]]: ...
 
+@final
 class HomingEnv:
     """The simulator side of homing episodes in one scene."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scene: Scene,
         method: Optional[str] = "tlo2m",
         noise: str = "rpf",
         noise_multiplier: float = 1.0,
         detector: str = "default",
         use_models: bool = True,
-    ) -> None: ...
+    ) -> HomingEnv: ...
     def reset(self, seed: int) -> Observation: ...
     def step(self, action_name: str) -> tuple[Observation, bool]: ...
     @property
@@ -175,7 +182,7 @@ class HomingEnv:
     @property
     def collisions(self) -> int: ...
     @property
-    def true_pose(self) -> Pose: ...
+    def true_pose(self) -> _Pose: ...
     @property
     def distance_to_start_m(self) -> float: ...
     @property

@@ -75,7 +75,10 @@ impl HomingEnv {
     /// walk, with the shipped networks unless `use_models` is false. The settings are those of
     /// `tlo2m bench` and its flags.
     #[new]
-    #[pyo3(signature = (scene, method = Some("tlo2m"), noise = "rpf", noise_multiplier = 1.0, detector = "default", use_models = true))]
+    #[pyo3(
+        signature = (scene, method = Some("tlo2m"), noise = "rpf", noise_multiplier = 1.0, detector = "default", use_models = true),
+        text_signature = "(scene, method='tlo2m', noise='rpf', noise_multiplier=1.0, detector='default', use_models=True)"
+    )]
     fn new(
         scene: &Scene,
         method: Option<&str>,
