@@ -1,14 +1,14 @@
 //! `tlo2m._native`: the Python bindings of tlo2m, built by maturin into the `tlo2m` package
 //! (`python/`, whose `__init__.py` re-exports them beside the pure-Python parts: the Gymnasium
 //! environment and the Rerun logging). Each module wraps one concept of the libraries and adds
-//! no logic of its own: the scenes and the simulator ([`scene`]), the memory ([`memory`]), the
-//! homing agent ([`homer`]), the homing episode stepped from Python ([`env`]) and the benchmark
-//! ([`bench`]).
+//! no logic of its own: the scenes and the simulator (`scene`), the memory (`memory`), the
+//! homing agent (`homer`), the homing episode stepped from Python (`env`) and the benchmark
+//! (`bench`).
 //!
-//! Conventions across the boundary ([`convert`]): images are NumPy arrays `(H, W)` or
+//! Conventions across the boundary (`convert`): images are NumPy arrays `(H, W)` or
 //! `(H, W, 3)`, moved out of Rust without a copy; poses are `(x, z, yaw)` tuples in the world
 //! frame of `tlo2m-core` (Y up, metres, yaw 0 faces −Z, positive turns left); actions are their
-//! names. Errors become Python exceptions carrying the Rust message ([`error`]); the interpreter
+//! names. Errors become Python exceptions carrying the Rust message (`error`); the interpreter
 //! is released while scenes load and render, the agent matches and plans, and the benchmark runs.
 
 mod bench;
