@@ -159,3 +159,20 @@ def test_bench_is_the_cli_s_and_deterministic(tmp_path):
     assert (tmp_path / "results.json").exists() and (tmp_path / "episodes.jsonl").exists()
     with pytest.raises(ValueError, match="no method"):
         tlo2m.bench(methods=["nope"])
+
+
+def test_pinhole_views_are_rendered_not_cut_out(scene):
+    start = tlo2m.Episode.sample(scene, 3).start
+    view = scene.observe_pinhole(start, seed=2)
+    assert view["rgb"].shape == (120, 160, 3) and view["depth"].shape == (120, 160)
+    assert view["depth"].dtype == np.float32 and (view["depth"] > 0).mean() > 0.5
+    # The front camera's centre column looks where the panorama's front column does: z-depth
+    # there is the range (the ray is the optical axis) at the horizon.
+    pano = scene.render(start)["depth"]
+    centre = view["depth"][59:61, 79:81].mean()
+    front = pano[31:33, 0].mean()
+    assert centre == pytest.approx(front, rel=0.05, abs=0.05)
+    wide = scene.observe_pinhole(start, width=64, height=48, hfov_deg=120.0, yaw=3.14159, pitch=-0.2)
+    assert wide["rgb"].shape == (48, 64, 3)
+    with pytest.raises(ValueError, match="field of view"):
+        scene.observe_pinhole(start, hfov_deg=200.0)

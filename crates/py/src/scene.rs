@@ -10,7 +10,7 @@ use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
-use tlo2m_sim::{Body, EpisodeConfig, Observer, RenderConfig, World};
+use tlo2m_sim::{Body, EpisodeConfig, Observer, PinholeMount, RenderConfig, World};
 
 /// A scene ready to simulate: a procedural house (`house:test/3`, `house:train/0`), a Sweet Home
 /// 3D home (`sh3d:SweetHome3DExample`) or a file (`.obj`, `.gltf`, `.glb`, `.sh3d`).
@@ -82,6 +82,57 @@ impl Scene {
         let obs =
             py.detach(|| Observer::new(&self.world, RenderConfig::default(), detector).observe(&p, seed).0);
         observation_dict(py, obs)
+    }
+
+    /// What a pinhole RGB-D camera on the robot at `pose` sees, rendered through its own rays:
+    /// `rgb` (H, W, 3) uint8, `depth` (H, W) float32 z-depth in metres (0: no return), `semantic`
+    /// (H, W) uint8 (the detector applied to this view). A centred camera of `width × height`
+    /// pixels and `hfov_deg` of horizontal field of view (a RealSense-class 87° at 160 × 120 by
+    /// default), at the panorama's height, turned `yaw` radians left of ahead and tilted
+    /// `pitch` radians up.
+    #[pyo3(signature = (pose, seed = 0, width = 160, height = 120, hfov_deg = 87.0, yaw = 0.0, pitch = 0.0, detector = "default"))]
+    #[allow(clippy::too_many_arguments)]
+    fn observe_pinhole<'py>(
+        &self,
+        py: Python<'py>,
+        pose: Pose,
+        seed: u64,
+        width: usize,
+        height: usize,
+        hfov_deg: f32,
+        yaw: f32,
+        pitch: f32,
+        detector: &str,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (p, detector) = (se2(pose)?, settings::detector(detector)?);
+        if !(1..=4096).contains(&width) || !(1..=4096).contains(&height) {
+            return Err(crate::error::value(format!(
+                "{width} × {height} pixels: expected 1 to 4096 each way"
+            )));
+        }
+        if !(hfov_deg > 1.0 && hfov_deg < 179.0) || !yaw.is_finite() || !pitch.is_finite() {
+            return Err(crate::error::value(format!(
+                "hfov {hfov_deg}°, yaw {yaw}, pitch {pitch}: expected a field of view of 1°–179° and finite angles"
+            )));
+        }
+        let config = RenderConfig::default();
+        let mount = PinholeMount {
+            camera: tlo2m_core::Pinhole::from_hfov(width, height, hfov_deg.to_radians()),
+            height_m: config.camera_height_m,
+            yaw_rad: yaw,
+            pitch_rad: pitch,
+        };
+        let obs =
+            py.detach(|| Observer::new(&self.world, config, detector).observe_pinhole(&p, seed, &mount).0);
+        let d = PyDict::new(py);
+        d.set_item(
+            "rgb",
+            numpy::ndarray::Array3::from_shape_vec((height, width, 3), obs.rgb).input()?.into_pyarray(py),
+        )?;
+        d.set_item("depth", Array2::from_shape_vec((height, width), obs.depth_m).input()?.into_pyarray(py))?;
+        let semantic = obs.semantic.unwrap_or_else(|| vec![0; width * height]);
+        d.set_item("semantic", Array2::from_shape_vec((height, width), semantic).input()?.into_pyarray(py))?;
+        Ok(d)
     }
 
     /// The camera the views come from, as the memory is told of it.

@@ -55,7 +55,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use tlo2m_core::{Equirect, NUM_CLASSES, ObjectClass, Rng};
+use tlo2m_core::{Equirect, NUM_CLASSES, ObjectClass, Pinhole, Rng};
 
 use crate::scene::{ObjectKind, Scene};
 
@@ -192,15 +192,84 @@ impl DetectorConfig {
     }
 }
 
-/// What the renderer knows about one panorama: the camera and per-pixel ground truth, all
-/// `camera.width × camera.height` long, row-major (`v * width + u`).
+/// The geometry of a rendered image: a panorama (its columns wrap around) or a pinhole view.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FrameGeometry {
+    /// An equirectangular panorama.
+    Panorama(Equirect),
+    /// A pinhole image.
+    Pinhole(Pinhole),
+}
+
+impl From<Equirect> for FrameGeometry {
+    fn from(camera: Equirect) -> Self {
+        Self::Panorama(camera)
+    }
+}
+
+impl FrameGeometry {
+    /// Columns.
+    pub fn width(&self) -> usize {
+        match self {
+            Self::Panorama(c) => c.width,
+            Self::Pinhole(c) => c.width,
+        }
+    }
+
+    /// Rows.
+    pub fn height(&self) -> usize {
+        match self {
+            Self::Panorama(c) => c.height,
+            Self::Pinhole(c) => c.height,
+        }
+    }
+
+    /// Solid angle of each pixel, square degrees, row-major.
+    fn pixel_areas_deg2(&self) -> Vec<f64> {
+        match self {
+            Self::Panorama(c) => {
+                let rows = row_areas_deg2(c);
+                rows.iter().flat_map(|&a| std::iter::repeat_n(a, c.width)).collect()
+            }
+            Self::Pinhole(c) => {
+                // dΩ = dA cos³θ / f²: the pixel's area over its distance squared, foreshortened.
+                let deg2_per_sr = (180.0 / std::f64::consts::PI).powi(2);
+                let (fx, fy) = (f64::from(c.fx), f64::from(c.fy));
+                (0..c.height)
+                    .flat_map(|j| (0..c.width).map(move |i| (i, j)))
+                    .map(|(i, j)| {
+                        let x = (i as f64 + 0.5 - f64::from(c.cx)) / fx;
+                        let y = (j as f64 + 0.5 - f64::from(c.cy)) / fy;
+                        deg2_per_sr / (fx * fy) * (1.0 + x * x + y * y).powf(-1.5)
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// The 4-neighbours of pixel `i`: left and right wrap around a panorama's seam and stop at
+    /// a pinhole image's edge, up and down stop at the edge.
+    fn neighbours4(&self, i: usize) -> impl Iterator<Item = usize> + use<> {
+        let (w, h) = (self.width(), self.height());
+        let wraps = matches!(self, Self::Panorama(_));
+        let (u, v) = (i % w, i / w);
+        let left = if wraps { Some(v * w + (u + w - 1) % w) } else { (u > 0).then(|| i - 1) };
+        let right = if wraps { Some(v * w + (u + 1) % w) } else { (u + 1 < w).then_some(i + 1) };
+        let up = (v > 0).then(|| i - w);
+        let down = (v + 1 < h).then_some(i + w);
+        [left, right, up, down].into_iter().flatten()
+    }
+}
+
+/// What the renderer knows about one image: its geometry and per-pixel ground truth, all
+/// `width × height` long, row-major (`v * width + u`).
 ///
 /// Slices shorter than that are read as if padded with zeros (no return, no class, nothing), so
 /// a caller's mistake degrades the output rather than panicking.
 #[derive(Clone, Copy, Debug)]
 pub struct GroundTruthFrame<'a> {
-    /// The panorama's geometry (sets each pixel's solid angle).
-    pub camera: Equirect,
+    /// The image's geometry (sets each pixel's solid angle and its neighbours).
+    pub camera: FrameGeometry,
     /// Range along each pixel's ray, metres; 0 where nothing was hit.
     pub depth_m: &'a [f32],
     /// Ground-truth class id of each pixel (0 none, 1..=14).
@@ -240,7 +309,7 @@ impl Detector {
     pub fn detect(&self, frame: &GroundTruthFrame, rng: &mut Rng) -> Vec<u8> {
         match self {
             Self::Oracle => {
-                let n = frame.camera.width * frame.camera.height;
+                let n = frame.camera.width() * frame.camera.height();
                 (0..n).map(|i| sanitized_class(frame.class_gt.get(i).copied().unwrap_or(0))).collect()
             }
             Self::Model(config) => detect_model(config, frame, rng),
@@ -267,8 +336,8 @@ struct Instance {
 /// The visible instances of a frame in order of first appearance (raster order), so that the
 /// result does not depend on hash order.
 fn instances_of(frame: &GroundTruthFrame) -> Vec<Instance> {
-    let (w, h) = (frame.camera.width, frame.camera.height);
-    let row_area = row_areas_deg2(&frame.camera);
+    let (w, h) = (frame.camera.width(), frame.camera.height());
+    let area = frame.camera.pixel_areas_deg2();
     let mut index_of: HashMap<u32, usize> = HashMap::new();
     let mut pixels: Vec<(u32, Vec<usize>, [u32; NUM_CLASSES + 1], f64)> = Vec::new();
     for i in 0..w * h {
@@ -283,7 +352,7 @@ fn instances_of(frame: &GroundTruthFrame) -> Vec<Instance> {
         let entry = &mut pixels[k];
         entry.1.push(i);
         entry.2[sanitized_class(frame.class_gt.get(i).copied().unwrap_or(0)) as usize] += 1;
-        entry.3 += row_area[i / w];
+        entry.3 += area[i];
     }
     pixels
         .into_iter()
@@ -325,23 +394,12 @@ fn row_areas_deg2(camera: &Equirect) -> Vec<f64> {
         .collect()
 }
 
-/// The 4-neighbours of pixel `i`: left and right wrap around the panorama's seam, up and down
-/// stop at the image's edge.
-fn neighbours4(i: usize, w: usize, h: usize) -> impl Iterator<Item = usize> {
-    let (u, v) = (i % w, i / w);
-    let left = v * w + (u + w - 1) % w;
-    let right = v * w + (u + 1) % w;
-    let up = (v > 0).then(|| i - w);
-    let down = (v + 1 < h).then(|| i + w);
-    [Some(left), Some(right), up, down].into_iter().flatten()
-}
-
 /// The pixels of `pixels` (all of instance `id`) whose 4-neighbours all belong to `id`.
-fn eroded(pixels: &[usize], id: u32, instance_gt: &[u32], w: usize, h: usize) -> Vec<usize> {
+fn eroded(pixels: &[usize], id: u32, instance_gt: &[u32], camera: &FrameGeometry) -> Vec<usize> {
     pixels
         .iter()
         .copied()
-        .filter(|&i| neighbours4(i, w, h).all(|j| instance_gt.get(j).copied().unwrap_or(0) == id))
+        .filter(|&i| camera.neighbours4(i).all(|j| instance_gt.get(j).copied().unwrap_or(0) == id))
         .collect()
 }
 
@@ -362,7 +420,7 @@ fn pick(rng: &mut Rng, weighted: &[(ObjectClass, f64)]) -> Option<ObjectClass> {
 }
 
 fn detect_model(config: &DetectorConfig, frame: &GroundTruthFrame, rng: &mut Rng) -> Vec<u8> {
-    let (w, h) = (frame.camera.width, frame.camera.height);
+    let (w, h) = (frame.camera.width(), frame.camera.height());
     let mut out = vec![0u8; w * h];
     // One draw from the caller's stream seeds every instance's own stream.
     let frame_seed = rng.next_u64();
@@ -381,7 +439,7 @@ fn detect_model(config: &DetectorConfig, frame: &GroundTruthFrame, rng: &mut Rng
             let border = irng.unit();
             let mut mask = instance.pixels;
             if border < config.erode_prob {
-                let kept = eroded(&mask, instance.id, frame.instance_gt, w, h);
+                let kept = eroded(&mask, instance.id, frame.instance_gt, &frame.camera);
                 if kept.len() as f64 >= (1.0 - config.max_erosion_loss) * mask.len() as f64 {
                     mask = kept;
                 }
@@ -415,7 +473,7 @@ fn detect_model(config: &DetectorConfig, frame: &GroundTruthFrame, rng: &mut Rng
     // never eats another detection.
     for (mask, class) in &dilations {
         let grown: Vec<usize> =
-            mask.iter().flat_map(|&i| neighbours4(i, w, h)).filter(|&j| out[j] == 0).collect();
+            mask.iter().flat_map(|&i| frame.camera.neighbours4(i)).filter(|&j| out[j] == 0).collect();
         for j in grown {
             out[j] = *class;
         }
@@ -430,14 +488,14 @@ fn detect_model(config: &DetectorConfig, frame: &GroundTruthFrame, rng: &mut Rng
 fn spurious_blob(frame: &GroundTruthFrame, out: &mut [u8], rng: &mut Rng) {
     /// Tries to find a suitable centre before giving up (a frame of sky and detections has none).
     const TRIES: usize = 16;
-    let (w, h) = (frame.camera.width, frame.camera.height);
+    let (w, h) = (frame.camera.width(), frame.camera.height());
     let Some(class) = pick(rng, &SPURIOUS_BLOB_CLASSES) else {
         return;
     };
     for _ in 0..TRIES {
         let i = rng.below(w * h);
         if out.get(i) == Some(&0) && frame.depth_m.get(i).is_some_and(|d| *d > 0.0) {
-            for j in std::iter::once(i).chain(neighbours4(i, w, h)) {
+            for j in std::iter::once(i).chain(frame.camera.neighbours4(i)) {
                 if out[j] == 0 {
                     out[j] = class.id();
                 }
@@ -545,7 +603,7 @@ impl DetectorStats {
                 }
             }
         }
-        for i in 0..frame.camera.width * frame.camera.height {
+        for i in 0..frame.camera.width() * frame.camera.height() {
             if sanitized_class(frame.class_gt.get(i).copied().unwrap_or(0)) == 0 {
                 self.unlabelled_pixels += 1;
                 if output(i) != 0 {
@@ -623,7 +681,7 @@ mod tests {
 
         fn frame(&self) -> GroundTruthFrame<'_> {
             GroundTruthFrame {
-                camera: self.camera,
+                camera: self.camera.into(),
                 depth_m: &self.depth,
                 class_gt: &self.class,
                 instance_gt: &self.instance,
@@ -736,13 +794,33 @@ mod tests {
     }
 
     #[test]
+    fn pinhole_pixels_neither_wrap_nor_miss_their_solid_angle() {
+        let camera = Pinhole::from_hfov(80, 60, 87f32.to_radians());
+        let g = FrameGeometry::Pinhole(camera);
+        assert_eq!(g.neighbours4(0).collect::<Vec<_>>(), [1, 80]);
+        assert_eq!(g.neighbours4(79).collect::<Vec<_>>(), [78, 159]);
+        assert_eq!(g.neighbours4(80 * 59).collect::<Vec<_>>(), [80 * 59 + 1, 80 * 58]);
+        // The pixels tile the image's solid angle: 4 asin(sin(a/2) sin(b/2)) for a rectangle of
+        // field of view a × b.
+        let (a, b) = (87f64.to_radians(), 2.0 * (30.0 / camera.fy as f64).atan());
+        let exact = 4.0 * ((a / 2.0).sin() * (b / 2.0).sin()).asin() * (180.0 / std::f64::consts::PI).powi(2);
+        let total: f64 = g.pixel_areas_deg2().iter().sum();
+        assert!((total / exact - 1.0).abs() < 2e-3, "{total} against {exact} deg²");
+        // A panorama's pixels wrap, and its areas are its rows'.
+        let p = FrameGeometry::from(Equirect::new(16, 6, 45f32.to_radians()));
+        assert_eq!(p.neighbours4(0).collect::<Vec<_>>(), [15, 1, 16]);
+        let rows = row_areas_deg2(&Equirect::new(16, 6, 45f32.to_radians()));
+        assert_eq!(p.pixel_areas_deg2()[16 * 2 + 5], rows[2]);
+    }
+
+    #[test]
     fn erosion_wraps_around_the_seam() {
         let camera = Equirect::new(16, 6, 45f32.to_radians());
         let mut s = Synthetic::new(camera, 5.0);
         // Rows 1..=4 all the way round: with the wrap, columns 0 and 15 are interior.
         let id = s.rect((0, 1), (16, 4), 2.0, Some(ObjectClass::Bed), false);
         let pixels: Vec<usize> = (0..16 * 6).filter(|&i| s.instance[i] == id).collect();
-        let kept = eroded(&pixels, id, &s.instance, 16, 6);
+        let kept = eroded(&pixels, id, &s.instance, &camera.into());
         let expected: Vec<usize> = (2 * 16..4 * 16).collect();
         assert_eq!(kept, expected);
 
@@ -750,7 +828,7 @@ mod tests {
         let mut s = Synthetic::new(camera, 5.0);
         let id = s.rect((14, 0), (4, 6), 2.0, Some(ObjectClass::Chair), false);
         let pixels: Vec<usize> = (0..16 * 6).filter(|&i| s.instance[i] == id).collect();
-        let kept = eroded(&pixels, id, &s.instance, 16, 6);
+        let kept = eroded(&pixels, id, &s.instance, &camera.into());
         let kept_columns: Vec<usize> = kept.iter().map(|i| i % 16).collect();
         assert!(kept_columns.iter().all(|&u| u == 15 || u == 0), "{kept_columns:?}");
         assert_eq!(kept.len(), 12, "top and bottom rows stay: nothing beyond the image");
@@ -769,8 +847,13 @@ mod tests {
             assert_eq!(labelled, [0, 1, 2, 13, 14, 15], "row {v}: {row:?}");
         }
         // Ragged inputs do not panic.
-        let short =
-            GroundTruthFrame { depth_m: &[], class_gt: &[3], instance_gt: &[5, 5], is_clutter: &[], camera };
+        let short = GroundTruthFrame {
+            depth_m: &[],
+            class_gt: &[3],
+            instance_gt: &[5, 5],
+            is_clutter: &[],
+            camera: camera.into(),
+        };
         assert_eq!(Detector::default().detect(&short, &mut Rng::new(1)).len(), 96);
         assert_eq!(Detector::Oracle.detect(&short, &mut Rng::new(1))[..2], [3, 0]);
     }

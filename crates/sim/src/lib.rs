@@ -31,7 +31,7 @@ mod topdown;
 mod world;
 
 pub use bvh::{BinaryBvh, Bvh, CastRay, FAN_PACKET, Hit, MAX_LEAF_TRIANGLES, Ray};
-pub use detector::{Detector, DetectorConfig, DetectorStats, GroundTruthFrame, clutter_flags};
+pub use detector::{Detector, DetectorConfig, DetectorStats, FrameGeometry, GroundTruthFrame, clutter_flags};
 pub use episode::{Episode, EpisodeConfig, generate_episode};
 pub use error::{Result, SimError};
 pub use expert::{Expert, ExpertConfig};
@@ -39,7 +39,9 @@ pub use groundtruth::{StampedPose, read_groundtruth, tum_from_poses, write_groun
 pub use motion::{Agent, Body, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
 pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
 pub use record::{FRAME_INTERVAL_S, Observer, RecordConfig, record_episode};
-pub use render::{CAMERA_HEIGHT_M, Frame, RenderConfig, Renderer, face_normals, texture_color};
+pub use render::{
+    CAMERA_HEIGHT_M, Frame, PinholeMount, RenderConfig, Renderer, face_normals, pinhole_rays, texture_color,
+};
 pub use scene::{
     Material, MaterialId, ObjectId, ObjectKind, Room, RoomKind, Scene, SceneBuilder, SceneObject, Texture,
     linear_to_srgb, srgb_to_linear,

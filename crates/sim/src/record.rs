@@ -1,16 +1,16 @@
 //! Observing and recording: renders what the agent sees at a pose, passes the masks through the
 //! detector model, and writes outbound episodes as sequences with their ground truth kept apart.
 
-use crate::detector::{Detector, GroundTruthFrame, clutter_flags};
+use crate::detector::{Detector, FrameGeometry, GroundTruthFrame, clutter_flags};
 use crate::episode::{Episode, EpisodeConfig, generate_episode};
 use crate::error::{Result, SimError};
 use crate::groundtruth::write_groundtruth;
-use crate::render::{Frame, RenderConfig, Renderer};
+use crate::render::{Frame, PinholeMount, RenderConfig, Renderer};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tlo2m_core::{Rng, Se2};
-use tlo2m_sequence::{CameraInfo, Observation, SequenceWriter};
+use tlo2m_sequence::{CameraInfo, Observation, PinholeObservation, SequenceWriter};
 
 /// Stream tags that keep the random streams of rendering and detection apart.
 const RENDER_STREAM: u64 = 0x5245_4E44;
@@ -53,7 +53,7 @@ impl<'a> Observer<'a> {
     pub fn observe(&self, pose: &Se2, seed: u64) -> (Observation, Frame) {
         let frame = self.renderer.render(pose, Rng::derived(seed, RENDER_STREAM).next_u64());
         let gt = GroundTruthFrame {
-            camera: self.renderer.config().camera,
+            camera: self.renderer.config().camera.into(),
             depth_m: &frame.depth_m,
             class_gt: &frame.class_id,
             instance_gt: &frame.instance,
@@ -66,6 +66,42 @@ impl<'a> Observer<'a> {
             rgb: frame.rgb.clone(),
             depth_m: frame.depth_m.clone(),
             semantic,
+        };
+        (obs, frame)
+    }
+
+    /// What a pinhole camera mounted on the agent at `pose` sees (rendered through its own rays,
+    /// its masks from the detector applied to that view), and the ground-truth frame (range
+    /// along each ray). The observation's depth is z-depth along the optical axis, as RGB-D
+    /// cameras report it; a pixel has a return where its range lies within the renderer's depth
+    /// limits. `seed` fixes the depth noise and the detector's draws, as for a panorama.
+    pub fn observe_pinhole(
+        &self,
+        pose: &Se2,
+        seed: u64,
+        mount: &PinholeMount,
+    ) -> (PinholeObservation, Frame) {
+        let frame = self.renderer.render_pinhole(pose, Rng::derived(seed, RENDER_STREAM).next_u64(), mount);
+        let gt = GroundTruthFrame {
+            camera: FrameGeometry::Pinhole(mount.camera),
+            depth_m: &frame.depth_m,
+            class_gt: &frame.class_id,
+            instance_gt: &frame.instance,
+            is_clutter: &self.clutter,
+        };
+        let semantic = self.detector.detect(&gt, &mut Rng::derived(seed, DETECT_STREAM));
+        let c = &mount.camera;
+        let depth_m = (0..c.height)
+            .flat_map(|j| (0..c.width).map(move |i| (i, j)))
+            .zip(&frame.depth_m)
+            .map(|((i, j), &range)| range * -c.ray_at_pixel(i, j).z)
+            .collect();
+        let obs = PinholeObservation {
+            width: frame.width,
+            height: frame.height,
+            rgb: frame.rgb.clone(),
+            depth_m,
+            semantic: Some(semantic),
         };
         (obs, frame)
     }

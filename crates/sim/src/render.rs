@@ -8,7 +8,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
-use tlo2m_core::{Equirect, Rng, Se2};
+use tlo2m_core::{Equirect, Pinhole, Rng, Se2};
 
 /// Camera height above the floor, metres (docs/protocol.md, "Sensor": 0.88 m).
 pub const CAMERA_HEIGHT_M: f32 = 0.88;
@@ -130,6 +130,45 @@ pub struct Renderer<'a, B: CastRay = Bvh> {
     srgb: &'static SrgbTable,
 }
 
+/// The pixels a render casts: their body-frame rays, row-major, and the camera's height.
+struct View<'r> {
+    rays: &'r [Vec3],
+    width: usize,
+    height: usize,
+    height_m: f32,
+}
+
+/// A pinhole camera on the agent: its intrinsics, its height above the floor, and how it is
+/// turned from the body's forward axis.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PinholeMount {
+    /// Intrinsics and image size.
+    pub camera: Pinhole,
+    /// Optical centre above the floor, metres.
+    pub height_m: f32,
+    /// Turned this far to the left of ahead, radians (0: the front camera, π: the back one).
+    pub yaw_rad: f32,
+    /// Tilted this far above the horizon, radians (negative looks down).
+    pub pitch_rad: f32,
+}
+
+/// The body-frame rays of a pinhole camera turned `yaw_rad` left of ahead and tilted `pitch_rad`
+/// up (yaw 0, pitch 0: looking along −Z), row-major.
+pub fn pinhole_rays(camera: &Pinhole, yaw_rad: f32, pitch_rad: f32) -> Vec<Vec3> {
+    let (sp, cp) = pitch_rad.sin_cos();
+    let (sy, cy) = yaw_rad.sin_cos();
+    (0..camera.height)
+        .flat_map(|j| (0..camera.width).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let d = camera.ray_at_pixel(i, j);
+            // Tilt about +X (positive looks up: −Z turns towards +Y), then turn about +Y
+            // (positive turns left: −Z turns towards −X).
+            let t = Vec3::new(d.x, d.y * cp - d.z * sp, d.y * sp + d.z * cp);
+            Vec3::new(t.x * cy + t.z * sy, t.y, -t.x * sy + t.z * cy)
+        })
+        .collect()
+}
+
 /// The unit geometric normal of each of `scene`'s triangles, which the shading reads.
 pub fn face_normals(scene: &Scene) -> Vec<Vec3> {
     (0..scene.triangles.len())
@@ -203,13 +242,39 @@ impl<'a, B: CastRay> Renderer<'a, B> {
         self.render_impl(world_from_body, seed, false)
     }
 
+    /// The view of a pinhole camera mounted on the agent at floor pose `world_from_body`: the same casts and shading as a panorama's pixels, through the camera's own rays
+    /// (its resolution and field of view, not a cut-out of the panorama). `depth_m` holds the
+    /// range along each pixel's ray, as for a panorama.
+    pub fn render_pinhole(&self, world_from_body: &Se2, seed: u64, mount: &PinholeMount) -> Frame {
+        let rays = pinhole_rays(&mount.camera, mount.yaw_rad, mount.pitch_rad);
+        let view = View {
+            rays: &rays,
+            width: mount.camera.width,
+            height: mount.camera.height,
+            height_m: mount.height_m,
+        };
+        self.render_rays(world_from_body, seed, true, &view)
+    }
+
     fn render_impl(&self, pose: &Se2, seed: u64, parallel: bool) -> Frame {
-        let (w, h) = (self.config.camera.width, self.config.camera.height);
+        let c = &self.config;
+        let view = View {
+            rays: &self.rays,
+            width: c.camera.width,
+            height: c.camera.height,
+            height_m: c.camera_height_m,
+        };
+        self.render_rays(pose, seed, parallel, &view)
+    }
+
+    /// Renders the pixels of `view`.
+    fn render_rays(&self, pose: &Se2, seed: u64, parallel: bool, view: &View) -> Frame {
+        let (w, h) = (view.width, view.height);
         let pairs = h.div_ceil(2);
         let rows: Vec<Vec<Pixel>> = if parallel {
-            (0..pairs).into_par_iter().flat_map_iter(|p| self.render_rows(pose, 2 * p, seed)).collect()
+            (0..pairs).into_par_iter().flat_map_iter(|p| self.render_rows(pose, view, 2 * p, seed)).collect()
         } else {
-            (0..pairs).flat_map(|p| self.render_rows(pose, 2 * p, seed)).collect()
+            (0..pairs).flat_map(|p| self.render_rows(pose, view, 2 * p, seed)).collect()
         };
         let mut frame = Frame {
             width: w,
@@ -228,14 +293,14 @@ impl<'a, B: CastRay> Renderer<'a, B> {
         frame
     }
 
-    /// Rows `v` and `v + 1` (if there is one) of the panorama, cast together in tiles of two
+    /// Rows `v` and `v + 1` (if there is one) of the image, cast together in tiles of two
     /// rows by [`FAN_PACKET`]` / 2` columns (neighbouring rays in both directions make the
     /// coherent packets [`CastRay::cast_fan`] is fastest with); each row's depth noise comes
     /// from its own stream of `seed`.
-    fn render_rows(&self, pose: &Se2, v: usize, seed: u64) -> Vec<Vec<Pixel>> {
-        let (w, h) = (self.config.camera.width, self.config.camera.height);
+    fn render_rows(&self, pose: &Se2, view: &View, v: usize, seed: u64) -> Vec<Vec<Pixel>> {
+        let (rays, w, h) = (view.rays, view.width, view.height);
         let rows = (h - v).min(2);
-        let origin = Vec3::new(pose.x as f32, self.config.camera_height_m, pose.z as f32);
+        let origin = Vec3::new(pose.x as f32, view.height_m, pose.z as f32);
         let (s, c) = (pose.yaw as f32).sin_cos();
         // Yaw about +Y: x' = x cos + z sin, z' = −x sin + z cos.
         let turn = |d: &Vec3| Vec3::new(d.x * c + d.z * s, d.y, -d.x * s + d.z * c);
@@ -247,7 +312,7 @@ impl<'a, B: CastRay> Renderer<'a, B> {
                 order.extend((u0..(u0 + tile).min(w)).map(|u| (r, u)));
             }
         }
-        let dirs: Vec<Vec3> = order.iter().map(|&(r, u)| turn(&self.rays[(v + r) * w + u])).collect();
+        let dirs: Vec<Vec3> = order.iter().map(|&(r, u)| turn(&rays[(v + r) * w + u])).collect();
         let mut hits = vec![None; dirs.len()];
         self.bvh.cast_fan(origin, &dirs, 1e-4, self.config.far_m, &mut hits);
         let mut by_pixel = vec![(Vec3::ZERO, None); rows * w];

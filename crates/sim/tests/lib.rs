@@ -4,5 +4,6 @@
 mod episodes;
 mod houses;
 mod import_render;
+mod pinhole;
 mod sh3d_examples;
 mod traversal;
