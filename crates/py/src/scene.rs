@@ -110,7 +110,7 @@ impl Scene {
                 "{width} × {height} pixels: expected 1 to 4096 each way"
             )));
         }
-        if !(hfov_deg > 1.0 && hfov_deg < 179.0) || !yaw.is_finite() || !pitch.is_finite() {
+        if !(hfov_deg > 1.0 && hfov_deg < 179.0 && yaw.is_finite() && pitch.is_finite()) {
             return Err(crate::error::value(format!(
                 "hfov {hfov_deg}°, yaw {yaw}, pitch {pitch}: expected a field of view of 1°–179° and finite angles"
             )));

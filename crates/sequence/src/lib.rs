@@ -67,5 +67,6 @@ pub use tum::{
     parse_tum_trajectory, read_camera_file, read_tum_list, read_tum_trajectory, tum_trajectory_text,
 };
 pub use tum_export::{
-    ExportViews, TumExport, TumExportOptions, TumWriter, depth_units_from_m, export_tum, export_tum_reporting,
+    ExportViews, TumExport, TumExportOptions, TumWriter, ViewSource, depth_units_from_m, export_tum,
+    export_tum_reporting, export_tum_with,
 };

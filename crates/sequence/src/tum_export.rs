@@ -18,6 +18,7 @@
 
 use crate::error::{Result, SequenceError};
 use crate::io::{write_atomically, write_png_gray8, write_png_rgb8, write_png_u16};
+use crate::observation::Observation;
 use crate::pinhole::{PinholeCameraInfo, PinholeObservation, pinhole_from_panorama};
 use crate::sequence::SequenceReader;
 use crate::tum::{
@@ -258,6 +259,32 @@ pub fn export_tum_reporting(
     options: &TumExportOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<TumExport> {
+    let equirect = seq.info().camera.equirect;
+    let mut cut = |_: usize, obs: &Observation, camera: &PinholeCameraInfo, yaw: f64| {
+        Ok(pinhole_from_panorama(obs, &equirect, &camera.pinhole, yaw as f32))
+    };
+    export_tum_with(seq, out, options, ViewSource { name: "cut from the panorama", view: &mut cut }, progress)
+}
+
+/// Where an export's pinhole views come from: `view(k, panorama, camera, yaw)` gives frame `k`'s
+/// view `yaw` radians to the left of ahead (the cut-out of [`export_tum`], or a render of the
+/// scene the sequence was recorded in, `tlo2m_sim`'s).
+pub struct ViewSource<'v> {
+    /// What the views are, for the export's `camera.json` (`"cut from the panorama"`, …).
+    pub name: &'v str,
+    /// The view of frame `k` (its panorama given) at a yaw.
+    #[allow(clippy::type_complexity)]
+    pub view: &'v mut dyn FnMut(usize, &Observation, &PinholeCameraInfo, f64) -> Result<PinholeObservation>,
+}
+
+/// [`export_tum_reporting`] with the views from `source`.
+pub fn export_tum_with(
+    seq: &SequenceReader,
+    out: &Path,
+    options: &TumExportOptions,
+    source: ViewSource<'_>,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<TumExport> {
     let info = seq.info();
     let interval = info.frame_interval_s;
     if !(interval.is_finite() && interval >= 1e-4) {
@@ -275,7 +302,7 @@ pub fn export_tum_reporting(
     // Written beside an old export and swapped in when complete: a failure leaves it whole.
     let keep = |rel: &Path| !rel.file_name().and_then(|n| n.to_str()).is_some_and(is_frame_name);
     crate::staged::replace_folder_when_done(out, keep, |staging| {
-        export_into(seq, staging, options, camera, progress)
+        export_into(seq, staging, options, camera, source, progress)
     })
 }
 
@@ -284,6 +311,7 @@ fn export_into(
     out: &Path,
     options: &TumExportOptions,
     camera: PinholeCameraInfo,
+    source: ViewSource<'_>,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<TumExport> {
     let info = seq.info();
@@ -294,7 +322,7 @@ fn export_into(
     for (k, pose) in poses.iter().enumerate() {
         let obs = seq.frame(k)?;
         for (j, &yaw) in yaws.iter().enumerate() {
-            let view = pinhole_from_panorama(&obs, &info.camera.equirect, &options.camera, yaw as f32);
+            let view = (source.view)(k, &obs, &camera, yaw)?;
             let t = k as f64 * interval + j as f64 * interval / 12.0;
             writer.push(t, &view, Some(pose.compose(&Se2::new(0.0, 0.0, yaw))))?;
         }
@@ -303,6 +331,7 @@ fn export_into(
     let source = serde_json::json!({
         "exported_from": "tlo2m native sequence",
         "views": match options.views { ExportViews::Front => "front", ExportViews::Ring => "ring" },
+        "views_from": source.name,
         "source": info.source,
     });
     let frames = writer.finish(source)?;

@@ -336,11 +336,10 @@ struct Instance {
 /// The visible instances of a frame in order of first appearance (raster order), so that the
 /// result does not depend on hash order.
 fn instances_of(frame: &GroundTruthFrame) -> Vec<Instance> {
-    let (w, h) = (frame.camera.width(), frame.camera.height());
     let area = frame.camera.pixel_areas_deg2();
     let mut index_of: HashMap<u32, usize> = HashMap::new();
     let mut pixels: Vec<(u32, Vec<usize>, [u32; NUM_CLASSES + 1], f64)> = Vec::new();
-    for i in 0..w * h {
+    for (i, &pixel_area) in area.iter().enumerate() {
         let id = frame.instance_gt.get(i).copied().unwrap_or(0);
         if id == 0 {
             continue;
@@ -352,7 +351,7 @@ fn instances_of(frame: &GroundTruthFrame) -> Vec<Instance> {
         let entry = &mut pixels[k];
         entry.1.push(i);
         entry.2[sanitized_class(frame.class_gt.get(i).copied().unwrap_or(0)) as usize] += 1;
-        entry.3 += area[i];
+        entry.3 += pixel_area;
     }
     pixels
         .into_iter()

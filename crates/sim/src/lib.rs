@@ -28,6 +28,7 @@ mod render;
 mod scene;
 mod scenes;
 mod topdown;
+mod tum_render;
 mod world;
 
 pub use bvh::{BinaryBvh, Bvh, CastRay, FAN_PACKET, Hit, MAX_LEAF_TRIANGLES, Ray};
@@ -48,4 +49,5 @@ pub use scene::{
 };
 pub use scenes::{Split, house_seed, load_scene, scene_list, sh3d_scene_names, two_rooms};
 pub use topdown::TopDown;
+pub use tum_render::{EPISODE_FILE, export_tum_rendered, has_episode};
 pub use world::{SceneInfo, World};

@@ -99,3 +99,37 @@ fn pinhole_points_lie_where_the_panorama_sees_them() {
         assert!(median < 0.03 && p80 < 0.10, "mount {k}: median {median} m, 80th percentile {p80} m");
     }
 }
+
+#[test]
+fn export_tum_renders_a_recording_s_views_from_its_scene() {
+    use tlo2m_sequence::{ExportViews, TumExportOptions, TumOptions, TumSequence};
+    let dir = std::env::temp_dir().join(format!("tlo2m-tum-render-{}", std::process::id()));
+    let (rec, out) = (dir.join("rec"), dir.join("tum"));
+    let _ = std::fs::remove_dir_all(&dir);
+    let world = World::load("house:test/0").unwrap();
+    let episode = tlo2m_sim::record_episode(&world, &Default::default(), 3, &rec, |_, _| {}).unwrap();
+    assert!(tlo2m_sim::has_episode(&rec));
+    let camera = Pinhole::from_hfov(96, 72, 87f32.to_radians());
+    let options = TumExportOptions { camera, views: ExportViews::Ring, ..Default::default() };
+    let done = tlo2m_sim::export_tum_rendered(&rec, &out, &options, &mut |_, _| {}).unwrap();
+    assert_eq!(done.frames, 12 * episode.poses.len());
+    let tum = TumSequence::open(&out, &TumOptions::default()).unwrap();
+    let observer = Observer::new(&world, RenderConfig::default(), Detector::Oracle);
+    let height_m = RenderConfig::default().camera_height_m;
+    for (k, pose) in episode.poses.iter().enumerate().step_by(7) {
+        for (j, yaw) in ExportViews::Ring.yaws().into_iter().enumerate().step_by(5) {
+            let back = tum.frame(12 * k + j).unwrap();
+            let mount = PinholeMount { camera, height_m, yaw_rad: yaw as f32, pitch_rad: 0.0 };
+            // Colour and depth do not depend on the seed (no depth noise): the view at the
+            // frame's true pose, at the camera's own resolution.
+            let (want, _) = observer.observe_pinhole(pose, 0, &mount);
+            assert_eq!((back.width, back.height), (96, 72));
+            assert_eq!(back.rgb, want.rgb, "frame {k} view {j}");
+            for (a, b) in back.depth_m.iter().zip(&want.depth_m) {
+                assert!((a - b).abs() <= 0.5 / 5000.0 + 1e-5 * b, "frame {k} view {j}: {a} {b}");
+            }
+            assert_eq!(back.semantic.as_ref().map(Vec::len), Some(96 * 72));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
