@@ -1,8 +1,13 @@
 """The Gymnasium environment: the checker, and the TLO2M agent through it against the benchmark."""
 
 import json
+import os
+import pathlib
+import subprocess
 
 import pytest
+
+from conftest import skip_or_fail
 
 gymnasium = pytest.importorskip("gymnasium")
 
@@ -25,9 +30,29 @@ def test_registered():
     assert terminated and not truncated and reward in (0.0, 1.0) and "spl" in info
 
 
-def test_tlo2m_through_the_environment_matches_the_benchmark(scene, tmp_path):
+def tlo2m_binary():
+    """The `tlo2m` binary of this checkout's release build ($TLO2M_BIN, else the cargo target
+    folder's), or None."""
+    named = os.environ.get("TLO2M_BIN")
+    root = pathlib.Path(__file__).resolve().parents[2]
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", root / "target"))
+    for candidate in [named, target / "release" / "tlo2m"]:
+        if candidate and pathlib.Path(candidate).is_file():
+            return str(candidate)
+    return None
+
+
+@pytest.mark.parametrize("runner", ["library", "cli"])
+def test_tlo2m_through_the_environment_matches_the_benchmark(scene, tmp_path, runner):
     episodes = 5
-    tlo2m.bench(scenes="house:test/0", episodes=episodes, methods=["tlo2m"], out=str(tmp_path))
+    if runner == "library":
+        tlo2m.bench(scenes="house:test/0", episodes=episodes, methods=["tlo2m"], out=str(tmp_path))
+    else:
+        binary = tlo2m_binary()
+        if binary is None:
+            skip_or_fail("no tlo2m binary (cargo build --release -p tlo2m-cli, or set TLO2M_BIN)")
+        args = ["bench", "--scenes", "house:test/0", "--episodes", str(episodes), "--methods", "tlo2m"]
+        subprocess.run([binary, *args, "--out", str(tmp_path)], check=True, capture_output=True)
     expected = {}
     for line in (tmp_path / "episodes.jsonl").read_text().splitlines():
         e = json.loads(line)
