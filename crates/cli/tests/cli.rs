@@ -582,3 +582,42 @@ fn map_build_without_the_onnx_feature_refuses_a_segmenter() {
         &["--segmenter model.onnx", "--features onnx", "masks as PNGs"],
     );
 }
+
+#[test]
+fn a_saved_map_homes_later_from_where_its_recording_ended() {
+    let dir = tmp("home-later");
+    let (rec, other) = (dir.join("rec"), dir.join("other"));
+    let (r, o) = (rec.to_str().unwrap(), other.to_str().unwrap());
+    for (scene, seed, out) in [("house:test/0", "1", r), ("house:test/1", "2", o)] {
+        let (code, _, err) = tlo2m(&["record", "--scene", scene, "--seed", seed, "--out", out]);
+        assert_eq!(code, 0, "{err}");
+    }
+    let map = dir.join("rec.tlo2m");
+    let m = map.to_str().unwrap();
+    let (code, _, err) = tlo2m(&["map", "build", "--seq", r, "--out", m]);
+    assert_eq!(code, 0, "{err}");
+    let home = dir.join("home");
+    let (code, out, err) = tlo2m(&["home", "--map", m, "--recording", r, "--out", home.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("house:test/0 tlo2m seed 1: SUCCESS (stopped: home)"), "{out}");
+    assert!(home.join("episode.json").is_file() && home.join("home.png").is_file());
+    assert!(!home.join("map.tlo2m").exists(), "the map is an input, not written again");
+    // A map of another walk, a recording without its episode, and the flags alone.
+    let x = dir.join("x");
+    let x = x.to_str().unwrap();
+    assert_clean_failure(
+        &["home", "--map", m, "--recording", o, "--out", x],
+        &["episode.json", "another walk"],
+    );
+    let bare = dir.join("bare");
+    std::fs::create_dir_all(&bare).unwrap();
+    assert_clean_failure(
+        &["home", "--map", m, "--recording", bare.to_str().unwrap(), "--out", x],
+        &["episode.json"],
+    );
+    assert_usage_error(&["home", "--map", m, "--out", x], &["--recording"]);
+    assert_usage_error(
+        &["home", "--map", m, "--recording", r, "--scene", "house:test/0", "--out", x],
+        &["--scene"],
+    );
+}

@@ -411,6 +411,45 @@ pub fn home(
     Ok(result)
 }
 
+/// Teach once, home later: homes with a saved `memory` from where the walk recorded in
+/// `recording` (a folder of `tlo2m record`, its `episode.json` read here, by the simulator) ended,
+/// and scores the run against that walk's start. The agent reads the memory only; the memory must
+/// be of that walk (`tlo2m map build --seq RECORDING`), which its actions and its node frames
+/// are checked against. A memory of pinhole frames is refused: homing takes panoramas.
+pub fn home_recorded(
+    recording: &std::path::Path,
+    memory: &Memory,
+    config: &HomingRunConfig,
+) -> Result<(World, EpisodeResult), crate::EvalError> {
+    let episode = tlo2m_sim::read_recorded_episode(recording)?;
+    let fail =
+        |message: String| crate::EvalError::Format { path: recording.join(tlo2m_sim::EPISODE_FILE), message };
+    if memory.pinhole.is_some() {
+        return Err(crate::EvalError::Invalid(
+            "the map was built from pinhole frames: homing takes panoramas (a map built from the recording itself, \
+             `tlo2m map build --seq RECORDING`)"
+                .into(),
+        ));
+    }
+    let (ours, theirs) = (episode.num_actions(), memory.outbound_actions());
+    if ours != theirs {
+        return Err(fail(format!(
+            "a walk of {ours} actions, the map's of {theirs}: the map is of another walk"
+        )));
+    }
+    if let Some(n) = memory.nodes.iter().find(|n| n.frame >= episode.poses.len()) {
+        return Err(fail(format!(
+            "the map's node at frame {} is past the walk's {} frames: the map is of another walk",
+            n.frame,
+            episode.poses.len()
+        )));
+    }
+    let world = World::load(&episode.scene)?;
+    let out = Outbound { episode, observations: Vec::new() };
+    let result = home(&world, &out, memory, config, 0.0)?;
+    Ok((world, result))
+}
+
 /// An episode's plan view, `m_per_px` metres a pixel: the outbound walk in grey, the true homing
 /// path in blue, the believed one in orange, the node centres in cyan where they truly are, the
 /// start in green (`tlo2m home`'s `home.png`).

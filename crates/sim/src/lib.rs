@@ -49,5 +49,5 @@ pub use scene::{
 };
 pub use scenes::{Split, house_seed, load_scene, scene_list, sh3d_scene_names, two_rooms};
 pub use topdown::TopDown;
-pub use tum_render::{EPISODE_FILE, export_tum_rendered, has_episode};
+pub use tum_render::{EPISODE_FILE, export_tum_rendered, has_episode, read_recorded_episode};
 pub use world::{SceneInfo, World};

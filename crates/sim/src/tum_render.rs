@@ -23,6 +23,28 @@ pub fn has_episode(seq_dir: &Path) -> bool {
     seq_dir.join(EPISODE_FILE).is_file()
 }
 
+/// The episode of a recording of `tlo2m record` (its `episode.json`: the scene, the seed, the
+/// true poses, the actions): the simulator's and the evaluation's, never the agent's.
+pub fn read_recorded_episode(dir: &Path) -> Result<Episode> {
+    let path = dir.join(EPISODE_FILE);
+    let text = tlo2m_sequence::read_input_to_string(&path)
+        .map_err(|source| SimError::Io { path: path.clone(), source })?;
+    let episode: Episode = serde_json::from_str(&text)
+        .map_err(|e| SimError::Parse { path: path.clone(), message: e.to_string() })?;
+    let n = episode.poses.len();
+    if n == 0 || episode.actions.len() != n || episode.collided.len() != n {
+        return Err(SimError::Parse {
+            path,
+            message: format!(
+                "{n} poses, {} actions, {} bump flags: expected as many of each, at least one",
+                episode.actions.len(),
+                episode.collided.len()
+            ),
+        });
+    }
+    Ok(episode)
+}
+
 /// Exports the recording in `seq_dir` into `out` as [`tlo2m_sequence::export_tum`] does, with
 /// every view rendered (see the module docs) and its masks from the detector the recording
 /// names (the default model where it names none); `progress(done, total)` after each frame.
@@ -38,10 +60,7 @@ pub fn export_tum_rendered(
         message: e.to_string(),
     };
     let ep_path = seq_dir.join(EPISODE_FILE);
-    let text = tlo2m_sequence::read_input_to_string(&ep_path)
-        .map_err(|source| SimError::Io { path: ep_path.clone(), source })?;
-    let episode: Episode = serde_json::from_str(&text)
-        .map_err(|e| SimError::Parse { path: ep_path.clone(), message: e.to_string() })?;
+    let episode = read_recorded_episode(seq_dir)?;
     let seq = SequenceReader::open(seq_dir).map_err(|e| seq_err(seq_dir, e))?;
     if seq.len() != episode.poses.len() {
         return Err(SimError::Parse {
