@@ -29,13 +29,12 @@ try:
 except ImportError as e:  # pragma: no cover - the message is the point
     raise ImportError("tlo2m.gym needs gymnasium: pip install 'tlo2m[gym]' (or gymnasium)") from e
 
-from . import _native
+from . import CLAIMS_HOME, _native
 
 STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, GIVE_UP = range(5)
 #: The native action each discrete action commands (``GIVE_UP`` stops without claiming home).
 ACTION_NAMES = ("stop", "move_forward", "turn_left", "turn_right", "stop")
 _ACTION_INDEX = {"stop": STOP, "move_forward": MOVE_FORWARD, "turn_left": TURN_LEFT, "turn_right": TURN_RIGHT}
-CLAIMS_HOME = frozenset({"home", "home_by_dead_reckoning", "replayed"})
 
 
 class HomingEnv(gymnasium.Env):

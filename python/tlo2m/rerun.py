@@ -20,7 +20,7 @@ try:
 except ImportError as e:  # pragma: no cover - the message is the point
     raise ImportError("tlo2m.rerun needs rerun-sdk: pip install 'tlo2m[rerun]' (or rerun-sdk)") from e
 
-from . import _native
+from . import CLAIMS_HOME, _native
 
 def _class_info():
     return rr.AnnotationContext(
@@ -58,7 +58,7 @@ def log_episode(
     view = env.reset(seed)
     memory = env.memory
     homer = _native.Homer(memory)
-    episode = _native.Episode.sample(scene, seed)
+    episode = env.episode
     start = episode.start
 
     # The plan: image pixels are cells of m_per_px from (min_x, min_z); log in pixels.
@@ -109,8 +109,7 @@ def log_episode(
             rr.log("agent/events", rr.TextLog(f"{e['event']}: {detail}"), recording=rec)
         seen_events = len(events)
         view, bumped = env.step(action)
-    claims = homer.stop_reason in {"home", "home_by_dead_reckoning", "replayed"}
-    success, spl = env.score(claims)
+    success, spl = env.score(homer.stop_reason in CLAIMS_HOME)
     outcome = {
         "success": success,
         "spl": spl,

@@ -90,12 +90,8 @@ impl EpisodeArgs {
 
     /// A walk out and home with these flags and `memory`'s.
     pub fn run_config(&self, memory: &MemoryArgs) -> HomingRunConfig {
-        let mut config = HomingRunConfig {
-            episode: self.episode(),
-            detector: self.detector(),
-            use_models: !memory.no_models,
-            ..Default::default()
-        };
+        let mut config =
+            HomingRunConfig::with_settings(self.episode().noise, self.detector(), !memory.no_models);
         memory.apply(&mut config.memory);
         config
     }

@@ -66,6 +66,29 @@ impl Default for HomingRunConfig {
     }
 }
 
+impl HomingRunConfig {
+    /// The defaults with the settings `tlo2m bench` and `home` take as flags (and the Python
+    /// bindings as keywords): the actuation noise, the detector, and whether the methods get the
+    /// shipped networks.
+    pub fn with_settings(noise: tlo2m_sim::NoiseModel, detector: Detector, use_models: bool) -> Self {
+        Self {
+            episode: EpisodeConfig { noise, ..Default::default() },
+            detector,
+            use_models,
+            ..Default::default()
+        }
+    }
+
+    /// The homing budget of a walk of `outbound_actions`: `homing.budget_actions`, or 3 × the
+    /// walk's actions where that is 0 (docs/protocol.md, "Episodes").
+    pub fn budget(&self, outbound_actions: usize) -> usize {
+        match self.homing.budget_actions {
+            0 => 3 * outbound_actions.max(1),
+            b => b,
+        }
+    }
+}
+
 /// One homing step, as the evaluation saw it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepLog {
@@ -338,11 +361,7 @@ pub fn home(
     let start = ep.start;
     let world_from_walk = |p: Se2| start.compose(&p);
 
-    let budget = if config.homing.budget_actions > 0 {
-        config.homing.budget_actions
-    } else {
-        3 * memory.outbound_actions().max(1)
-    };
+    let budget = config.budget(memory.outbound_actions());
     let mut run = HomingRun::new(world, out, config.episode.noise, budget)?;
     let mut homer = homer_for(memory, &config.homing).map_err(|e| fail(e.into()))?;
     let mut steps = Vec::new();
@@ -384,7 +403,7 @@ pub fn home(
         sparsity: memory.nodes.len() as f64 / outbound_actions.max(1) as f64,
         map_bytes,
         homing_actions: steps.len(),
-        collisions: steps.iter().filter(|s| s.bumped).count(),
+        collisions: run.collisions(),
         outbound_collisions: ep.collided.iter().filter(|&&c| c).count(),
         frames,
         stopped,

@@ -31,24 +31,14 @@ pub fn action(name: &str) -> PyResult<Action> {
     })
 }
 
-/// An image's rows × columns as NumPy's `(H, W)` array.
-fn plane<'py, T: numpy::Element>(
-    py: Python<'py>,
-    h: usize,
-    w: usize,
-    data: Vec<T>,
-) -> PyResult<Bound<'py, PyAny>> {
-    Ok(Array2::from_shape_vec((h, w), data).input()?.into_pyarray(py).into_any())
-}
-
 /// An observation as `{"rgb": (H, W, 3) uint8, "depth": (H, W) float32 metres along the ray
 /// (0: no return), "semantic": (H, W) uint8 class ids (0 none, 1–14)}`.
 pub fn observation_dict<'py>(py: Python<'py>, obs: Observation) -> PyResult<Bound<'py, PyDict>> {
     let (h, w) = (obs.height, obs.width);
     let d = PyDict::new(py);
-    d.set_item("rgb", Array3::from_shape_vec((h, w, 3), obs.rgb).input()?.into_pyarray(py))?;
-    d.set_item("depth", plane(py, h, w, obs.depth_m)?)?;
-    d.set_item("semantic", plane(py, h, w, obs.semantic)?)?;
+    d.set_item("rgb", image(py, h, w, 3, obs.rgb)?)?;
+    d.set_item("depth", image(py, h, w, 1, obs.depth_m)?)?;
+    d.set_item("semantic", image(py, h, w, 1, obs.semantic)?)?;
     Ok(d)
 }
 
@@ -123,6 +113,29 @@ pub fn to_object<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<
             d.into_any()
         }
     })
+}
+
+/// A Python dict (or any JSON-like object) as a serde value of `T`, through the `json` module;
+/// `what` names it in the error.
+pub fn from_object<T: serde::de::DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
+    let json: String = obj.py().import("json")?.call_method1("dumps", (obj,))?.extract()?;
+    serde_json::from_str(&json).map_err(|e| value(format!("{what}: {e}")))
+}
+
+/// An image of `h × w` pixels of `channels` values each (1: `(H, W)`, else `(H, W, C)`) as a
+/// NumPy array that takes over `data`.
+pub fn image<'py, T: numpy::Element>(
+    py: Python<'py>,
+    h: usize,
+    w: usize,
+    channels: usize,
+    data: Vec<T>,
+) -> PyResult<Bound<'py, PyAny>> {
+    if channels == 1 {
+        Ok(Array2::from_shape_vec((h, w), data).input()?.into_pyarray(py).into_any())
+    } else {
+        Ok(Array3::from_shape_vec((h, w, channels), data).input()?.into_pyarray(py).into_any())
+    }
 }
 
 /// Any serializable value as Python objects.

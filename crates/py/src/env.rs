@@ -38,7 +38,7 @@ pub struct HomingEnv {
 }
 
 impl HomingEnv {
-    fn episode(&self) -> PyResult<&Episode> {
+    fn current(&self) -> PyResult<&Episode> {
         self.episode.as_ref().ok_or_else(|| PyRuntimeError::new_err("call reset() first"))
     }
 
@@ -60,10 +60,7 @@ impl HomingEnv {
             }
             None => None,
         };
-        let budget = match config.homing.budget_actions {
-            0 => 3 * out.episode.num_actions().max(1),
-            b => b,
-        };
+        let budget = config.budget(out.episode.num_actions());
         let run = HomingRun::new(world, &out, config.episode.noise, budget).input()?;
         Ok((out, run, memory))
     }
@@ -124,68 +121,74 @@ impl HomingEnv {
     /// The memory built at the last reset (`None` without a method).
     #[getter]
     fn memory(&self, py: Python<'_>) -> PyResult<Option<Py<Memory>>> {
-        Ok(self.episode()?.memory.as_ref().map(|m| m.clone_ref(py)))
+        Ok(self.current()?.memory.as_ref().map(|m| m.clone_ref(py)))
+    }
+
+    /// The outbound walk of the last reset (its true poses: the evaluation's, not the agent's).
+    #[getter]
+    fn episode(&self) -> PyResult<crate::scene::Episode> {
+        Ok(crate::scene::Episode { episode: self.current()?.out.episode.clone() })
     }
 
     /// The outbound walk's actions, `stop` excluded.
     #[getter]
     fn outbound_actions(&self) -> PyResult<usize> {
-        Ok(self.episode()?.out.episode.num_actions())
+        Ok(self.current()?.out.episode.num_actions())
     }
 
     /// Actions taken while homing, `stop` included.
     #[getter]
     fn steps(&self) -> PyResult<usize> {
-        Ok(self.episode()?.run.steps())
+        Ok(self.current()?.run.steps())
     }
 
     /// Actions the episode allows (3 × the outbound walk's).
     #[getter]
     fn budget(&self) -> PyResult<usize> {
-        Ok(self.episode()?.run.budget())
+        Ok(self.current()?.run.budget())
     }
 
     /// `stop` was commanded or the budget is spent.
     #[getter]
     fn done(&self) -> PyResult<bool> {
-        Ok(self.episode()?.run.done())
+        Ok(self.current()?.run.done())
     }
 
     /// Homing actions the bumper stopped.
     #[getter]
     fn collisions(&self) -> PyResult<usize> {
-        Ok(self.episode()?.run.collisions())
+        Ok(self.current()?.run.collisions())
     }
 
     /// The robot's true pose (ground truth: for evaluation, never for the agent).
     #[getter]
     fn true_pose(&self) -> PyResult<Pose> {
-        Ok(pose(self.episode()?.run.pose()))
+        Ok(pose(self.current()?.run.pose()))
     }
 
     /// Distance from the robot to the start, metres (ground truth).
     #[getter]
     fn distance_to_start_m(&self) -> PyResult<f64> {
-        Ok(self.episode()?.run.distance_to_start_m())
+        Ok(self.current()?.run.distance_to_start_m())
     }
 
     /// Length travelled while homing, metres.
     #[getter]
     fn path_length_m(&self) -> PyResult<f64> {
-        Ok(self.episode()?.run.path_length_m())
+        Ok(self.current()?.run.path_length_m())
     }
 
     /// Geodesic distance from where homing began to the start, metres.
     #[getter]
     fn geodesic_m(&self) -> PyResult<f64> {
-        Ok(self.episode()?.run.geodesic_m(&self.world))
+        Ok(self.current()?.run.geodesic_m(&self.world))
     }
 
     /// `(success, spl)` of the run so far, given whether the agent's stop claims home: success
     /// is a claim within `success_m` (0.36 m) of the start.
     #[pyo3(signature = (claims_home, success_m = 0.36))]
     fn score(&self, claims_home: bool, success_m: f64) -> PyResult<(bool, f64)> {
-        Ok(self.episode()?.run.score(&self.world, claims_home, success_m))
+        Ok(self.current()?.run.score(&self.world, claims_home, success_m))
     }
 
     /// The reference for the bindings' overhead: episode `seed` homed by the TLO2M agent in a

@@ -2,7 +2,7 @@
 //! the bumper, and answers with the next action; it reports its localisation state (tracking,
 //! uncertain, lost), its belief and its events.
 
-use crate::convert::{Pose, observation_from, pose, serialized, to_object};
+use crate::convert::{Pose, from_object, observation_from, pose, serialized, to_object};
 use crate::error::{IntoPy, value};
 use crate::memory::Memory;
 use pyo3::exceptions::PyRuntimeError;
@@ -16,8 +16,7 @@ use tlo2m_nav::{HomingConfig, homer_owning};
 /// gives, or part of one) set; an unknown key is an error.
 pub fn homing_config(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<HomingConfig> {
     let Some(overrides) = overrides else { return Ok(HomingConfig::default()) };
-    let json: String = overrides.py().import("json")?.call_method1("dumps", (overrides,))?.extract()?;
-    let patch: serde_json::Value = serde_json::from_str(&json).map_err(|e| value(format!("config: {e}")))?;
+    let patch: serde_json::Value = from_object(overrides.as_any(), "config")?;
     let mut config = serde_json::to_value(HomingConfig::default()).run()?;
     merge(&mut config, &patch, "config")?;
     serde_json::from_value(config).map_err(|e| value(format!("config: {e}")))

@@ -2,7 +2,7 @@
 //! action that followed it) and `Memory` (the TLO2M: nodes with their O2Ms, edges; the `.tlo2m`
 //! map file).
 
-use crate::convert::{Pose, action, observation_from, pose, serialized};
+use crate::convert::{Pose, action, from_object, observation_from, pose, serialized};
 use crate::error::{IntoPy, value};
 use crate::settings;
 use numpy::IntoPyArray;
@@ -35,10 +35,7 @@ impl MemoryBuilder {
     fn new(method: &str, use_models: bool, camera: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let method = settings::method(method)?;
         let camera: CameraInfo = match camera {
-            Some(c) => {
-                let json: String = c.py().import("json")?.call_method1("dumps", (c,))?.extract()?;
-                serde_json::from_str(&json).map_err(|e| value(format!("camera: {e}")))?
-            }
+            Some(c) => from_object(c.as_any(), "camera")?,
             None => tlo2m_sim::RenderConfig::default().camera_info(),
         };
         let judge: Option<Box<dyn PlaceJudge>> = if use_models && method.rule().uses_networks() {

@@ -2,11 +2,9 @@
 //! grid; renders and the agent's views), `Robot` (the noisy discrete motion with its bumper) and
 //! `Episode` (an outbound walk drawn as the benchmark draws it).
 
-use crate::convert::{Pose, observation_dict, pose, se2, serialized};
+use crate::convert::{Pose, image, observation_dict, pose, se2, serialized};
 use crate::error::IntoPy;
 use crate::settings;
-use numpy::IntoPyArray;
-use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
@@ -58,13 +56,10 @@ impl Scene {
         });
         let (h, w) = (frame.height, frame.width);
         let d = PyDict::new(py);
-        d.set_item(
-            "rgb",
-            numpy::ndarray::Array3::from_shape_vec((h, w, 3), frame.rgb).input()?.into_pyarray(py),
-        )?;
-        d.set_item("depth", Array2::from_shape_vec((h, w), frame.depth_m).input()?.into_pyarray(py))?;
-        d.set_item("class_id", Array2::from_shape_vec((h, w), frame.class_id).input()?.into_pyarray(py))?;
-        d.set_item("instance", Array2::from_shape_vec((h, w), frame.instance).input()?.into_pyarray(py))?;
+        d.set_item("rgb", image(py, h, w, 3, frame.rgb)?)?;
+        d.set_item("depth", image(py, h, w, 1, frame.depth_m)?)?;
+        d.set_item("class_id", image(py, h, w, 1, frame.class_id)?)?;
+        d.set_item("instance", image(py, h, w, 1, frame.instance)?)?;
         Ok(d)
     }
 
@@ -125,13 +120,10 @@ impl Scene {
         let obs =
             py.detach(|| Observer::new(&self.world, config, detector).observe_pinhole(&p, seed, &mount).0);
         let d = PyDict::new(py);
-        d.set_item(
-            "rgb",
-            numpy::ndarray::Array3::from_shape_vec((height, width, 3), obs.rgb).input()?.into_pyarray(py),
-        )?;
-        d.set_item("depth", Array2::from_shape_vec((height, width), obs.depth_m).input()?.into_pyarray(py))?;
+        d.set_item("rgb", image(py, height, width, 3, obs.rgb)?)?;
+        d.set_item("depth", image(py, height, width, 1, obs.depth_m)?)?;
         let semantic = obs.semantic.unwrap_or_else(|| vec![0; width * height]);
-        d.set_item("semantic", Array2::from_shape_vec((height, width), semantic).input()?.into_pyarray(py))?;
+        d.set_item("semantic", image(py, height, width, 1, semantic)?)?;
         Ok(d)
     }
 
@@ -151,8 +143,7 @@ impl Scene {
         }
         let top = py.detach(|| tlo2m_sim::TopDown::render(&self.world, m_per_px));
         let (h, w) = (top.spec.height, top.spec.width);
-        let image = numpy::ndarray::Array3::from_shape_vec((h, w, 3), top.rgb).input()?.into_pyarray(py);
-        Ok((image.into_any(), (top.spec.min_x, top.spec.min_z)))
+        Ok((image(py, h, w, 3, top.rgb)?, (top.spec.min_x, top.spec.min_z)))
     }
 
     /// Whether the robot can stand at `(x, z)` (world metres).
@@ -252,7 +243,7 @@ impl Episode {
     #[getter]
     fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let flat: Vec<f64> = self.episode.poses.iter().flat_map(|p| [p.x, p.z, p.yaw]).collect();
-        Ok(Array2::from_shape_vec((self.episode.poses.len(), 3), flat).input()?.into_pyarray(py).into_any())
+        image(py, self.episode.poses.len(), 3, 1, flat)
     }
 
     /// The action commanded after each observation (the last one `stop`).

@@ -7,7 +7,7 @@ use crate::error::value;
 use pyo3::PyResult;
 use tlo2m_eval::homing::HomingRunConfig;
 use tlo2m_nav::Method;
-use tlo2m_sim::{Detector, EpisodeConfig, NoiseKind, NoiseModel};
+use tlo2m_sim::{Detector, NoiseKind, NoiseModel};
 
 /// The actuation noise `kind` (`rpf` or `locobot`) scaled by `multiplier`.
 pub fn noise(kind: &str, multiplier: f64) -> PyResult<NoiseModel> {
@@ -37,17 +37,12 @@ pub fn method(name: &str) -> PyResult<Method> {
 }
 
 /// The settings of a homing episode, as `tlo2m bench` and `tlo2m home` make them from their
-/// flags.
+/// flags ([`HomingRunConfig::with_settings`]).
 pub fn run_config(
     noise_kind: &str,
     multiplier: f64,
     detector_name: &str,
     use_models: bool,
 ) -> PyResult<HomingRunConfig> {
-    Ok(HomingRunConfig {
-        episode: EpisodeConfig { noise: noise(noise_kind, multiplier)?, ..Default::default() },
-        detector: detector(detector_name)?,
-        use_models,
-        ..Default::default()
-    })
+    Ok(HomingRunConfig::with_settings(noise(noise_kind, multiplier)?, detector(detector_name)?, use_models))
 }
