@@ -7,6 +7,7 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use tlo2m_core::Se2;
 use tlo2m_eval::homing::HomingRunConfig;
 use tlo2m_nav::{MemoryConfig, Method};
+use tlo2m_sequence::PinholeRig;
 use tlo2m_sim::{Detector, EpisodeConfig, NoiseKind, NoiseModel};
 
 /// Actuation noise models (docs/protocol.md, "Agent and actions").
@@ -94,6 +95,81 @@ impl EpisodeArgs {
             HomingRunConfig::with_settings(self.episode().noise, self.detector(), !memory.no_models);
         memory.apply(&mut config.memory);
         config
+    }
+}
+
+/// The agent's sensor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CameraArg {
+    /// The paper's 360° RGB-D panorama (64 × 256).
+    Panorama,
+    /// One forward pinhole RGB-D camera (`--fov`, `--resolution`).
+    Pinhole,
+    /// Pinhole cameras at `--rig-yaws` (default front and back).
+    Rig,
+}
+
+/// The agent's camera: the flags of `home` and `bench`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct CameraArgs {
+    /// The agent's camera, on the way out and home.
+    #[arg(long, value_enum, default_value_t = CameraArg::Panorama)]
+    pub camera: CameraArg,
+    /// Pinhole field of view, horizontal × vertical, degrees (`--camera pinhole|rig`).
+    #[arg(long, default_value = "87x58", value_parser = fov)]
+    pub fov: (f32, f32),
+    /// Pinhole image size, pixels, width × height (`--camera pinhole|rig`).
+    #[arg(long, default_value = "160x120", value_parser = resolution)]
+    pub resolution: (usize, usize),
+    /// Yaws of the rig's cameras, degrees to the left of ahead, comma-separated (`--camera rig`).
+    #[arg(long, default_value = "0,180", value_delimiter = ',', allow_hyphen_values = true, value_parser = yaw_deg)]
+    pub rig_yaws: Vec<f32>,
+}
+
+impl CameraArgs {
+    /// The rig the flags name (`None`: the panorama), at `height_m`.
+    pub fn rig(&self, height_m: f32) -> Option<PinholeRig> {
+        let (w, h) = self.resolution;
+        let (hfov, vfov) = (self.fov.0.to_radians(), self.fov.1.to_radians());
+        let camera = PinholeRig::camera(w, h, hfov, vfov, height_m);
+        match self.camera {
+            CameraArg::Panorama => None,
+            CameraArg::Pinhole => Some(PinholeRig::forward(camera)),
+            CameraArg::Rig => {
+                Some(PinholeRig::at_yaws(camera, self.rig_yaws.iter().map(|y| y.to_radians()).collect()))
+            }
+        }
+    }
+
+    /// Sets the sensor of `config` (its camera at the panorama's height).
+    pub fn apply(&self, config: &mut HomingRunConfig) {
+        config.rig = self.rig(config.render.camera_height_m);
+    }
+}
+
+/// A field of view `HxV` in degrees, each in (0°, 170°].
+pub fn fov(s: &str) -> Result<(f32, f32), ValueError> {
+    let v: Vec<f32> = s.split('x').filter_map(|p| p.trim().parse::<f32>().ok()).collect();
+    match v[..] {
+        [h, v] if s.split('x').count() == 2 && [h, v].iter().all(|a| *a > 0.0 && *a <= 170.0) => Ok((h, v)),
+        _ => Err(format!("{s:?}: expected HxV in degrees, each above 0 and at most 170 (e.g. 87x58)").into()),
+    }
+}
+
+/// An image size `WxH` in pixels, each 2 to 4096.
+pub fn resolution(s: &str) -> Result<(usize, usize), ValueError> {
+    let v: Vec<usize> = s.split('x').filter_map(|p| p.trim().parse::<usize>().ok()).collect();
+    match v[..] {
+        [w, h] if s.split('x').count() == 2 && [w, h].iter().all(|n| (2..=4096).contains(n)) => Ok((w, h)),
+        _ => Err(format!("{s:?}: expected WxH in pixels, each 2 to 4096 (e.g. 160x120)").into()),
+    }
+}
+
+/// A camera yaw in degrees, within ±360°.
+pub fn yaw_deg(s: &str) -> Result<f32, ValueError> {
+    match s.trim().parse::<f32>() {
+        Ok(y) if y.is_finite() && y.abs() <= 360.0 => Ok(y),
+        _ => Err(format!("{s:?}: expected a yaw in degrees within ±360").into()),
     }
 }
 

@@ -12,9 +12,9 @@ use std::time::Instant;
 use tlo2m_core::{Action, Rng, Se2};
 use tlo2m_nav::{
     HomingConfig, HomingEvent, LearnedJudge, Localization, Memory, MemoryBuilder, MemoryConfig, Method,
-    PlaceJudge, StopReason, homer_for,
+    PlaceJudge, StopReason, View, homer_for,
 };
-use tlo2m_sequence::Observation;
+use tlo2m_sequence::{Observation, PinholeObservation, PinholeRig};
 use tlo2m_sim::{Detector, EpisodeConfig, Observer, RenderConfig, World, generate_episode};
 
 /// Stream tag of the homing views' detector seeds (the motion's is in [`HomingRun`]).
@@ -49,6 +49,12 @@ pub struct HomingRunConfig {
     pub use_models: bool,
     /// φ's probability at and above which a place counts as unique.
     pub phi_threshold: f32,
+    /// The agent's sensor when it is a pinhole rig (one forward camera, front and back, …):
+    /// rendered through its own cameras on the way out and home; `None`: the panorama of
+    /// `render`. Left out of the resolved config when `None`, which is how configs read before
+    /// the field existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rig: Option<PinholeRig>,
 }
 
 impl Default for HomingRunConfig {
@@ -62,6 +68,7 @@ impl Default for HomingRunConfig {
             success_m: 0.36,
             use_models: true,
             phi_threshold: tlo2m_nav::DEFAULT_PHI_THRESHOLD,
+            rig: None,
         }
     }
 }
@@ -76,6 +83,31 @@ impl HomingRunConfig {
             detector,
             use_models,
             ..Default::default()
+        }
+    }
+
+    /// The sensor's name for tables and reports: `panorama WxH`, `pinhole WxH HFOV°×VFOV°`, or
+    /// `rig of N pinhole WxH HFOV°×VFOV° at Y°, …`.
+    pub fn sensor_name(&self) -> String {
+        match &self.rig {
+            None => format!("panorama {}x{}", self.render.camera.width, self.render.camera.height),
+            Some(rig) => {
+                let p = &rig.camera.pinhole;
+                let camera = format!(
+                    "pinhole {}x{} {:.0}°x{:.0}°",
+                    p.width,
+                    p.height,
+                    rig.hfov_rad().to_degrees(),
+                    rig.vfov_rad().to_degrees()
+                );
+                if rig.yaws_rad == [0.0] {
+                    camera
+                } else {
+                    let yaws: Vec<String> =
+                        rig.yaws_rad.iter().map(|y| format!("{:.0}°", y.to_degrees())).collect();
+                    format!("rig of {} {camera} at {}", rig.len(), yaws.join(", "))
+                }
+            }
         }
     }
 
@@ -252,44 +284,88 @@ pub enum HomingFailure {
 pub struct Outbound {
     /// The episode (true poses, actions, bumper flags).
     pub episode: tlo2m_sim::Episode,
-    /// One observation per pose.
+    /// One panorama per pose (none when the sensor is a rig).
     pub observations: Vec<Observation>,
+    /// The sensor's rig, when it is one ([`HomingRunConfig::rig`]).
+    pub rig: Option<PinholeRig>,
+    /// One rig frame per pose (none for panoramas).
+    pub rig_frames: Vec<Vec<PinholeObservation>>,
 }
 
-/// Draws episode `seed` in `world` and renders its observations (as `tlo2m record` does).
+impl Outbound {
+    /// Frames of the walk, whichever the sensor.
+    pub fn frames(&self) -> usize {
+        self.observations.len().max(self.rig_frames.len())
+    }
+}
+
+/// Draws episode `seed` in `world` and renders its observations (as `tlo2m record` does), with
+/// the sensor of `config`.
 pub fn outbound(world: &World, config: &HomingRunConfig, seed: u64) -> Result<Outbound, HomingError> {
-    let episode = generate_episode(&world.nav, &world.scene.name, &config.episode, seed)
-        .map_err(|e| HomingError { scene: world.scene.name.clone(), seed, failure: e.into() })?;
+    let fail = |failure: HomingFailure| HomingError { scene: world.scene.name.clone(), seed, failure };
+    let episode =
+        generate_episode(&world.nav, &world.scene.name, &config.episode, seed).map_err(|e| fail(e.into()))?;
     let observer = Observer::new(world, config.render, config.detector.clone());
-    let observations = episode
-        .poses
-        .iter()
-        .enumerate()
-        .map(|(k, pose)| observer.observe(pose, Rng::derived(seed, k as u64).next_u64()).0)
-        .collect();
-    Ok(Outbound { episode, observations })
+    let frame_seed = |k: usize| Rng::derived(seed, k as u64).next_u64();
+    let (mut observations, mut rig_frames) = (Vec::new(), Vec::new());
+    match &config.rig {
+        None => {
+            observations = episode
+                .poses
+                .iter()
+                .enumerate()
+                .map(|(k, pose)| observer.observe(pose, frame_seed(k)).0)
+                .collect();
+        }
+        Some(rig) => {
+            rig.validate().map_err(|e| fail(HomingFailure::Nav(tlo2m_nav::NavError::Config(e))))?;
+            rig_frames = episode
+                .poses
+                .iter()
+                .enumerate()
+                .map(|(k, pose)| observer.observe_rig(pose, frame_seed(k), rig))
+                .collect();
+        }
+    }
+    Ok(Outbound { episode, observations, rig: config.rig.clone(), rig_frames })
 }
 
 /// The simulated camera of one homing step: renders the agent's view when the agent asks for it,
 /// with the step's own detector seed (so which steps render does not change any frame).
 struct SimSensor<'a> {
     observer: &'a Observer<'a>,
+    rig: Option<&'a PinholeRig>,
     pose: Se2,
     seed: u64,
-    frame: Option<Observation>,
+    panorama: Option<Observation>,
+    rig_frame: Option<Vec<PinholeObservation>>,
     /// Time spent rendering, which is the simulator's, not the agent's.
     render_s: f64,
 }
 
+impl<'a> SimSensor<'a> {
+    fn new(observer: &'a Observer<'a>, rig: Option<&'a PinholeRig>, pose: Se2, seed: u64) -> Self {
+        Self { observer, rig, pose, seed, panorama: None, rig_frame: None, render_s: 0.0 }
+    }
+
+    /// Whether the agent looked.
+    fn looked(&self) -> bool {
+        self.panorama.is_some() || self.rig_frame.is_some()
+    }
+}
+
 impl tlo2m_nav::Sensor for SimSensor<'_> {
-    fn observe(&mut self) -> tlo2m_nav::Result<&Observation> {
+    fn observe(&mut self) -> tlo2m_nav::Result<View<'_>> {
         let (observer, pose, seed, render_s) = (self.observer, self.pose, self.seed, &mut self.render_s);
-        Ok(self.frame.get_or_insert_with(|| {
-            let t = Instant::now();
-            let frame = observer.observe(&pose, seed).0;
-            *render_s += t.elapsed().as_secs_f64();
-            frame
-        }))
+        let t = Instant::now();
+        let view = match self.rig {
+            None => View::Panorama(self.panorama.get_or_insert_with(|| observer.observe(&pose, seed).0)),
+            Some(rig) => {
+                View::Pinhole(self.rig_frame.get_or_insert_with(|| observer.observe_rig(&pose, seed, rig)))
+            }
+        };
+        *render_s += t.elapsed().as_secs_f64();
+        Ok(view)
     }
 }
 
@@ -303,11 +379,18 @@ pub fn build_memory(
     judge: Option<&mut dyn PlaceJudge>,
 ) -> tlo2m_nav::Result<Memory> {
     let ep = &out.episode;
-    let mut builder = MemoryBuilder::new(method, *config, camera, judge)?;
+    let bumped = |k: usize| ep.collided.get(k + 1).copied().unwrap_or(false);
+    let mut builder = match &out.rig {
+        None => MemoryBuilder::new(method, *config, camera, judge)?,
+        Some(rig) => MemoryBuilder::for_rig(method, *config, rig)?,
+    };
     for (k, obs) in out.observations.iter().enumerate() {
         builder.observe(obs)?;
-        let action = ep.actions[k];
-        builder.moved(action, ep.collided.get(k + 1).copied().unwrap_or(false));
+        builder.moved(ep.actions[k], bumped(k));
+    }
+    for (k, frame) in out.rig_frames.iter().enumerate() {
+        builder.observe_rig(frame)?;
+        builder.moved(ep.actions[k], bumped(k));
     }
     builder.finish()
 }
@@ -370,12 +453,11 @@ pub fn home(
     let mut frames = 0;
     while !run.done() {
         let pose = run.pose();
-        let mut sensor =
-            SimSensor { observer: &observer, pose, seed: run.view_seed(), frame: None, render_s: 0.0 };
+        let mut sensor = SimSensor::new(&observer, config.rig.as_ref(), pose, run.view_seed());
         let t = Instant::now();
         let action = homer.act_with(&mut sensor, bumped).map_err(|e| fail(e.into()))?;
         agent_s += t.elapsed().as_secs_f64() - sensor.render_s;
-        frames += usize::from(sensor.frame.is_some());
+        frames += usize::from(sensor.looked());
         let believed = match homer.believed_in_node() {
             Some((node, p)) => ep.poses[memory.nodes[node].frame].compose(&p),
             None => world_from_walk(homer.believed_pose()),
@@ -417,7 +499,7 @@ pub fn home(
         path_length_m,
         spl,
         ms_per_step: agent_s * 1e3 / steps.len().max(1) as f64,
-        build_ms_per_step: build_ms / out.observations.len().max(1) as f64,
+        build_ms_per_step: build_ms / out.frames().max(1) as f64,
         outbound: ep.poses.clone(),
         node_true_poses: memory.nodes.iter().map(|n| ep.poses[n.frame]).collect(),
         node_believed_poses: memory.nodes.iter().map(|n| world_from_walk(n.pose)).collect(),
@@ -464,7 +546,7 @@ pub fn home_recorded(
         )));
     }
     let world = World::load(&episode.scene)?;
-    let out = Outbound { episode, observations: Vec::new() };
+    let out = Outbound { episode, observations: Vec::new(), rig: None, rig_frames: Vec::new() };
     let result = home(&world, &out, memory, config, 0.0)?;
     Ok((world, result))
 }

@@ -22,7 +22,7 @@
 //!
 //! ```
 //! use tlo2m_core::{Action, Equirect};
-//! use tlo2m_nav::{HomingConfig, MemoryBuilder, MemoryConfig, Method, Result, Sensor, homer_for};
+//! use tlo2m_nav::{HomingConfig, MemoryBuilder, MemoryConfig, Method, Result, Sensor, View, homer_for};
 //! use tlo2m_sequence::{CameraInfo, Observation};
 //!
 //! let camera = CameraInfo {
@@ -57,9 +57,9 @@
 //! /// The robot's camera: grabs a frame only when the agent looks.
 //! struct Camera { frame: Observation, grabbed: usize }
 //! impl Sensor for Camera {
-//!     fn observe(&mut self) -> Result<&Observation> {
+//!     fn observe(&mut self) -> Result<View<'_>> {
 //!         self.grabbed += 1; // trigger the camera, wait for the frame, fill its masks
-//!         Ok(&self.frame)
+//!         Ok(View::Panorama(&self.frame))
 //!     }
 //! }
 //! let mut sensor = Camera { frame: room(), grabbed: 0 };
@@ -97,7 +97,7 @@ pub use graph::{
 };
 pub use homing::{
     Clearance, Homer, HomingConfig, HomingEvent, Localization, NodeHoming, ReverseReplay, SafetyConfig,
-    Sensor, StopReason, homer_for, homer_owning,
+    Sensor, StopReason, View, homer_for, homer_owning,
 };
 pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
 pub use memory::{

@@ -40,6 +40,7 @@ mod io;
 mod observation;
 mod pinhole;
 mod preview;
+mod rig;
 mod sequence;
 mod staged;
 mod tum;
@@ -55,6 +56,7 @@ pub use io::{
 };
 pub use observation::{Observation, depth_m_from_mm, depth_mm_from_m};
 pub use pinhole::{PinholeCameraInfo, PinholeObservation, pinhole_from_panorama};
+pub use rig::{MAX_RIG_CAMERAS, PinholeRig};
 pub use sequence::{
     CameraInfo, FORMAT_NAME, FORMAT_VERSION, SequenceInfo, SequenceReader, SequenceWriter, StepRecord,
     is_frame_file,

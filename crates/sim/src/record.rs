@@ -10,11 +10,12 @@ use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tlo2m_core::{Rng, Se2};
-use tlo2m_sequence::{CameraInfo, Observation, PinholeObservation, SequenceWriter};
+use tlo2m_sequence::{CameraInfo, Observation, PinholeObservation, PinholeRig, SequenceWriter};
 
 /// Stream tags that keep the random streams of rendering and detection apart.
 const RENDER_STREAM: u64 = 0x5245_4E44;
 const DETECT_STREAM: u64 = 0x4445_5445;
+const RIG_STREAM: u64 = 0x5249_4743;
 
 /// Renders and detects in one world.
 pub struct Observer<'a> {
@@ -104,6 +105,23 @@ impl<'a> Observer<'a> {
             semantic: Some(semantic),
         };
         (obs, frame)
+    }
+
+    /// One frame of `rig` on the agent at `pose`: each camera's view as
+    /// [`Observer::observe_pinhole`] gives it, in the rig's order, each with its own seed drawn
+    /// from `seed` (so a camera's image does not depend on how many others the rig has).
+    pub fn observe_rig(&self, pose: &Se2, seed: u64, rig: &PinholeRig) -> Vec<PinholeObservation> {
+        let c = &rig.camera;
+        rig.yaws_rad
+            .iter()
+            .enumerate()
+            .map(|(k, &yaw_rad)| {
+                let mount =
+                    PinholeMount { camera: c.pinhole, height_m: c.height_m, yaw_rad, pitch_rad: c.pitch_rad };
+                let seed = Rng::derived(seed ^ RIG_STREAM, k as u64).next_u64();
+                self.observe_pinhole(pose, seed, &mount).0
+            })
+            .collect()
     }
 }
 

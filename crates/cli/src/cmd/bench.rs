@@ -1,7 +1,7 @@
 //! `tlo2m bench`: the homing benchmark (paper Table I) on held-out scenes, its sweeps, and the
 //! merging of shards run apart. The runs, tables and figures are [`tlo2m_eval::bench`]'s.
 
-use crate::args::{EpisodeArgs, MemoryArgs, Scenes};
+use crate::args::{CameraArgs, EpisodeArgs, MemoryArgs, Scenes};
 use crate::util::{progress, write_json};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -65,6 +65,8 @@ struct RunArgs {
     methods: Vec<Method>,
     #[command(flatten)]
     episode: EpisodeArgs,
+    #[command(flatten)]
+    camera: CameraArgs,
     /// Base seed of the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -111,12 +113,14 @@ pub fn run(a: Args) -> Result<()> {
 
 fn config_from(a: &RunArgs, default_episodes: usize) -> BenchConfig {
     let methods = if a.methods.is_empty() { Method::BENCH.to_vec() } else { a.methods.clone() };
+    let mut run = a.episode.run_config(&a.memory);
+    a.camera.apply(&mut run);
     BenchConfig {
         scenes: a.scenes.0.clone(),
         episodes_per_scene: if a.full { 100 } else { a.episodes.map_or(default_episodes, |e| e as usize) },
         methods,
         seed: a.seed,
-        run: a.episode.run_config(&a.memory),
+        run,
         shard: a.shard.unwrap_or_default(),
     }
 }

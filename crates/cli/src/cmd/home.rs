@@ -1,6 +1,6 @@
 //! `tlo2m home`: one outbound walk and its homing, with the episode log and a plan view.
 
-use crate::args::{EpisodeArgs, MemoryArgs};
+use crate::args::{CameraArgs, EpisodeArgs, MemoryArgs};
 use crate::util::{create_dir, write_json};
 use anyhow::{Result, bail};
 use std::path::PathBuf;
@@ -21,6 +21,7 @@ use tlo2m_sequence::write_png_rgb8;
 ///
 /// Examples:
 ///   tlo2m home --scene house:test/0 --seed 1 --method tlo2m --out out/home
+///   tlo2m home --scene house:test/0 --seed 1 --camera pinhole --out out/home-pinhole
 ///   tlo2m home --map out/seq.tlo2m --recording out/seq --out out/home-later
 #[derive(clap::Args)]
 pub struct Args {
@@ -46,11 +47,14 @@ pub struct Args {
     #[command(flatten)]
     episode: EpisodeArgs,
     #[command(flatten)]
+    camera: CameraArgs,
+    #[command(flatten)]
     memory: MemoryArgs,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let config = a.episode.run_config(&a.memory);
+    let mut config = a.episode.run_config(&a.memory);
+    a.camera.apply(&mut config);
     let (world, result, memory) = match (&a.map, &a.recording, &a.scene) {
         (Some(map), Some(recording), _) => {
             let memory = tlo2m_nav::Memory::read_file(map)?;

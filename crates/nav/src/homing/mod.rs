@@ -54,7 +54,7 @@ use crate::planner::PlannerConfig;
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{Action, Se2};
 use tlo2m_matching::MatchConfig;
-use tlo2m_sequence::Observation;
+use tlo2m_sequence::{Observation, PinholeObservation};
 
 /// Settings of the homing agent.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -372,13 +372,31 @@ impl Localization {
 /// only then. What the agent decides is the same as if it were handed every frame.
 pub trait Sensor {
     /// This step's observation.
-    fn observe(&mut self) -> Result<&Observation>;
+    fn observe(&mut self) -> Result<View<'_>>;
 }
 
-/// A frame captured already.
+/// What a sensor gives the agent on a step it looks: a panorama, for a memory of panoramas, or
+/// one frame of the memory's pinhole rig ([`crate::Memory::rig`]: one image per camera, in the
+/// rig's order).
+#[derive(Clone, Copy, Debug)]
+pub enum View<'a> {
+    /// A panorama.
+    Panorama(&'a Observation),
+    /// One image per camera of the rig.
+    Pinhole(&'a [PinholeObservation]),
+}
+
+/// A panorama captured already.
 impl Sensor for &Observation {
-    fn observe(&mut self) -> Result<&Observation> {
-        Ok(*self)
+    fn observe(&mut self) -> Result<View<'_>> {
+        Ok(View::Panorama(self))
+    }
+}
+
+/// A rig frame captured already.
+impl Sensor for &[PinholeObservation] {
+    fn observe(&mut self) -> Result<View<'_>> {
+        Ok(View::Pinhole(self))
     }
 }
 

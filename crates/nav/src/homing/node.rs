@@ -3,9 +3,10 @@
 //! give-up decisions, and A* plans on the target's map overlaid with the current view and the
 //! bump marks (the homing module's docs describe each decision).
 
-use super::{Clearance, Homer, HomingConfig, HomingEvent, Localization, Sensor, StopReason};
+use super::{Clearance, Homer, HomingConfig, HomingEvent, Localization, Sensor, StopReason, View};
 use crate::error::{NavError, Result};
 use crate::memory::Memory;
+use crate::memory::{rig_map, rig_views};
 use crate::planner::{CellState, PlannerConfig, plan};
 use std::borrow::Cow;
 use std::collections::VecDeque;
@@ -13,7 +14,7 @@ use std::sync::Arc;
 use tlo2m_core::{Action, FORWARD_STEP_M, FloorPoint, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
 use tlo2m_mapping::{Channel, FeatureMode, O2m, O2mBuilder, PanoramaView};
 use tlo2m_matching::{Matcher, PreparedMap};
-use tlo2m_sequence::Observation;
+use tlo2m_sequence::{PinholeObservation, PinholeRig};
 
 /// Bumps in a row after which the agent turns away instead of following its plan.
 const ESCAPE_AFTER_BUMPS: usize = 2;
@@ -48,6 +49,18 @@ const MAX_EXTRA_SAFETY_TURNS: usize = 6;
 /// Bumps whose marks are kept (the oldest go first): marks are placed at the belief of their
 /// time, and old ones, placed by an older and worse belief, can close a door.
 const MAX_BUMP_MARKS: usize = 12;
+
+/// Rig frames fused into the view the agent localises and plans with: its partial views of the
+/// last steps, carried to now by odometry (a full turn in place is 12 turns), so that a forward
+/// camera that has turned round has seen round.
+const FUSED_VIEWS: usize = 12;
+
+/// A rig frame kept for fusing: its images (depth and masks; colour is not mapped) and the
+/// odometry when it was taken.
+struct RecentView {
+    odometry: Se2,
+    frame: Vec<PinholeObservation>,
+}
 
 /// The target node's map, decoded, with what the planner and matcher need of it.
 struct TargetMap {
@@ -101,7 +114,15 @@ pub struct NodeHoming<'m> {
     clearance: Clearance,
     /// Turns away from an unsafe step since the last forward step.
     safety_turns: usize,
-    /// The step of the last frame and its O2M (shared, not copied: a map is 1 MB).
+    /// The memory's pinhole rig, when its frames were pinhole images (the agent then takes a
+    /// frame every step and fuses the last ones, see [`FUSED_VIEWS`]).
+    rig: Option<PinholeRig>,
+    /// The step of the last frame taken and its own O2M.
+    seen: Option<(usize, Arc<O2m>)>,
+    /// The last rig frames, newest last.
+    recent_views: VecDeque<RecentView>,
+    /// The step of the last frame and the O2M the agent localises and plans with (the frame's
+    /// own, or for a rig its recent frames fused; shared, not copied: a map is 1 MB).
     looked: Option<(usize, Arc<O2m>)>,
     /// The last plan's waypoints and goal (target frame).
     path: Option<(Vec<FloorPoint>, FloorPoint)>,
@@ -145,6 +166,7 @@ impl<'m> NodeHoming<'m> {
         let features = memory.method.features();
         let target = Self::load_target(&memory, last, features, &mut matcher)?;
         let belief = memory.nodes[last].pose.inverse().compose(&memory.end_pose);
+        let rig = memory.rig();
         let budget = if config.budget_actions > 0 {
             config.budget_actions
         } else {
@@ -172,6 +194,9 @@ impl<'m> NodeHoming<'m> {
             recent: VecDeque::new(),
             clearance: Clearance::new(config.safety, config.planner.agent_radius_m),
             safety_turns: 0,
+            rig,
+            seen: None,
+            recent_views: VecDeque::new(),
             looked: None,
             path: None,
             queue: VecDeque::new(),
@@ -499,24 +524,81 @@ impl<'m> NodeHoming<'m> {
         if self.target.node == 0 { self.config.home_reach_m } else { self.config.reach_m }
     }
 
-    /// One localise–decide–plan cycle; returns the first action of the new plan.
-    /// The O2M of this step's frame (built once a step), its obstacles remembered.
-    fn look(&mut self, obs: &Observation) -> Result<Arc<O2m>> {
+    /// Takes this step's frame (once a step): its own O2M, its obstacles remembered, and for a
+    /// rig the frame kept for fusing.
+    fn see(&mut self, view: View<'_>) -> Result<Arc<O2m>> {
+        if let Some((step, map)) = &self.seen
+            && *step == self.steps
+        {
+            return Ok(Arc::clone(map));
+        }
+        let config = self.memory.config.o2m;
+        let own = match (view, &self.rig) {
+            (View::Panorama(obs), None) => {
+                let view =
+                    PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
+                self.builder.from_panorama(config, &view).map_err(NavError::mapping)?
+            }
+            (View::Pinhole(frame), Some(rig)) => {
+                let own = rig_map(&mut self.builder, config, &rig_views(rig, frame)?)?;
+                let kept =
+                    frame.iter().map(|o| PinholeObservation { rgb: Vec::new(), ..o.clone() }).collect();
+                if self.recent_views.len() == FUSED_VIEWS {
+                    self.recent_views.pop_front();
+                }
+                self.recent_views.push_back(RecentView { odometry: self.clearance.odometry(), frame: kept });
+                own
+            }
+            (View::Panorama(_), Some(_)) => {
+                return Err(NavError::Config(
+                    "a panorama given to an agent whose map was built from pinhole frames".into(),
+                ));
+            }
+            (View::Pinhole(_), None) => {
+                return Err(NavError::Config(
+                    "pinhole images given to an agent whose map was built from panoramas".into(),
+                ));
+            }
+        };
+        self.clearance.observed(&own, self.config.occupied_log_odds);
+        let own = Arc::new(own);
+        self.seen = Some((self.steps, Arc::clone(&own)));
+        Ok(own)
+    }
+
+    /// The O2M the agent localises and plans with at this step (built once a step): the frame's
+    /// own, or for a rig the last [`FUSED_VIEWS`] frames fused at their odometry relative to now.
+    fn look(&mut self, view: View<'_>) -> Result<Arc<O2m>> {
         if let Some((step, map)) = &self.looked
             && *step == self.steps
         {
             return Ok(Arc::clone(map));
         }
-        let view = PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
-        let current = self.builder.from_panorama(self.memory.config.o2m, &view).map_err(NavError::mapping)?;
-        self.clearance.observed(&current, self.config.occupied_log_odds);
-        let current = Arc::new(current);
+        let own = self.see(view)?;
+        let current = match &self.rig {
+            None => own,
+            Some(rig) => {
+                let mut fused = Arc::unwrap_or_clone(own);
+                let now_from_odometry = self.clearance.odometry().inverse();
+                let older = self.recent_views.len().saturating_sub(1);
+                for recent in self.recent_views.iter().take(older) {
+                    let now_from_then = now_from_odometry.compose(&recent.odometry);
+                    let views = rig_views(rig, &recent.frame)?;
+                    for (view, yaw) in &views {
+                        let pose = now_from_then.compose(&Se2::new(0.0, 0.0, f64::from(*yaw)));
+                        self.builder.integrate_pinhole(&mut fused, view, pose).map_err(NavError::mapping)?;
+                    }
+                }
+                Arc::new(fused)
+            }
+        };
         self.looked = Some((self.steps, Arc::clone(&current)));
         Ok(current)
     }
 
-    fn cycle(&mut self, obs: &Observation) -> Result<Action> {
-        let current = self.look(obs)?;
+    /// One localise–decide–plan cycle; returns the first action of the new plan.
+    fn cycle(&mut self, view: View<'_>) -> Result<Action> {
+        let current = self.look(view)?;
         let (query, _) = occupancy_planes(&current, self.features);
         self.localize_any(&query)?;
         // Reached nodes (several at once with dense nodes), the start last.
@@ -798,6 +880,10 @@ impl Homer for NodeHoming<'_> {
             let tracking = matches!(self.localization(), Localization::Tracking { .. });
             let reason = if tracking { StopReason::Budget } else { StopReason::Lost };
             return Ok(self.stop(reason));
+        }
+        if self.rig.is_some() {
+            // A partial view sees little of what is round the robot: every step's frame is kept.
+            self.see(sensor.observe()?)?;
         }
         let mut looked = false;
         let mut action = match self.queue.pop_front() {

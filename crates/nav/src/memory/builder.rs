@@ -13,7 +13,7 @@ use tlo2m_core::Equirect;
 use tlo2m_core::{Action, Se2};
 use tlo2m_mapping::{MatchingFeatures, O2m, O2mBuilder, O2mConfig, PanoramaView, PinholeView, QuantizedO2m};
 use tlo2m_matching::{MatchConfig, Matcher};
-use tlo2m_sequence::{CameraInfo, Observation, PinholeCameraInfo, PinholeObservation};
+use tlo2m_sequence::{CameraInfo, Observation, PinholeCameraInfo, PinholeObservation, PinholeRig};
 
 /// Matches `query` (a map's matching features) against `reference` (another's) and returns the
 /// pose found when the registration accepts it: confident, and within the gates around `prior`
@@ -90,6 +90,8 @@ enum Frame<'a> {
     Panorama { view: PanoramaView<'a>, obs: &'a Observation },
     /// A pinhole RGB-D frame: mapped with the pinhole path.
     Pinhole(PinholeView<'a>),
+    /// One frame of a rig: each camera's image with its yaw, mapped with the pinhole path.
+    Rig(Vec<(PinholeView<'a>, f32)>),
     /// A prebuilt local O2M of a frame: fused with [`O2m::integrate_map`].
     Map(O2m),
 }
@@ -100,6 +102,7 @@ impl Frame<'_> {
         match self {
             Frame::Panorama { view, .. } => builder.from_panorama(config, view).map_err(NavError::mapping),
             Frame::Pinhole(view) => builder.from_pinhole(config, view).map_err(NavError::mapping),
+            Frame::Rig(views) => rig_map(builder, config, views),
             Frame::Map(m) => Ok(m.clone()),
         }
     }
@@ -109,6 +112,13 @@ impl Frame<'_> {
         match self {
             Frame::Panorama { view, .. } => builder.integrate_panorama(map, view, map_from_body),
             Frame::Pinhole(view) => builder.integrate_pinhole(map, view, map_from_body),
+            Frame::Rig(views) => views.iter().try_for_each(|(view, yaw)| {
+                builder.integrate_pinhole(
+                    map,
+                    view,
+                    map_from_body.compose(&Se2::new(0.0, 0.0, f64::from(*yaw))),
+                )
+            }),
             Frame::Map(m) => map.integrate_map(m, map_from_body),
         }
         .map_err(NavError::mapping)
@@ -123,6 +133,47 @@ impl Frame<'_> {
     }
 }
 
+/// The map of one rig frame in the body frame: each camera's image integrated at its yaw (the
+/// cameras' centres lie on the body's axis), the first as a fresh map when it looks ahead.
+pub(crate) fn rig_map(
+    builder: &mut O2mBuilder,
+    config: O2mConfig,
+    views: &[(PinholeView<'_>, f32)],
+) -> Result<O2m> {
+    let mut map = match views.first() {
+        Some((view, yaw)) if *yaw == 0.0 => builder.from_pinhole(config, view).map_err(NavError::mapping)?,
+        _ => O2m::new(config).map_err(NavError::mapping)?,
+    };
+    let skip = usize::from(views.first().is_some_and(|(_, yaw)| *yaw == 0.0));
+    for (view, yaw) in &views[skip..] {
+        builder
+            .integrate_pinhole(&mut map, view, Se2::new(0.0, 0.0, f64::from(*yaw)))
+            .map_err(NavError::mapping)?;
+    }
+    Ok(map)
+}
+
+/// The views of one rig frame against the rig: one image per camera, each of the camera's size.
+pub(crate) fn rig_views<'a>(
+    rig: &PinholeRig,
+    frame: &'a [PinholeObservation],
+) -> Result<Vec<(PinholeView<'a>, f32)>> {
+    if frame.len() != rig.len() {
+        return Err(NavError::Config(format!(
+            "a frame of {} pinhole images for a rig of {} cameras",
+            frame.len(),
+            rig.len()
+        )));
+    }
+    frame
+        .iter()
+        .zip(&rig.yaws_rad)
+        .map(|(obs, &yaw)| {
+            Ok((PinholeView::from_observation(obs, &rig.camera).map_err(NavError::mapping)?, yaw))
+        })
+        .collect()
+}
+
 /// Algorithm 1 online: feed it each observation ([`MemoryBuilder::observe`]) and the action
 /// commanded after it ([`MemoryBuilder::moved`]); [`MemoryBuilder::finish`] gives the memory.
 /// Frames of other cameras and odometry increments: see the module docs.
@@ -131,6 +182,8 @@ pub struct MemoryBuilder<'j> {
     config: MemoryConfig,
     camera: CameraInfo,
     pinhole: Option<PinholeCameraInfo>,
+    /// The rig's camera yaws, for a walk of rig frames ([`MemoryBuilder::for_rig`]).
+    pinhole_yaws_rad: Vec<f32>,
     selector: Selector,
     judge: Option<Box<dyn PlaceJudge + 'j>>,
     builder: O2mBuilder,
@@ -182,6 +235,7 @@ impl<'j> MemoryBuilder<'j> {
             config,
             camera,
             pinhole: None,
+            pinhole_yaws_rad: Vec::new(),
             selector: Selector::new(selection),
             judge,
             builder: O2mBuilder::new(),
@@ -212,6 +266,16 @@ impl<'j> MemoryBuilder<'j> {
         };
         let mut b = Self::new(method, config, placeholder, None)?;
         b.pinhole = Some(camera);
+        Ok(b)
+    }
+
+    /// A builder for a walk of frames of a pinhole `rig` ([`MemoryBuilder::observe_rig`], one
+    /// image per camera at each pose): as [`MemoryBuilder::for_pinhole`] with the rig's camera,
+    /// the memory recording the rig's yaws ([`Memory::rig`]).
+    pub fn for_rig(method: Method, config: MemoryConfig, rig: &PinholeRig) -> Result<Self> {
+        rig.validate().map_err(NavError::Config)?;
+        let mut b = Self::for_pinhole(method, config, rig.camera)?;
+        b.pinhole_yaws_rad = rig.yaws_rad.clone();
         Ok(b)
     }
 
@@ -300,6 +364,28 @@ impl<'j> MemoryBuilder<'j> {
         self.without_judge()?;
         let view = PinholeView::from_observation(obs, &camera).map_err(NavError::mapping)?;
         self.observe_any(Frame::Pinhole(view))
+    }
+
+    /// Takes one frame of the builder's rig made at the current pose (one image per camera, in
+    /// the rig's order; see [`MemoryBuilder::for_rig`]) and decides its fate; each image is
+    /// mapped with the pinhole path at its camera's yaw. φ and ψ are not asked.
+    pub fn observe_rig(&mut self, frame: &[PinholeObservation]) -> Result<Assignment> {
+        let Some(rig) = self.rig() else {
+            return Err(NavError::Config(
+                "a rig frame given to a memory without a pinhole camera (use MemoryBuilder::for_rig)".into(),
+            ));
+        };
+        if !self.method.uses_maps() {
+            return Ok(Assignment::Dropped);
+        }
+        self.without_judge()?;
+        let views = rig_views(&rig, frame)?;
+        self.observe_any(Frame::Rig(views))
+    }
+
+    /// The rig of the frames taken so far (a single camera ahead for [`MemoryBuilder::for_pinhole`]).
+    fn rig(&self) -> Option<PinholeRig> {
+        Some(PinholeRig::recorded(self.pinhole?, &self.pinhole_yaws_rad))
     }
 
     /// Takes a prebuilt local O2M of a frame made at the current pose (its body frame; the
@@ -486,6 +572,7 @@ impl<'j> MemoryBuilder<'j> {
             config: self.config,
             camera: self.camera,
             pinhole: self.pinhole,
+            pinhole_yaws_rad: self.pinhole_yaws_rad,
             nodes,
             edges: selection.edges,
             assignments: selection.assignments,

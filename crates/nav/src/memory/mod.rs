@@ -30,6 +30,7 @@ mod builder;
 mod stored;
 
 pub use builder::MemoryBuilder;
+pub(crate) use builder::{rig_map, rig_views};
 
 use crate::envelope;
 use crate::error::{MapFormatError, NavError, Result};
@@ -40,7 +41,7 @@ use std::path::Path;
 use stored::StoredMemory;
 use tlo2m_core::{Action, Se2};
 use tlo2m_mapping::{O2m, O2mConfig, QuantizedO2m};
-use tlo2m_sequence::{CameraInfo, Observation, PinholeCameraInfo};
+use tlo2m_sequence::{CameraInfo, Observation, PinholeCameraInfo, PinholeRig};
 
 /// Format version of `.tlo2m` files written by this build.
 pub const MAP_FORMAT_VERSION: u32 = 1;
@@ -180,8 +181,13 @@ pub struct Memory {
     /// The panoramic camera its observations came from (for a walk of pinhole frames a
     /// placeholder of 0 × 0 pixels: such a memory is drawn and inspected, not homed on panoramas).
     pub camera: CameraInfo,
-    /// The pinhole camera, for a walk of pinhole frames ([`MemoryBuilder::for_pinhole`]).
+    /// The pinhole camera, for a walk of pinhole frames ([`MemoryBuilder::for_pinhole`],
+    /// [`MemoryBuilder::for_rig`]).
     pub pinhole: Option<PinholeCameraInfo>,
+    /// The yaws of a rig's cameras (each of its frames held one image of `pinhole` per yaw,
+    /// [`MemoryBuilder::for_rig`]); empty for a single camera looking ahead (a TUM recording's).
+    #[serde(default)]
+    pub pinhole_yaws_rad: Vec<f32>,
     /// Nodes in walk order (node 0 is the start).
     pub nodes: Vec<Node>,
     /// Edges between consecutive nodes.
@@ -251,6 +257,12 @@ impl Memory {
             map.integrate_map(&node_map, centre.inverse().compose(&n.pose)).map_err(NavError::mapping)?;
         }
         Ok(Some((map, centre)))
+    }
+
+    /// The pinhole rig its frames came from (a single camera looking ahead when no yaws were
+    /// recorded); `None` for a walk of panoramas.
+    pub fn rig(&self) -> Option<PinholeRig> {
+        Some(PinholeRig::recorded(self.pinhole?, &self.pinhole_yaws_rad))
     }
 
     /// The map file's bytes (see [`Memory::write_file`]).

@@ -8,7 +8,7 @@ use crate::method::Method;
 use serde::{Deserialize, Serialize};
 use tlo2m_core::{Action, Se2};
 use tlo2m_mapping::{O2mConfig, QuantizedO2m};
-use tlo2m_sequence::{CameraInfo, PinholeCameraInfo};
+use tlo2m_sequence::{CameraInfo, PinholeCameraInfo, PinholeRig};
 
 /// A node map as stored: its config and its u8 codes, deflated (most class channels are unknown
 /// or constant, so they shrink to almost nothing).
@@ -36,6 +36,8 @@ pub(super) struct StoredMemory {
     // Left out when absent, so that panorama walks' files are as before these fields.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pinhole: Option<PinholeCameraInfo>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pinhole_yaws_rad: Vec<f32>,
     nodes: Vec<StoredNode>,
     edges: Vec<Edge>,
     assignments: Vec<Assignment>,
@@ -77,6 +79,7 @@ impl StoredMemory {
             config: m.config,
             camera: m.camera,
             pinhole: m.pinhole,
+            pinhole_yaws_rad: m.pinhole_yaws_rad.clone(),
             nodes,
             edges: m.edges.clone(),
             assignments: m.assignments.clone(),
@@ -144,6 +147,16 @@ impl StoredMemory {
         {
             return Err(MapFormatError::Inconsistent(format!("edge {}→{} is not finite", e.from, e.to)));
         }
+        if !self.pinhole_yaws_rad.is_empty() {
+            let Some(camera) = self.pinhole else {
+                return Err(MapFormatError::Inconsistent(
+                    "camera yaws of a pinhole rig, but no pinhole camera".into(),
+                ));
+            };
+            PinholeRig::at_yaws(camera, self.pinhole_yaws_rad.clone())
+                .validate()
+                .map_err(|e| MapFormatError::Inconsistent(format!("its pinhole rig: {e}")))?;
+        }
         if self.actions.len() != self.bumped.len() {
             return Err(MapFormatError::Inconsistent(format!(
                 "{} actions but {} bumper flags",
@@ -156,6 +169,7 @@ impl StoredMemory {
             config: self.config,
             camera: self.camera,
             pinhole: self.pinhole,
+            pinhole_yaws_rad: self.pinhole_yaws_rad,
             nodes,
             edges: self.edges,
             assignments: self.assignments,
