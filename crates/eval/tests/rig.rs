@@ -12,7 +12,10 @@ use tlo2m_sim::{Detector, Observer, RenderConfig, World};
 fn occupied(map: &O2m) -> Vec<(usize, usize)> {
     let g = *map.grid();
     let occ = map.plane(Channel::Occupancy);
-    (0..g.height).flat_map(|r| (0..g.width).map(move |c| (c, r))).filter(|&(c, r)| occ[r * g.width + c] > 0.5).collect()
+    (0..g.height)
+        .flat_map(|r| (0..g.width).map(move |c| (c, r)))
+        .filter(|&(c, r)| occ[r * g.width + c] > 0.5)
+        .collect()
 }
 
 /// The share of `map`'s occupied cells within one cell of an occupied cell of `reference`.
@@ -35,7 +38,8 @@ fn rig_maps_put_the_walls_where_the_panorama_does() {
     let config = O2mConfig::default();
     let pose = world.nav.random_navigable_pose(&mut tlo2m_core::Rng::new(3));
     let (pano, _) = observer.observe(&pose, 1);
-    let reference = O2m::from_panorama(config, &PanoramaView::from_observation(&pano, &camera).unwrap()).unwrap();
+    let reference =
+        O2m::from_panorama(config, &PanoramaView::from_observation(&pano, &camera).unwrap()).unwrap();
 
     // Four 90° cameras round the body: what the panorama sees, left and right not swapped.
     let cam = PinholeRig::camera(120, 90, 90f32.to_radians(), 70f32.to_radians(), camera.height_m);
@@ -69,7 +73,10 @@ fn rig_maps_put_the_walls_where_the_panorama_does() {
     for (dyaw, ahead) in [(60f64, 0.0), (-60.0, 0.0), (0.0, 0.3)] {
         let then = pose.compose(&Se2::new(0.0, 0.0, dyaw.to_radians())).advanced(ahead, 0.0);
         let a = carried(then, pose.inverse().compose(&then));
-        assert!(a > 0.9, "a frame {dyaw}° and {ahead} m off, carried: its walls agree in {a:.2} of its cells");
+        assert!(
+            a > 0.9,
+            "a frame {dyaw}° and {ahead} m off, carried: its walls agree in {a:.2} of its cells"
+        );
     }
     let then = pose.compose(&Se2::new(0.0, 0.0, 60f64.to_radians()));
     let a = carried(then, Se2::new(0.0, 0.0, -60f64.to_radians()));

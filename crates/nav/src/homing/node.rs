@@ -12,8 +12,8 @@ use std::borrow::Cow;
 use std::collections::VecDeque;
 use std::sync::Arc;
 use tlo2m_core::{Action, FORWARD_STEP_M, FloorPoint, LocalGrid, Se2, TURN_STEP_RAD, wrap_angle};
-use tlo2m_mapping::{Channel, FeatureMode, O2m, O2mBuilder, PanoramaView};
-use tlo2m_matching::{Matcher, PreparedMap};
+use tlo2m_mapping::{Channel, FeatureMode, MatchingFeatures, O2m, O2mBuilder, PanoramaView};
+use tlo2m_matching::{MatchConfig, Matcher, PreparedMap};
 use tlo2m_sequence::{PinholeObservation, PinholeRig};
 
 /// Bumps in a row after which the agent turns away instead of following its plan.
@@ -50,15 +50,34 @@ const MAX_EXTRA_SAFETY_TURNS: usize = 6;
 /// time, and old ones, placed by an older and worse belief, can close a door.
 const MAX_BUMP_MARKS: usize = 12;
 
-/// Rig frames fused into the view the agent localises and plans with: its partial views of the
-/// last steps, carried to now by odometry (a full turn in place is 12 turns), so that a forward
-/// camera that has turned round has seen round.
-const FUSED_VIEWS: usize = 12;
+/// Camera images fused into the view the agent localises and plans with: its rig's frames of
+/// the last steps (24 / cameras of them), carried to now along their registered chain, so that a
+/// forward camera that has turned round has seen round. Chosen on the training houses
+/// (`tlo2m bench --scenes train --episodes 3 --seed 11 --methods tlo2m`): one forward camera
+/// homed 0.150 with 12 frames and 0.250 with 24; front and back 0.867 with 12 frames and 0.800
+/// with 24.
+const FUSED_IMAGES: usize = 24;
 
-/// A rig frame kept for fusing: its images (depth and masks; colour is not mapped) and the
-/// odometry when it was taken.
+/// A rig frame is registered against the one before it (visual odometry) when the match is at
+/// least this confident …
+const STEP_MIN_CONFIDENCE: f32 = 0.05;
+
+/// … and lies within this of the step's nominal motion, metres …
+const STEP_GATE_M: f64 = 0.15;
+
+/// … and within this of its nominal turn, radians (a turn's noise is at most ±20 % of 30°).
+const STEP_YAW_GATE_RAD: f64 = 0.175;
+
+/// Largest translation searched when registering a rig frame against the one before, metres.
+const STEP_SEARCH_M: f64 = 0.6;
+
+/// A rig frame kept for fusing: its images (depth and masks; colour is not mapped), its pose
+/// along the frames' registered chain (odometry frame), the nominal odometry when it was taken,
+/// and the step.
 struct RecentView {
-    odometry: Se2,
+    pose: Se2,
+    nominal: Se2,
+    step: usize,
     frame: Vec<PinholeObservation>,
 }
 
@@ -115,12 +134,16 @@ pub struct NodeHoming<'m> {
     /// Turns away from an unsafe step since the last forward step.
     safety_turns: usize,
     /// The memory's pinhole rig, when its frames were pinhole images (the agent then takes a
-    /// frame every step and fuses the last ones, see [`FUSED_VIEWS`]).
+    /// frame every step and fuses the last ones, see [`FUSED_IMAGES`]).
     rig: Option<PinholeRig>,
     /// The step of the last frame taken and its own O2M.
     seen: Option<(usize, Arc<O2m>)>,
     /// The last rig frames, newest last.
     recent_views: VecDeque<RecentView>,
+    /// The matching features (occupancy) of the last rig frame, and the matcher that registers
+    /// the next frame against them.
+    step_features: Option<MatchingFeatures>,
+    step_matcher: Option<Matcher>,
     /// The step of the last frame and the O2M the agent localises and plans with (the frame's
     /// own, or for a rig its recent frames fused; shared, not copied: a map is 1 MB).
     looked: Option<(usize, Arc<O2m>)>,
@@ -197,6 +220,8 @@ impl<'m> NodeHoming<'m> {
             rig,
             seen: None,
             recent_views: VecDeque::new(),
+            step_features: None,
+            step_matcher: None,
             looked: None,
             path: None,
             queue: VecDeque::new(),
@@ -216,7 +241,19 @@ impl<'m> NodeHoming<'m> {
         features: FeatureMode,
         matcher: &mut Matcher,
     ) -> Result<TargetMap> {
-        let map = memory.nodes[node].map.to_o2m().map_err(NavError::mapping)?;
+        let mut map = memory.nodes[node].map.to_o2m().map_err(NavError::mapping)?;
+        if memory.pinhole.is_some() {
+            // A camera that looks one way saw, near a node, what lies ahead of it on the walk;
+            // walking back it looks at what the walk saw from the node before. The neighbours'
+            // maps, placed through the nodes' poses, fill the target's in.
+            let nodes = &memory.nodes;
+            for nb in [node.checked_sub(1), Some(node + 1).filter(|&n| n < nodes.len())].into_iter().flatten()
+            {
+                let other = nodes[nb].map.to_o2m().map_err(NavError::mapping)?;
+                let pose = nodes[node].pose.inverse().compose(&nodes[nb].pose);
+                map.integrate_map(&other, pose).map_err(NavError::mapping)?;
+            }
+        }
         let (planes, weights) = occupancy_planes(&map, features);
         let slices: Vec<&[f32]> = planes.iter().map(Vec::as_slice).collect();
         let prepared = matcher.prepare(&slices, &weights).map_err(NavError::mapping)?;
@@ -543,10 +580,13 @@ impl<'m> NodeHoming<'m> {
                 let own = rig_map(&mut self.builder, config, &rig_views(rig, frame)?)?;
                 let kept =
                     frame.iter().map(|o| PinholeObservation { rgb: Vec::new(), ..o.clone() }).collect();
-                if self.recent_views.len() == FUSED_VIEWS {
+                let keep = FUSED_IMAGES.div_ceil(rig.len().max(1));
+                let pose = self.register_step(&own)?;
+                if self.recent_views.len() >= keep {
                     self.recent_views.pop_front();
                 }
-                self.recent_views.push_back(RecentView { odometry: self.clearance.odometry(), frame: kept });
+                let nominal = self.clearance.odometry();
+                self.recent_views.push_back(RecentView { pose, nominal, step: self.steps, frame: kept });
                 own
             }
             (View::Panorama(_), Some(_)) => {
@@ -566,8 +606,49 @@ impl<'m> NodeHoming<'m> {
         Ok(own)
     }
 
+    /// Registers the map of this step's rig frame against the last frame's (visual odometry)
+    /// and returns the frame's pose along the chain of registered frames. When the last frame
+    /// was taken the step before and the match is accepted (confident, and within the gates of
+    /// the step's nominal motion), the belief takes the measured motion instead of the nominal
+    /// one: a turn's noise (up to ±6° a turn) is what smears the fused frames and drifts the
+    /// belief most.
+    fn register_step(&mut self, own: &O2m) -> Result<Se2> {
+        let features = own.matching_channels(FeatureMode::OccupancyOnly);
+        let nominal = self.clearance.odometry();
+        let (Some(prev), Some(prev_features)) = (self.recent_views.back(), self.step_features.take()) else {
+            self.step_features = Some(features);
+            return Ok(nominal);
+        };
+        let nominal_step = prev.nominal.inverse().compose(&nominal);
+        let (prev_pose, consecutive) = (prev.pose, prev.step + 1 == self.steps);
+        let matcher = match &mut self.step_matcher {
+            Some(m) => m,
+            None => {
+                let config =
+                    MatchConfig { max_translation_m: Some(STEP_SEARCH_M), ..self.config.matcher.clone() };
+                self.step_matcher.insert(Matcher::new(self.grid, config).map_err(NavError::mapping)?)
+            }
+        };
+        let m = matcher
+            .match_maps(&prev_features.channel_slices(), &features.channel_slices(), &prev_features.weights)
+            .map_err(NavError::mapping)?;
+        let found = m.reference_from_query;
+        let accepted = m.score > 0.0
+            && m.confidence >= STEP_MIN_CONFIDENCE
+            && found.distance_to(&nominal_step) <= STEP_GATE_M
+            && wrap_angle(found.yaw - nominal_step.yaw).abs() <= STEP_YAW_GATE_RAD;
+        self.step_features = Some(features);
+        if !accepted {
+            return Ok(prev_pose.compose(&nominal_step));
+        }
+        if consecutive {
+            self.belief = self.belief.compose(&nominal_step.inverse()).compose(&found);
+        }
+        Ok(prev_pose.compose(&found))
+    }
+
     /// The O2M the agent localises and plans with at this step (built once a step): the frame's
-    /// own, or for a rig the last [`FUSED_VIEWS`] frames fused at their odometry relative to now.
+    /// own, or for a rig its last frames ([`FUSED_IMAGES`]) fused along their registered chain.
     fn look(&mut self, view: View<'_>) -> Result<Arc<O2m>> {
         if let Some((step, map)) = &self.looked
             && *step == self.steps
@@ -579,10 +660,11 @@ impl<'m> NodeHoming<'m> {
             None => own,
             Some(rig) => {
                 let mut fused = Arc::unwrap_or_clone(own);
-                let now_from_odometry = self.clearance.odometry().inverse();
+                let now = self.recent_views.back().map_or(Se2::IDENTITY, |v| v.pose);
+                let now_from_chain = now.inverse();
                 let older = self.recent_views.len().saturating_sub(1);
                 for recent in self.recent_views.iter().take(older) {
-                    let now_from_then = now_from_odometry.compose(&recent.odometry);
+                    let now_from_then = now_from_chain.compose(&recent.pose);
                     let views = rig_views(rig, &recent.frame)?;
                     for (view, yaw) in &views {
                         let pose = now_from_then.compose(&Se2::new(0.0, 0.0, f64::from(*yaw)));
