@@ -141,9 +141,11 @@ impl CameraArgs {
         }
     }
 
-    /// Sets the sensor of `config` (its camera at the panorama's height).
-    pub fn apply(&self, config: &mut HomingRunConfig) {
-        config.rig = self.rig(config.render.camera_height_m);
+    /// `config` with the sensor the flags name (a pinhole camera at the panorama's height), see
+    /// [`HomingRunConfig::with_rig`].
+    pub fn apply(&self, config: HomingRunConfig) -> HomingRunConfig {
+        let rig = self.rig(config.render.camera_height_m);
+        config.with_rig(rig)
     }
 }
 

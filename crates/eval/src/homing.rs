@@ -86,6 +86,21 @@ impl HomingRunConfig {
         }
     }
 
+    /// These settings with `rig` as the agent's sensor. The memory then integrates the walk's
+    /// frames at their dead-reckoned poses (registration off, as `--no-registration`): the
+    /// registration's acceptance was chosen for panoramas, and partial views it accepted moved
+    /// node poses more than they corrected them. Chosen on the training houses (`tlo2m bench
+    /// --scenes train --episodes 3 --seed 11 --methods tlo2m`): one forward camera homed 0.417
+    /// without registration against 0.250 with it (node positions 0.34 m off at the median
+    /// against 0.60 m), front and back 0.883 against 0.867.
+    pub fn with_rig(mut self, rig: Option<PinholeRig>) -> Self {
+        if rig.is_some() {
+            self.memory.registration.enabled = false;
+        }
+        self.rig = rig;
+        self
+    }
+
     /// The sensor's name for tables and reports: `panorama WxH`, `pinhole WxH HFOV°×VFOV°`, or
     /// `rig of N pinhole WxH HFOV°×VFOV° at Y°, …`.
     pub fn sensor_name(&self) -> String {

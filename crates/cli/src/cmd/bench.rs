@@ -113,8 +113,7 @@ pub fn run(a: Args) -> Result<()> {
 
 fn config_from(a: &RunArgs, default_episodes: usize) -> BenchConfig {
     let methods = if a.methods.is_empty() { Method::BENCH.to_vec() } else { a.methods.clone() };
-    let mut run = a.episode.run_config(&a.memory);
-    a.camera.apply(&mut run);
+    let run = a.camera.apply(a.episode.run_config(&a.memory));
     BenchConfig {
         scenes: a.scenes.0.clone(),
         episodes_per_scene: if a.full { 100 } else { a.episodes.map_or(default_episodes, |e| e as usize) },

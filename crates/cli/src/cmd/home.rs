@@ -53,8 +53,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let mut config = a.episode.run_config(&a.memory);
-    a.camera.apply(&mut config);
+    let config = a.camera.apply(a.episode.run_config(&a.memory));
     let (world, result, memory) = match (&a.map, &a.recording, &a.scene) {
         (Some(map), Some(recording), _) => {
             let memory = tlo2m_nav::Memory::read_file(map)?;
