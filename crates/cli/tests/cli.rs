@@ -583,6 +583,37 @@ fn map_build_without_the_onnx_feature_refuses_a_segmenter() {
     );
 }
 
+/// Teach once with a robot's camera, home later: a simulated walk exported as a TUM RGB-D
+/// folder (its pinhole views rendered from the scene), mapped from those frames and their
+/// odometry like a robot's log, then homed with that map's own camera (640 × 480, rendered every
+/// step). One seeded episode; of the six tried when this test was written (house:test/0 and
+/// house:train/2, seeds 1–3) two came home, which is the pinhole agent's rate in the benchmark
+/// (docs/benchmark.md, "Cameras robots carry"), not this test's business.
+#[test]
+fn a_map_built_from_a_tum_export_homes_with_its_pinhole_camera() {
+    let dir = tmp("tum-round-trip");
+    let (rec, tum, map, home) = (dir.join("rec"), dir.join("tum"), dir.join("tum.tlo2m"), dir.join("home"));
+    let [r, t, m, h] = [&rec, &tum, &map, &home].map(|p| p.to_str().unwrap().to_string());
+    let odometry = tum.join("odometry.txt");
+    let steps: [Vec<&str>; 3] = [
+        vec!["record", "--scene", "house:train/2", "--seed", "3", "--out", &r],
+        vec!["export-tum", "--seq", &r, "--out", &t],
+        vec!["map", "build", "--seq", &t, "--poses", odometry.to_str().unwrap(), "--out", &m],
+    ];
+    for args in &steps {
+        let (code, _, err) = tlo2m(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+    }
+    let (code, out, err) = tlo2m(&["home", "--map", &m, "--recording", &r, "--out", &h]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("house:train/2 tlo2m seed 3: SUCCESS (stopped: home)"), "{out}");
+    let episode: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(home.join("episode.json")).unwrap()).unwrap();
+    let rig = &episode["config"]["rig"];
+    assert_eq!(rig["camera"]["pinhole"]["width"], 640, "homed with the map's camera: {rig}");
+    assert_eq!(episode["result"]["frames"], episode["result"]["homing_actions"], "a frame every step");
+}
+
 #[test]
 fn a_saved_map_homes_later_from_where_its_recording_ended() {
     let dir = tmp("home-later");

@@ -531,22 +531,18 @@ pub fn home(
 /// `recording` (a folder of `tlo2m record`, its `episode.json` read here, by the simulator) ended,
 /// and scores the run against that walk's start. The agent reads the memory only; the memory must
 /// be of that walk (`tlo2m map build --seq RECORDING`), which its actions and its node frames
-/// are checked against. A memory of pinhole frames is refused: homing takes panoramas.
+/// are checked against. The agent homes with the camera its map was built from: the panorama,
+/// or the map's pinhole camera or rig ([`Memory::rig`]: a map built from a TUM folder homes
+/// with that folder's camera, rendered at its own resolution). Returns the world, the run and
+/// the settings it ran with (`config` with the map's sensor).
 pub fn home_recorded(
     recording: &std::path::Path,
     memory: &Memory,
     config: &HomingRunConfig,
-) -> Result<(World, EpisodeResult), crate::EvalError> {
+) -> Result<(World, EpisodeResult, HomingRunConfig), crate::EvalError> {
     let episode = tlo2m_sim::read_recorded_episode(recording)?;
     let fail =
         |message: String| crate::EvalError::Format { path: recording.join(tlo2m_sim::EPISODE_FILE), message };
-    if memory.pinhole.is_some() {
-        return Err(crate::EvalError::Invalid(
-            "the map was built from pinhole frames: homing takes panoramas (a map built from the recording itself, \
-             `tlo2m map build --seq RECORDING`)"
-                .into(),
-        ));
-    }
     let (ours, theirs) = (episode.num_actions(), memory.outbound_actions());
     if ours != theirs {
         return Err(fail(format!(
@@ -561,9 +557,10 @@ pub fn home_recorded(
         )));
     }
     let world = World::load(&episode.scene)?;
-    let out = Outbound { episode, observations: Vec::new(), rig: None, rig_frames: Vec::new() };
-    let result = home(&world, &out, memory, config, 0.0)?;
-    Ok((world, result))
+    let config = HomingRunConfig { rig: memory.rig(), ..config.clone() };
+    let out = Outbound { episode, observations: Vec::new(), rig: config.rig.clone(), rig_frames: Vec::new() };
+    let result = home(&world, &out, memory, &config, 0.0)?;
+    Ok((world, result, config))
 }
 
 /// An episode's plan view, `m_per_px` metres a pixel: the outbound walk in grey, the true homing

@@ -1,6 +1,6 @@
 //! `tlo2m home`: one outbound walk and its homing, with the episode log and a plan view.
 
-use crate::args::{CameraArgs, EpisodeArgs, MemoryArgs};
+use crate::args::{CameraArg, CameraArgs, EpisodeArgs, MemoryArgs};
 use crate::util::{create_dir, write_json};
 use anyhow::{Result, bail};
 use std::path::PathBuf;
@@ -17,7 +17,8 @@ use tlo2m_sequence::write_png_rgb8;
 ///
 /// Teach once, home later: with `--map FILE --recording DIR` the agent homes with a saved map
 /// instead (`tlo2m map build --seq DIR`), the simulator placing the robot where the walk recorded
-/// in DIR (`tlo2m record`) ended; the agent reads only the map.
+/// in DIR (`tlo2m record`) ended; the agent reads only the map, and homes with the camera the
+/// map was built from (a map of a TUM folder: that folder's pinhole camera).
 ///
 /// Examples:
 ///   tlo2m home --scene house:test/0 --seed 1 --method tlo2m --out out/home
@@ -54,11 +55,14 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let config = a.camera.apply(a.episode.run_config(&a.memory));
-    let (world, result, memory) = match (&a.map, &a.recording, &a.scene) {
+    let (world, result, memory, config) = match (&a.map, &a.recording, &a.scene) {
         (Some(map), Some(recording), _) => {
+            if a.camera.camera != CameraArg::Panorama {
+                bail!("--camera with --map: the agent homes with the camera its map was built from");
+            }
             let memory = tlo2m_nav::Memory::read_file(map)?;
-            let (world, result) = home_recorded(recording, &memory, &config)?;
-            (world, result, memory)
+            let (world, result, config) = home_recorded(recording, &memory, &config)?;
+            (world, result, memory, config)
         }
         (_, _, Some(scene)) => {
             let world = crate::util::load_world(scene)?;
@@ -66,7 +70,7 @@ pub fn run(a: Args) -> Result<()> {
             let mut judge = judge_for(a.method, &config)?;
             let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
             let (result, memory) = run_method(&world, &out, a.method, &config, judge)?;
-            (world, result, memory)
+            (world, result, memory, config)
         }
         _ => bail!("give --scene, or --map with --recording"),
     };
