@@ -164,7 +164,8 @@ fn run_one(a: &RunArgs) -> Result<()> {
     print!("{}{}", table(&report), report.paired_notes());
     let shard = if config.shard.is_whole() { String::new() } else { format!(" (shard {})", config.shard) };
     let (methods, scenes) = (config.methods.len(), config.scenes.len());
-    println!("{total} episodes × {methods} methods in {scenes} scenes{shard}, {words}");
+    let sensor = config.run.sensor_name();
+    println!("{total} episodes × {methods} methods in {scenes} scenes{shard}, {sensor} camera, {words}");
     write_run(&report, &report.results(timing), a.out.as_deref(), a.json.as_deref(), &pool)
 }
 

@@ -50,13 +50,23 @@ const MAX_EXTRA_SAFETY_TURNS: usize = 6;
 /// time, and old ones, placed by an older and worse belief, can close a door.
 const MAX_BUMP_MARKS: usize = 12;
 
-/// Camera images fused into the view the agent localises and plans with: its rig's frames of
-/// the last steps (24 / cameras of them), carried to now along their registered chain, so that a
-/// forward camera that has turned round has seen round. Chosen on the training houses
-/// (`tlo2m bench --scenes train --episodes 3 --seed 11 --methods tlo2m`): one forward camera
-/// homed 0.150 with 12 frames and 0.250 with 24; front and back 0.867 with 12 frames and 0.800
-/// with 24.
-const FUSED_IMAGES: usize = 24;
+/// Rig frames fused into the view the agent localises and plans with, for one camera: its last
+/// frames, carried to now along their registered chain, so that a forward camera that has turned
+/// round has seen round; a rig of several cameras fuses [`RIG_FUSED_IMAGES`] images. Chosen on
+/// the training houses (`tlo2m bench --scenes train --episodes 3 --seed 11 --methods tlo2m
+/// --camera pinhole|rig`, walks integrated at dead-reckoned poses): one forward camera homed
+/// 0.283 / 0.417 / 0.383 with 12 / 24 / 36 frames; front and back 0.917 / 0.883 / 0.883 with
+/// 12 / 24 / 36 images (6, 12, 18 frames), and on seed 12 0.933 with 12 images against 0.900 with
+/// 24.
+const SINGLE_CAMERA_FUSED_FRAMES: usize = 24;
+
+/// Camera images a rig of several cameras fuses (see [`SINGLE_CAMERA_FUSED_FRAMES`]).
+const RIG_FUSED_IMAGES: usize = 12;
+
+/// The frames of a rig of `cameras` fused into the agent's view.
+fn fused_frames(cameras: usize) -> usize {
+    if cameras <= 1 { SINGLE_CAMERA_FUSED_FRAMES } else { RIG_FUSED_IMAGES.div_ceil(cameras) }
+}
 
 /// A rig frame is registered against the one before it (visual odometry) when the match is at
 /// least this confident …
@@ -134,7 +144,7 @@ pub struct NodeHoming<'m> {
     /// Turns away from an unsafe step since the last forward step.
     safety_turns: usize,
     /// The memory's pinhole rig, when its frames were pinhole images (the agent then takes a
-    /// frame every step and fuses the last ones, see [`FUSED_IMAGES`]).
+    /// frame every step and fuses the last ones, see [`fused_frames`]).
     rig: Option<PinholeRig>,
     /// The step of the last frame taken and its own O2M.
     seen: Option<(usize, Arc<O2m>)>,
@@ -580,7 +590,7 @@ impl<'m> NodeHoming<'m> {
                 let own = rig_map(&mut self.builder, config, &rig_views(rig, frame)?)?;
                 let kept =
                     frame.iter().map(|o| PinholeObservation { rgb: Vec::new(), ..o.clone() }).collect();
-                let keep = FUSED_IMAGES.div_ceil(rig.len().max(1));
+                let keep = fused_frames(rig.len());
                 let pose = self.register_step(&own)?;
                 if self.recent_views.len() >= keep {
                     self.recent_views.pop_front();
@@ -648,7 +658,7 @@ impl<'m> NodeHoming<'m> {
     }
 
     /// The O2M the agent localises and plans with at this step (built once a step): the frame's
-    /// own, or for a rig its last frames ([`FUSED_IMAGES`]) fused along their registered chain.
+    /// own, or for a rig its last frames ([`fused_frames`]) fused along their registered chain.
     fn look(&mut self, view: View<'_>) -> Result<Arc<O2m>> {
         if let Some((step, map)) = &self.looked
             && *step == self.steps
