@@ -86,16 +86,11 @@ impl HomingRunConfig {
         }
     }
 
-    /// These settings with `rig` as the agent's sensor. The memory then integrates the walk's
-    /// frames at their dead-reckoned poses (registration off, as `--no-registration`): the
-    /// registration's acceptance was chosen for panoramas, and partial views it accepted moved
-    /// node poses more than they corrected them. Chosen on the training houses (`tlo2m bench
-    /// --scenes train --episodes 3 --seed 11 --methods tlo2m`): one forward camera homed 0.417
-    /// without registration against 0.250 with it (node positions 0.34 m off at the median
-    /// against 0.60 m), front and back 0.883 against 0.867.
+    /// These settings with `rig` as the agent's sensor; the memory then registers the walk's
+    /// frames with [`tlo2m_nav::RegistrationConfig::for_partial_views`].
     pub fn with_rig(mut self, rig: Option<PinholeRig>) -> Self {
         if rig.is_some() {
-            self.memory.registration.enabled = false;
+            self.memory.registration = tlo2m_nav::RegistrationConfig::for_partial_views();
         }
         self.rig = rig;
         self

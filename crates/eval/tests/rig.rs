@@ -89,7 +89,7 @@ fn a_rig_walk_homes_and_its_memory_names_the_rig() {
     let cam = PinholeRig::default_camera(tlo2m_sim::CAMERA_HEIGHT_M);
     let rig = PinholeRig::at_yaws(cam, vec![0.0, std::f32::consts::PI]);
     let config = HomingRunConfig::default().with_rig(Some(rig.clone()));
-    assert!(!config.memory.registration.enabled, "rig walks are integrated at dead-reckoned poses");
+    assert_eq!(config.memory.registration, tlo2m_nav::RegistrationConfig::for_partial_views());
     let out = outbound(&world, &config, 1).unwrap();
     assert!(out.observations.is_empty());
     assert_eq!(out.rig_frames.len(), out.episode.poses.len());

@@ -157,6 +157,21 @@ impl Default for RegistrationConfig {
     }
 }
 
+impl RegistrationConfig {
+    /// The registration of a walk of partial views (a pinhole camera or a rig): the default's
+    /// gates with stricter confidence tiers (0.25 near dead reckoning, 0.5 within the wider
+    /// gate), since a partial view matches a node's map wrongly more often than a panorama. Chosen
+    /// on the training houses (`tlo2m bench --scenes train --episodes 3 --seed 11|12 --methods
+    /// tlo2m --camera pinhole|rig`, 120 episodes each): front and back homed 0.950 with these
+    /// tiers, 0.875 with 0.1 / 0.25, 0.917 with 0.4 / 0.7 and 0.925 without registration; one
+    /// forward camera 0.400 with these and without registration alike. The default tiers (0.03 /
+    /// 0.1) moved the forward camera's nodes 0.60 m from the truth at the median, 0.34 m without
+    /// registration (walks of seed 11).
+    pub fn for_partial_views() -> Self {
+        Self { near_confidence: 0.25, min_confidence: 0.5, ..Self::default() }
+    }
+}
+
 /// One node: a representative place and its local map.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Node {
