@@ -177,9 +177,10 @@ pub struct BenchReport {
 
 impl BenchReport {
     /// `results.json`: the configuration, the per-method aggregates, a digest of everything
-    /// deterministic in them, and `timing` (the caller's wall-clock fields, plus each method's
-    /// `ms_per_step`). Two runs with one seed give the same file but for `timing` and each
-    /// method's `ms_per_step` (so the same `digest`), whatever the thread count.
+    /// deterministic in them, the sensor's name, the rates' intervals, the paired tests, and
+    /// `timing` (the caller's wall-clock fields, plus each method's `ms_per_step`). Two runs with
+    /// one seed give the same file but for `timing` and each method's `ms_per_step` (so the same
+    /// `digest`), whatever the thread count.
     pub fn results(&self, mut timing: serde_json::Value) -> serde_json::Value {
         let mut v = serde_json::json!({ "config": self.config, "methods": self.methods });
         let digest = fnv1a64(strip_timings(v.clone()).to_string().as_bytes());
@@ -190,7 +191,8 @@ impl BenchReport {
         }
         timing["ms_per_step"] = serde_json::json!(agent_ms);
         v["digest"] = serde_json::json!(format!("{digest:016x}"));
-        // Derived from the same episodes after the digest, so that adding them changed none.
+        // Derived from the config and the episodes after the digest, so that adding them changed none.
+        v["sensor"] = serde_json::json!(self.config.run.sensor_name());
         v["intervals"] = serde_json::json!(self.rates());
         v["paired"] = serde_json::json!(self.paired());
         v["timing"] = timing;
