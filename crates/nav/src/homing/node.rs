@@ -6,7 +6,7 @@
 use super::{Clearance, Homer, HomingConfig, HomingEvent, Localization, Sensor, StopReason, View};
 use crate::error::{NavError, Result};
 use crate::memory::Memory;
-use crate::memory::{rig_map, rig_views};
+use crate::memory::{integrate_rig, rig_map, rig_views};
 use crate::planner::{CellState, PlannerConfig, plan};
 use std::borrow::Cow;
 use std::collections::VecDeque;
@@ -676,10 +676,7 @@ impl<'m> NodeHoming<'m> {
                 for recent in self.recent_views.iter().take(older) {
                     let now_from_then = now_from_chain.compose(&recent.pose);
                     let views = rig_views(rig, &recent.frame)?;
-                    for (view, yaw) in &views {
-                        let pose = now_from_then.compose(&Se2::new(0.0, 0.0, f64::from(*yaw)));
-                        self.builder.integrate_pinhole(&mut fused, view, pose).map_err(NavError::mapping)?;
-                    }
+                    integrate_rig(&mut self.builder, &mut fused, &views, |yaw| now_from_then.compose(&yaw))?;
                 }
                 Arc::new(fused)
             }

@@ -112,13 +112,9 @@ impl Frame<'_> {
         match self {
             Frame::Panorama { view, .. } => builder.integrate_panorama(map, view, map_from_body),
             Frame::Pinhole(view) => builder.integrate_pinhole(map, view, map_from_body),
-            Frame::Rig(views) => views.iter().try_for_each(|(view, yaw)| {
-                builder.integrate_pinhole(
-                    map,
-                    view,
-                    map_from_body.compose(&Se2::new(0.0, 0.0, f64::from(*yaw))),
-                )
-            }),
+            Frame::Rig(views) => {
+                return integrate_rig(builder, map, views, |yaw| map_from_body.compose(&yaw));
+            }
             Frame::Map(m) => map.integrate_map(m, map_from_body),
         }
         .map_err(NavError::mapping)
@@ -140,17 +136,33 @@ pub(crate) fn rig_map(
     config: O2mConfig,
     views: &[(PinholeView<'_>, f32)],
 ) -> Result<O2m> {
-    let mut map = match views.first() {
-        Some((view, yaw)) if *yaw == 0.0 => builder.from_pinhole(config, view).map_err(NavError::mapping)?,
-        _ => O2m::new(config).map_err(NavError::mapping)?,
-    };
-    let skip = usize::from(views.first().is_some_and(|(_, yaw)| *yaw == 0.0));
-    for (view, yaw) in &views[skip..] {
-        builder
-            .integrate_pinhole(&mut map, view, Se2::new(0.0, 0.0, f64::from(*yaw)))
-            .map_err(NavError::mapping)?;
+    match views.split_first() {
+        Some(((view, yaw), rest)) if *yaw == 0.0 => {
+            let mut map = builder.from_pinhole(config, view).map_err(NavError::mapping)?;
+            integrate_rig(builder, &mut map, rest, |yaw| yaw)?;
+            Ok(map)
+        }
+        _ => {
+            let mut map = O2m::new(config).map_err(NavError::mapping)?;
+            integrate_rig(builder, &mut map, views, |yaw| yaw)?;
+            Ok(map)
+        }
     }
-    Ok(map)
+}
+
+/// Integrates each camera's image of a rig frame into `map`, at `map_from_camera` of the
+/// camera's yaw (as a pose turned by it about the body's axis).
+pub(crate) fn integrate_rig(
+    builder: &mut O2mBuilder,
+    map: &mut O2m,
+    views: &[(PinholeView<'_>, f32)],
+    map_from_camera: impl Fn(Se2) -> Se2,
+) -> Result<()> {
+    for (view, yaw) in views {
+        let pose = map_from_camera(Se2::new(0.0, 0.0, f64::from(*yaw)));
+        builder.integrate_pinhole(map, view, pose).map_err(NavError::mapping)?;
+    }
+    Ok(())
 }
 
 /// The views of one rig frame against the rig: one image per camera, each of the camera's size.

@@ -30,7 +30,7 @@ mod builder;
 mod stored;
 
 pub use builder::MemoryBuilder;
-pub(crate) use builder::{rig_map, rig_views};
+pub(crate) use builder::{integrate_rig, rig_map, rig_views};
 
 use crate::envelope;
 use crate::error::{MapFormatError, NavError, Result};
