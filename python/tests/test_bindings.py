@@ -140,6 +140,26 @@ def test_homer_reports_its_state(walk):
     assert tlo2m.Homer(memory, {"reach_m": config["reach_m"], "safety": {}}).stop_reason is None
 
 
+def test_lost_frames_go_on_by_dead_reckoning(walk):
+    episode, views, _ = walk
+    builder = tlo2m.MemoryBuilder("tlo2m", use_models=False)
+    lost = set(range(3, len(views), 4))
+    for k, view in enumerate(views):
+        if k in lost:
+            builder.missing_frame()
+        else:
+            builder.observe(view)
+        bumped = episode.collided[k + 1] if k + 1 < len(episode.collided) else False
+        builder.moved(episode.actions[k], bumped)
+    memory = builder.finish()
+    assert all(n["frame"] not in lost for n in memory.nodes)
+    homer = tlo2m.Homer(memory)
+    # No frame on the first step: the agent plans on its maps without matching.
+    assert homer.act(None, False) in tlo2m.ACTIONS
+    assert not any(e["event"] == "match" for e in homer.events)
+    assert homer.act(views[-1], False) in tlo2m.ACTIONS
+
+
 def test_scene_errors():
     with pytest.raises(FileNotFoundError, match="missing.obj"):
         tlo2m.Scene.load("/nonexistent/missing.obj")

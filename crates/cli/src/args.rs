@@ -35,15 +35,10 @@ pub enum DetectorArg {
     Default,
     /// Ground-truth masks.
     Oracle,
-}
-
-impl From<DetectorArg> for tlo2m_learn::DatasetMasks {
-    fn from(d: DetectorArg) -> Self {
-        match d {
-            DetectorArg::Default => Self::Default,
-            DetectorArg::Oracle => Self::Oracle,
-        }
-    }
+    /// No masks at all: the maps keep occupancy only (a fault).
+    Off,
+    /// The model with its miss rates and confusions doubled (a fault).
+    Degraded,
 }
 
 impl From<DetectorArg> for Detector {
@@ -51,7 +46,96 @@ impl From<DetectorArg> for Detector {
         match d {
             DetectorArg::Default => Detector::default(),
             DetectorArg::Oracle => Detector::Oracle,
+            DetectorArg::Off => Detector::Off,
+            DetectorArg::Degraded => Detector::Model(tlo2m_sim::DetectorConfig::degraded()),
         }
+    }
+}
+
+/// Where the masks of a localizability dataset come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DatasetMasksArg {
+    /// The simulated detector model.
+    Default,
+    /// Ground-truth masks.
+    Oracle,
+}
+
+impl From<DatasetMasksArg> for tlo2m_learn::DatasetMasks {
+    fn from(d: DatasetMasksArg) -> Self {
+        match d {
+            DatasetMasksArg::Default => Self::Default,
+            DatasetMasksArg::Oracle => Self::Oracle,
+        }
+    }
+}
+
+/// Whether the bumper reports blocked actions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BumperArg {
+    /// It fires when an action is blocked.
+    On,
+    /// It never fires (a fault): the simulator still stops the robot and counts the bump.
+    Off,
+}
+
+/// What goes wrong on the episodes (none by default): the fault flags of `bench`
+/// (docs/benchmark.md, "Faults").
+#[derive(clap::Args, Clone, Debug)]
+pub struct FaultArgs {
+    /// Movable objects (chairs, couches, plants, tables, …, boxes) moved 0.3–1.0 m and turned
+    /// between the walk and the return.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=50))]
+    pub moved: u16,
+    /// Movable objects taken away between the walk and the return.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=50))]
+    pub removed: u16,
+    /// Unlabelled boxes put down off the walked path between the walk and the return.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=50))]
+    pub added: u16,
+    /// Probability that a camera frame is lost, out and home (the walk's first always arrives).
+    #[arg(long, default_value_t = 0.0, value_parser = probability)]
+    pub dropped: f64,
+    /// Carry the robot away at the start of homing: `D,T`, D metres and T degrees (`1,45`).
+    #[arg(long, value_parser = kidnap)]
+    pub kidnap: Option<tlo2m_sim::Kidnap>,
+    /// The bumper: `off` never fires.
+    #[arg(long, value_enum, default_value_t = BumperArg::On)]
+    pub bumper: BumperArg,
+}
+
+impl FaultArgs {
+    /// The faults of these flags.
+    pub fn faults(&self) -> tlo2m_eval::faults::Faults {
+        tlo2m_eval::faults::Faults {
+            changes: tlo2m_sim::SceneChanges {
+                moved: self.moved.into(),
+                removed: self.removed.into(),
+                added: self.added.into(),
+            },
+            dropped: self.dropped,
+            kidnap: self.kidnap,
+            bumper_off: self.bumper == BumperArg::Off,
+        }
+    }
+}
+
+/// A probability in [0, 1).
+pub fn probability(s: &str) -> Result<f64, ValueError> {
+    match s.parse::<f64>() {
+        Ok(x) if (0.0..1.0).contains(&x) => Ok(x),
+        _ => Err(format!("{s:?}: expected a probability in [0, 1)").into()),
+    }
+}
+
+/// A kidnap `D,T`: metres (0–20) and degrees (within ±180).
+pub fn kidnap(s: &str) -> Result<tlo2m_sim::Kidnap, ValueError> {
+    let v: Vec<f64> = s.split(',').filter_map(|p| p.trim().parse::<f64>().ok()).collect();
+    match v[..] {
+        [d, t] if s.split(',').count() == 2 && (0.0..=20.0).contains(&d) && (-180.0..=180.0).contains(&t) => {
+            Ok(tlo2m_sim::Kidnap { distance_m: d, turn_rad: t.to_radians() })
+        }
+        _ => Err(format!("{s:?}: expected D,T: metres 0–20 and degrees within ±180 (e.g. 1,45)").into()),
     }
 }
 

@@ -43,7 +43,7 @@ enum Command {
     /// Walk out and home in one scene with one method.
     Home(cmd::home::Args),
     /// The homing benchmark (paper Table I) over seeded episodes.
-    Bench(cmd::bench::Args),
+    Bench(Box<cmd::bench::Args>),
     /// Build a TLO2M map file from a recorded sequence, or draw one.
     #[command(subcommand)]
     Map(cmd::map::Command),
@@ -62,7 +62,7 @@ fn main() -> std::process::ExitCode {
         Command::Dataset(c) => cmd::dataset::run(c),
         Command::Train(c) => cmd::train::run(c),
         Command::Home(a) => cmd::home::run(a),
-        Command::Bench(a) => cmd::bench::run(a),
+        Command::Bench(a) => cmd::bench::run(*a),
         Command::Map(c) => cmd::map::run(c),
     };
     match result {

@@ -44,6 +44,9 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Vertical reference lines (x, label).
     pub x_marks: Vec<(f64, String)>,
+    /// Labelled ticks of the x axis (x, label), for categories; empty: numbered ticks. Labels
+    /// alternate between two rows so that neighbours do not overlap.
+    pub x_ticks: Vec<(f64, String)>,
 }
 
 const W: usize = 760;
@@ -123,13 +126,18 @@ impl Chart {
         // Grid and ticks.
         let xstep = tick_step(x1 - x0, 6.0);
         let mut t = (x0 / xstep).ceil() * xstep;
-        while t <= x1 + 1e-9 {
-            let px = xs(t);
-            line(&mut img, (px, TOP as f64), (px, (TOP as f64) + ph), GRID, 1);
-            let l = label(t, xstep);
-            let lx = (px as usize).saturating_sub(text_width(&l, 1) / 2);
-            text(&mut img, &l, lx, TOP + ph as usize + 8, INK);
+        let numbered = std::iter::from_fn(|| {
+            let here = t;
             t += xstep;
+            (self.x_ticks.is_empty() && here <= x1 + 1e-9).then(|| (here, label(here, xstep)))
+        });
+        let ticks: Vec<(f64, String)> = numbered.chain(self.x_ticks.iter().cloned()).collect();
+        for (k, (x, l)) in ticks.iter().enumerate() {
+            let px = xs(*x);
+            line(&mut img, (px, TOP as f64), (px, (TOP as f64) + ph), GRID, 1);
+            let lx = (px as usize).saturating_sub(text_width(l, 1) / 2);
+            let row = if self.x_ticks.is_empty() { 0 } else { (k % 2) * (GLYPH_HEIGHT + 4) };
+            text(&mut img, l, lx, TOP + ph as usize + 8 + row, INK);
         }
         let ystep = tick_step(y1 - y0, 5.0);
         let mut t = (y0 / ystep).ceil() * ystep;
@@ -217,6 +225,7 @@ mod tests {
             y: (0.0, 1.0),
             series: vec![Series { name: "a".into(), points: vec![(0.0, 0.0), (1.0, 1.0)], markers: true }],
             x_marks: vec![],
+            x_ticks: vec![],
         };
         let img = chart.draw();
         assert_eq!((img.width, img.height), (W, H));

@@ -6,6 +6,7 @@
 //! All methods of one episode share the outbound walk and its observations (so they differ only
 //! in what they remember and how they use it) and the homing actuation-noise seed.
 
+use crate::faults::{CHANGE_STREAM, Faults, KIDNAP_STREAM};
 use crate::homing_run::HomingRun;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -55,6 +56,10 @@ pub struct HomingRunConfig {
     /// the field existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rig: Option<PinholeRig>,
+    /// What goes wrong on the episode ([`Faults`]; none by default, and then left out of the
+    /// resolved config).
+    #[serde(default, skip_serializing_if = "Faults::is_none")]
+    pub faults: Faults,
 }
 
 impl Default for HomingRunConfig {
@@ -69,6 +74,7 @@ impl Default for HomingRunConfig {
             use_models: true,
             phi_threshold: tlo2m_nav::DEFAULT_PHI_THRESHOLD,
             rig: None,
+            faults: Faults::default(),
         }
     }
 }
@@ -142,7 +148,7 @@ pub struct StepLog {
     /// node it heads for (it believes in that node's frame), or through the true start for
     /// `reverse_replay`: its distance to `true_pose` is the error the agent acts on.
     pub believed_pose: Se2,
-    /// Whether the action was blocked.
+    /// Whether the action was blocked (whether or not the agent's bumper said so).
     pub bumped: bool,
     /// How sure the agent was of where it stood when it chose the action.
     pub localization: Localization,
@@ -227,6 +233,23 @@ pub struct EpisodeResult {
     pub final_pose: Se2,
     /// The agent's events.
     pub events: Vec<HomingEvent>,
+    /// What changed in the scene between the walk and the return (fault `moved`, `removed`,
+    /// `added`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub changes: Vec<tlo2m_sim::Change>,
+    /// Where the robot was carried at the start of homing (fault `kidnap`), world frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kidnapped_to: Option<Se2>,
+    /// Frames of the walk the camera lost (fault `dropped`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub outbound_frames_dropped: usize,
+    /// Homing steps on which the agent asked for a frame and got none (fault `dropped`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub homing_frames_dropped: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl std::fmt::Display for EpisodeResult {
@@ -300,6 +323,11 @@ pub struct Outbound {
     pub rig: Option<PinholeRig>,
     /// One rig frame per pose (none for panoramas).
     pub rig_frames: Vec<Vec<PinholeObservation>>,
+    /// Per pose, whether its frame was lost ([`Faults::dropped`]; empty: none was); a lost
+    /// frame is rendered all the same but never reaches the memory.
+    pub dropped: Vec<bool>,
+    /// The bumper never fired ([`Faults::bumper_off`]): the memory is told no action was blocked.
+    pub bumper_off: bool,
 }
 
 impl Outbound {
@@ -337,16 +365,53 @@ pub fn outbound(world: &World, config: &HomingRunConfig, seed: u64) -> Result<Ou
                 .collect();
         }
     }
-    Ok(Outbound { episode, observations, rig: config.rig.clone(), rig_frames })
+    let faults = &config.faults;
+    let dropped = if faults.dropped > 0.0 {
+        (0..episode.poses.len()).map(|k| faults.outbound_frame_dropped(seed, k)).collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Outbound {
+        episode,
+        observations,
+        rig: config.rig.clone(),
+        rig_frames,
+        dropped,
+        bumper_off: faults.bumper_off,
+    })
+}
+
+/// The world the robot homes in: `world` itself, or with the scene changes of
+/// `config.faults` drawn for this episode (`None`: no change), and what changed.
+pub fn homing_world(
+    world: &World,
+    out: &Outbound,
+    config: &HomingRunConfig,
+) -> Result<Option<(World, Vec<tlo2m_sim::Change>)>, HomingError> {
+    let ep = &out.episode;
+    let changes = &config.faults.changes;
+    if changes.is_none() {
+        return Ok(None);
+    }
+    let fail =
+        |failure: HomingFailure| HomingError { scene: world.scene.name.clone(), seed: ep.seed, failure };
+    let end = *ep.poses.last().ok_or_else(|| fail(HomingFailure::EmptyEpisode))?;
+    let seed = Rng::derived(ep.seed, CHANGE_STREAM).next_u64();
+    tlo2m_sim::change_world(world, changes, &ep.poses, ep.start, end, seed)
+        .map(Some)
+        .map_err(|e| fail(e.into()))
 }
 
 /// The simulated camera of one homing step: renders the agent's view when the agent asks for it,
-/// with the step's own detector seed (so which steps render does not change any frame).
+/// with the step's own detector seed (so which steps render does not change any frame), or
+/// gives nothing on a step whose frame is lost.
 struct SimSensor<'a> {
     observer: &'a Observer<'a>,
     rig: Option<&'a PinholeRig>,
     pose: Se2,
     seed: u64,
+    dropped: bool,
+    asked: bool,
     panorama: Option<Observation>,
     rig_frame: Option<Vec<PinholeObservation>>,
     /// Time spent rendering, which is the simulator's, not the agent's.
@@ -354,8 +419,24 @@ struct SimSensor<'a> {
 }
 
 impl<'a> SimSensor<'a> {
-    fn new(observer: &'a Observer<'a>, rig: Option<&'a PinholeRig>, pose: Se2, seed: u64) -> Self {
-        Self { observer, rig, pose, seed, panorama: None, rig_frame: None, render_s: 0.0 }
+    fn new(
+        observer: &'a Observer<'a>,
+        rig: Option<&'a PinholeRig>,
+        pose: Se2,
+        seed: u64,
+        dropped: bool,
+    ) -> Self {
+        Self {
+            observer,
+            rig,
+            pose,
+            seed,
+            dropped,
+            asked: false,
+            panorama: None,
+            rig_frame: None,
+            render_s: 0.0,
+        }
     }
 
     /// Whether the agent looked.
@@ -366,6 +447,10 @@ impl<'a> SimSensor<'a> {
 
 impl tlo2m_nav::Sensor for SimSensor<'_> {
     fn observe(&mut self) -> tlo2m_nav::Result<View<'_>> {
+        self.asked = true;
+        if self.dropped {
+            return Ok(View::Dropped);
+        }
         let (observer, pose, seed, render_s) = (self.observer, self.pose, self.seed, &mut self.render_s);
         let t = Instant::now();
         let view = match self.rig {
@@ -389,17 +474,26 @@ pub fn build_memory(
     judge: Option<&mut dyn PlaceJudge>,
 ) -> tlo2m_nav::Result<Memory> {
     let ep = &out.episode;
-    let bumped = |k: usize| ep.collided.get(k + 1).copied().unwrap_or(false);
+    let bumped = |k: usize| !out.bumper_off && ep.collided.get(k + 1).copied().unwrap_or(false);
+    let lost = |k: usize| out.dropped.get(k).copied().unwrap_or(false);
     let mut builder = match &out.rig {
         None => MemoryBuilder::new(method, *config, camera, judge)?,
         Some(rig) => MemoryBuilder::for_rig(method, *config, rig)?,
     };
     for (k, obs) in out.observations.iter().enumerate() {
-        builder.observe(obs)?;
+        if lost(k) {
+            builder.missing_frame();
+        } else {
+            builder.observe(obs)?;
+        }
         builder.moved(ep.actions[k], bumped(k));
     }
     for (k, frame) in out.rig_frames.iter().enumerate() {
-        builder.observe_rig(frame)?;
+        if lost(k) {
+            builder.missing_frame();
+        } else {
+            builder.observe_rig(frame)?;
+        }
         builder.moved(ep.actions[k], bumped(k));
     }
     builder.finish()
@@ -456,6 +550,22 @@ pub fn home(
 
     let budget = config.budget(memory.outbound_actions());
     let mut run = HomingRun::new(world, out, config.episode.noise, budget)?;
+    let faults = &config.faults;
+    let kidnapped_to = match faults.kidnap {
+        None => None,
+        Some(kidnap) => {
+            let mut rng = Rng::derived(ep.seed, KIDNAP_STREAM);
+            let to = kidnap.place(&world.nav, run.pose(), &mut rng).ok_or_else(|| {
+                fail(HomingFailure::Sim(tlo2m_sim::SimError::InvalidScene {
+                    scene: world.scene.name.clone(),
+                    message: format!("no spot to carry the robot {} m to", kidnap.distance_m),
+                }))
+            })?;
+            run.carry_to(world, to).map_err(|e| fail(e.into()))?;
+            Some(to)
+        }
+    };
+    let mut homing_frames_dropped = 0;
     let mut homer = homer_for(memory, &config.homing).map_err(|e| fail(e.into()))?;
     let mut steps = Vec::new();
     let mut bumped = false;
@@ -463,11 +573,13 @@ pub fn home(
     let mut frames = 0;
     while !run.done() {
         let pose = run.pose();
-        let mut sensor = SimSensor::new(&observer, config.rig.as_ref(), pose, run.view_seed());
+        let lost = faults.homing_frame_dropped(ep.seed, run.steps());
+        let mut sensor = SimSensor::new(&observer, config.rig.as_ref(), pose, run.view_seed(), lost);
         let t = Instant::now();
-        let action = homer.act_with(&mut sensor, bumped).map_err(|e| fail(e.into()))?;
+        let action = homer.act_with(&mut sensor, faults.bumper(bumped)).map_err(|e| fail(e.into()))?;
         agent_s += t.elapsed().as_secs_f64() - sensor.render_s;
         frames += usize::from(sensor.looked());
+        homing_frames_dropped += usize::from(lost && sensor.asked);
         let believed = match homer.believed_in_node() {
             Some((node, p)) => ep.poses[memory.nodes[node].frame].compose(&p),
             None => world_from_walk(homer.believed_pose()),
@@ -518,6 +630,10 @@ pub fn home(
         steps,
         final_pose,
         events: homer.events().to_vec(),
+        changes: Vec::new(),
+        kidnapped_to,
+        outbound_frames_dropped: out.dropped.iter().filter(|&&d| d).count(),
+        homing_frames_dropped,
     };
     Ok(result)
 }
@@ -553,7 +669,14 @@ pub fn home_recorded(
     }
     let world = World::load(&episode.scene)?;
     let config = HomingRunConfig { rig: memory.rig(), ..config.clone() };
-    let out = Outbound { episode, observations: Vec::new(), rig: config.rig.clone(), rig_frames: Vec::new() };
+    let out = Outbound {
+        episode,
+        observations: Vec::new(),
+        rig: config.rig.clone(),
+        rig_frames: Vec::new(),
+        dropped: Vec::new(),
+        bumper_off: false,
+    };
     let result = home(&world, &out, memory, &config, 0.0)?;
     Ok((world, result, config))
 }

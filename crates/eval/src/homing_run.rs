@@ -50,6 +50,14 @@ impl HomingRun {
         })
     }
 
+    /// Carries the robot to `to` before its first action, without a word to the agent (the
+    /// fault `kidnap`): homing then begins there, for the geodesic and SPL too.
+    pub fn carry_to(&mut self, world: &World, to: Se2) -> Result<(), tlo2m_sim::SimError> {
+        self.body = self.body.carried_to(&world.nav, to)?;
+        self.end = to;
+        Ok(())
+    }
+
     /// The robot's true pose (ground truth: the simulator's and the evaluation's only).
     pub fn pose(&self) -> Se2 {
         self.body.pose()

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod chart;
 pub mod dataset;
 mod error;
+pub mod faults;
 pub mod homing;
 pub mod homing_run;
 pub mod learned;

@@ -112,6 +112,9 @@ pub enum Assignment {
     FusedInto(usize),
     /// It is dropped (far from the last node, and the rule opened no node).
     Dropped,
+    /// No frame arrived at this pose (the camera dropped it): the walk went on by dead
+    /// reckoning, and the index still counts the walk's poses.
+    Missing,
 }
 
 /// An edge between consecutive nodes.
@@ -316,14 +319,24 @@ impl Selector {
     /// of the last node): a last observation that was dropped opens a node. Returns the selection
     /// and whether that happened.
     pub fn finish(mut self) -> (Selection, bool) {
-        if self.sel.assignments.last() == Some(&Assignment::Dropped) {
-            self.sel.assignments.pop();
+        // The last observation that arrived decides; the poses without a frame after it stay so.
+        let missing = self.sel.assignments.iter().rev().take_while(|&&a| a == Assignment::Missing).count();
+        let last = self.sel.assignments.len() - missing;
+        if last > 0 && self.sel.assignments[last - 1] == Assignment::Dropped {
+            let tail = self.sel.assignments.split_off(last - 1);
             (self.dr, self.since_node) = self.last;
             let a = self.open();
             self.sel.assignments.push(a);
+            self.sel.assignments.extend_from_slice(&tail[1..]);
             return (self.sel, true);
         }
         (self.sel, false)
+    }
+
+    /// No observation at the current pose (the camera gave no frame): the pose is counted, so
+    /// that later observations keep their index in the walk, and nothing is decided.
+    pub fn missing(&mut self) {
+        self.sel.assignments.push(Assignment::Missing);
     }
 }
 
@@ -385,6 +398,36 @@ mod tests {
         let yaw_var = 0.02f64.powi(2) + 3.0 * cfg.yaw_sigma_per_action_rad.powi(2);
         assert!((e.yaw_sigma_rad - yaw_var.sqrt()).abs() < 1e-9);
         assert_eq!(e.actions, 7);
+    }
+
+    #[test]
+    fn poses_without_a_frame_keep_their_index_and_the_last_frame_that_came_closes_the_walk() {
+        // A learned rule that always says "not unique": beyond th_dist (1.5 m) frames are dropped.
+        let cfg = SelectionConfig { rule: NodeRule::LOCALIZABILITY, ..SelectionConfig::default() };
+        let mut s = Selector::new(cfg);
+        // 0.25 m steps; frames arrive at 0, 0.5, 1.75 and 2 m, the poses between and after lose theirs.
+        for k in 0..12 {
+            if [0, 2, 7, 8].contains(&k) {
+                s.observe(|| false);
+            } else {
+                s.missing();
+            }
+            s.moved(Action::MoveForward, false);
+        }
+        let (sel, reopened) = s.finish();
+        assert_eq!(sel.assignments.len(), 12, "every pose keeps its index");
+        let expect = |k: usize| match k {
+            0 => Assignment::Opens(0),
+            2 => Assignment::FusedInto(0),
+            7 => Assignment::Dropped,
+            8 => Assignment::Opens(1),
+            _ => Assignment::Missing,
+        };
+        assert!(reopened, "the last frame that came (2 m, dropped) becomes the walk's last node");
+        assert_eq!(sel.assignments, (0..12).map(expect).collect::<Vec<_>>());
+        assert_eq!(sel.node_frames, vec![0, 8]);
+        assert_eq!(sel.edges[0].actions, 8);
+        assert!((sel.node_poses[1].z + 2.0).abs() < 1e-9, "{:?}", sel.node_poses);
     }
 
     #[test]

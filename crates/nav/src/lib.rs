@@ -96,8 +96,8 @@ pub use graph::{
     select_nodes_with,
 };
 pub use homing::{
-    Clearance, Homer, HomingConfig, HomingEvent, Localization, NodeHoming, ReverseReplay, SafetyConfig,
-    Sensor, StopReason, View, homer_for, homer_owning,
+    Clearance, Homer, HomingConfig, HomingEvent, Localization, NoFrame, NodeHoming, ReverseReplay,
+    SafetyConfig, Sensor, StopReason, View, homer_for, homer_owning,
 };
 pub use learned::{DEFAULT_PHI_THRESHOLD, LearnedJudge};
 pub use memory::{

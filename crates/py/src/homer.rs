@@ -91,11 +91,21 @@ impl Homer {
     }
 
     /// The next action (`move_forward`, `turn_left`, `turn_right`, `stop`) given this step's
-    /// view (a dict of `rgb`, `depth`, `semantic`) and whether the last action bumped. The agent
-    /// looks at the view only on the steps it localises and plans.
-    fn act(&self, py: Python<'_>, obs: &Bound<'_, PyDict>, bumped: bool) -> PyResult<&'static str> {
-        let obs = observation_from(obs)?;
-        Ok(self.act_native(py, &obs, bumped)?.name())
+    /// view (a dict of `rgb`, `depth`, `semantic`; `None` when the camera gave no frame) and
+    /// whether the last action bumped. The agent looks at the view only on the steps it
+    /// localises and plans; without one it goes on by dead reckoning.
+    fn act(&self, py: Python<'_>, obs: Option<&Bound<'_, PyDict>>, bumped: bool) -> PyResult<&'static str> {
+        match obs {
+            Some(obs) => {
+                let obs = observation_from(obs)?;
+                Ok(self.act_native(py, &obs, bumped)?.name())
+            }
+            None => {
+                let action =
+                    py.detach(|| self.with(|h| h.act_with(&mut tlo2m_nav::NoFrame, bumped).run()))??;
+                Ok(action.name())
+            }
+        }
     }
 
     /// How sure the agent is of where it stands after its last action: `{"state": "tracking" |

@@ -58,6 +58,16 @@ impl MemoryBuilder {
             Assignment::Opens(n) => ("opened", Some(n)),
             Assignment::FusedInto(n) => ("fused", Some(n)),
             Assignment::Dropped => ("dropped", None),
+            Assignment::Missing => ("missing", None),
+        })
+    }
+
+    /// No frame arrived at the current pose (the camera dropped it): the walk goes on by dead
+    /// reckoning; call `moved` after it as after `observe`.
+    fn missing_frame(&self) -> PyResult<()> {
+        self.with(|b| {
+            b.missing_frame();
+            Ok(())
         })
     }
 

@@ -24,7 +24,11 @@ pub fn detector(name: &str) -> PyResult<Detector> {
     match name {
         "default" => Ok(Detector::default()),
         "oracle" => Ok(Detector::Oracle),
-        _ => Err(value(format!("no detector {name:?}: expected \"default\" or \"oracle\""))),
+        "off" => Ok(Detector::Off),
+        "degraded" => Ok(Detector::Model(tlo2m_sim::DetectorConfig::degraded())),
+        _ => Err(value(format!(
+            "no detector {name:?}: expected \"default\", \"oracle\", \"off\" or \"degraded\""
+        ))),
     }
 }
 

@@ -155,6 +155,15 @@ pub struct DetectorConfig {
     pub false_positive_part_prob: f64,
     /// Probability per frame of a small spurious blob. Default 0.05.
     pub spurious_blob_prob: f64,
+    /// Factor on every miss rate: an instance is missed with probability
+    /// `min(1, miss_rate_factor · (1 − p))` for the detection probability `p` of step 1. Default 1
+    /// (left out of a config that has it); 2 for [`DetectorConfig::degraded`].
+    #[serde(skip_serializing_if = "is_one")]
+    pub miss_rate_factor: f64,
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
 }
 
 impl Default for DetectorConfig {
@@ -173,11 +182,19 @@ impl Default for DetectorConfig {
             false_positive_min_area_deg2: 20.0,
             false_positive_part_prob: 0.5,
             spurious_blob_prob: 0.05,
+            miss_rate_factor: 1.0,
         }
     }
 }
 
 impl DetectorConfig {
+    /// A worse detector (the fault `--detector degraded`): the default rates with every miss
+    /// rate doubled and confusions twice as likely (0.12).
+    pub fn degraded() -> Self {
+        let base = Self::default();
+        Self { miss_rate_factor: 2.0, confusion_prob: 2.0 * base.confusion_prob, ..base }
+    }
+
     /// Probability that an instance of angular area `area_deg2` at median range `range_m` is
     /// detected (step 1 of the module docs).
     pub fn detection_probability(&self, area_deg2: f64, range_m: f64) -> f64 {
@@ -188,6 +205,7 @@ impl DetectorConfig {
             self.area_slope * (area_deg2 / self.half_recall_area_deg2.max(f64::MIN_POSITIVE)).ln();
         let distance_logit = self.distance_logit_per_m * (range_m - self.distance_free_m).max(0.0);
         let p = self.max_recall / (1.0 + (distance_logit - size_logit).exp());
+        let p = 1.0 - (self.miss_rate_factor * (1.0 - p)).min(1.0);
         if p.is_nan() { 0.0 } else { p.clamp(0.0, 1.0) }
     }
 }
@@ -294,6 +312,8 @@ pub enum Detector {
     Oracle,
     /// The Mask R-CNN-like model of the module docs.
     Model(DetectorConfig),
+    /// No detector at all: every pixel unlabelled (the O2M keeps occupancy only).
+    Off,
 }
 
 impl Default for Detector {
@@ -313,6 +333,7 @@ impl Detector {
                 (0..n).map(|i| sanitized_class(frame.class_gt.get(i).copied().unwrap_or(0))).collect()
             }
             Self::Model(config) => detect_model(config, frame, rng),
+            Self::Off => vec![0; frame.camera.width() * frame.camera.height()],
         }
     }
 }
@@ -713,6 +734,36 @@ mod tests {
             let s = random_frame(&mut rng);
             assert_eq!(Detector::Oracle.detect(&s.frame(), &mut rng), s.class);
         }
+    }
+
+    #[test]
+    fn the_degraded_detector_misses_twice_as_often_and_the_off_one_reports_nothing() {
+        let (base, worse) = (DetectorConfig::default(), DetectorConfig::degraded());
+        for (area, range) in [(2.0, 3.0), (9.0, 3.0), (81.0, 6.0), (400.0, 1.0)] {
+            let (p, q) = (base.detection_probability(area, range), worse.detection_probability(area, range));
+            assert!(
+                ((1.0 - q) - (2.0 * (1.0 - p)).min(1.0)).abs() < 1e-12,
+                "{area} deg² at {range} m: {p} {q}"
+            );
+        }
+        assert_eq!(worse.confusion_prob, 2.0 * base.confusion_prob);
+        // Only the two rates change; the default serialises as before (no factor written).
+        assert_eq!(
+            DetectorConfig { miss_rate_factor: 1.0, confusion_prob: base.confusion_prob, ..worse },
+            base
+        );
+        assert!(!serde_json::to_string(&base).unwrap().contains("miss_rate_factor"));
+        let (mut rng, mut counts) = (Rng::new(3), [DetectorStats::default(), DetectorStats::default()]);
+        for _ in 0..200 {
+            let s = random_frame(&mut rng);
+            for (d, stats) in [Detector::default(), Detector::Model(worse.clone())].iter().zip(&mut counts) {
+                stats.add_frame(&s.frame(), &d.detect(&s.frame(), &mut rng.clone()));
+            }
+            assert!(Detector::Off.detect(&s.frame(), &mut rng).iter().all(|&c| c == 0));
+        }
+        let (r, w) = (counts[0].rates(), counts[1].rates());
+        assert!(w.recall_small < r.recall_small && w.recall_medium < r.recall_medium, "{r:?} {w:?}");
+        assert!(w.confusion_rate > 1.5 * r.confusion_rate, "{r:?} {w:?}");
     }
 
     #[test]

@@ -14,6 +14,7 @@
 #![deny(missing_docs)]
 
 mod bvh;
+pub mod change;
 pub mod detector;
 mod episode;
 mod error;
@@ -21,6 +22,7 @@ mod expert;
 mod groundtruth;
 pub mod house;
 pub mod import;
+mod kidnap;
 mod motion;
 mod nav_grid;
 mod record;
@@ -32,11 +34,13 @@ mod tum_render;
 mod world;
 
 pub use bvh::{BinaryBvh, Bvh, CastRay, FAN_PACKET, Hit, MAX_LEAF_TRIANGLES, Ray};
+pub use change::{Change, ChangeKind, SceneChanges, change_world};
 pub use detector::{Detector, DetectorConfig, DetectorStats, FrameGeometry, GroundTruthFrame, clutter_flags};
 pub use episode::{Episode, EpisodeConfig, generate_episode};
 pub use error::{Result, SimError};
 pub use expert::{Expert, ExpertConfig};
 pub use groundtruth::{StampedPose, read_groundtruth, tum_from_poses, write_groundtruth};
+pub use kidnap::Kidnap;
 pub use motion::{Agent, Body, Motion, NoiseKind, NoiseModel, StepOutcome, apply_motion};
 pub use nav_grid::{DistanceField, NavGrid, NavGridConfig};
 pub use record::{FRAME_INTERVAL_S, Observer, RecordConfig, record_episode};

@@ -238,6 +238,13 @@ impl Body {
         self.pose
     }
 
+    /// The same body (its noise and the noise's stream) put down at `pose`, checked to be
+    /// navigable in `grid`: a robot carried off.
+    pub fn carried_to(&self, grid: &NavGrid, pose: Se2) -> crate::Result<Self> {
+        grid.check_pose(&pose)?;
+        Ok(Self { pose, ..self.clone() })
+    }
+
     /// Executes an action with noise and collisions in `grid` (the one the body was placed in).
     pub fn step(&mut self, grid: &NavGrid, action: Action) -> StepOutcome {
         let motion = self.noise.sample(action, &mut self.rng);

@@ -216,6 +216,18 @@ impl Scene {
     }
 }
 
+/// The eight corners of the box `[min, max]`: corner `i` takes `max` on x, y, z where bits 0, 1,
+/// 2 of `i` are set.
+pub(crate) fn box_corners(min: Vec3, max: Vec3) -> [Vec3; 8] {
+    std::array::from_fn(|i| {
+        Vec3::new(
+            if i & 1 == 0 { min.x } else { max.x },
+            if i & 2 == 0 { min.y } else { max.y },
+            if i & 4 == 0 { min.z } else { max.z },
+        )
+    })
+}
+
 /// Builds a [`Scene`] from objects, materials and primitives.
 #[derive(Clone, Debug, Default)]
 pub struct SceneBuilder {
@@ -298,14 +310,7 @@ impl SceneBuilder {
 
     /// Adds the six faces of the box `[min, max]` (local frame) transformed by `xf`.
     pub fn add_box(&mut self, object: ObjectId, material: MaterialId, xf: &Affine3A, min: Vec3, max: Vec3) {
-        let c = |i: u32| {
-            Vec3::new(
-                if i & 1 == 0 { min.x } else { max.x },
-                if i & 2 == 0 { min.y } else { max.y },
-                if i & 4 == 0 { min.z } else { max.z },
-            )
-        };
-        let corners: Vec<Vec3> = (0..8).map(c).collect();
+        let corners = box_corners(min, max);
         // Outward-facing quads (counter-clockwise seen from outside).
         const FACES: [[u32; 4]; 6] =
             [[0, 4, 6, 2], [1, 3, 7, 5], [0, 1, 5, 4], [2, 6, 7, 3], [0, 2, 3, 1], [4, 5, 7, 6]];

@@ -1,13 +1,13 @@
 //! `tlo2m bench`: the homing benchmark (paper Table I) on held-out scenes, its sweeps, and the
 //! merging of shards run apart. The runs, tables and figures are [`tlo2m_eval::bench`]'s.
 
-use crate::args::{CameraArgs, EpisodeArgs, MemoryArgs, Scenes};
+use crate::args::{CameraArgs, EpisodeArgs, FaultArgs, MemoryArgs, Scenes};
 use crate::util::{progress, write_json};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use tlo2m_eval::bench::{
-    BenchConfig, BenchReport, Shard, StudySpec, SweepSpec, merge_dirs, run_bench, run_study, run_sweep,
-    table, write_figures, write_outputs,
+    BenchConfig, BenchReport, FaultSpec, Shard, StudySpec, SweepSpec, merge_dirs, run_bench, run_faults,
+    run_study, run_sweep, table, write_figures, write_outputs,
 };
 use tlo2m_nav::Method;
 
@@ -18,6 +18,8 @@ use tlo2m_nav::Method;
 ///   tlo2m bench --out out/bench                      (12 test houses × 10 episodes, 5 methods)
 ///   tlo2m bench --sweep length --out out/sweep-length
 ///   tlo2m bench --study classes --out out/class-study   (tlo2m_no_class against tlo2m, 6 conditions)
+///   tlo2m bench --faults --out out/faults            (the fault ladder: moved furniture, …)
+///   tlo2m bench --moved 3 --kidnap 1,45              (one run with faults)
 ///   tlo2m bench --full --shard 3/8 --out out/shard3   (then: tlo2m bench merge out/shard*)
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
@@ -67,6 +69,8 @@ struct RunArgs {
     episode: EpisodeArgs,
     #[command(flatten)]
     camera: CameraArgs,
+    #[command(flatten)]
+    faults: FaultArgs,
     /// Base seed of the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -86,6 +90,18 @@ struct RunArgs {
     /// paired tests and localisation, and with --out study.json and episodes.jsonl.
     #[arg(long, conflicts_with_all = ["shard", "sweep"])]
     study: Option<StudySpec>,
+    /// The fault ladder: the benchmark under each fault (none, moved_3, removed_3, added_5,
+    /// dropped_0_3, kidnap_1m_45deg, detector_off, detector_degraded, bumper_off, noise_x2),
+    /// or chosen ones (`--faults none,moved_3`), every method on the same walks; a table of
+    /// success, success without a bump and false stops, and with --out faults.json,
+    /// episodes.jsonl and faults.png.
+    #[arg(
+        long = "faults",
+        num_args = 0..=1,
+        default_missing_value = "all",
+        conflicts_with_all = ["shard", "sweep", "study"]
+    )]
+    faults_ladder: Option<FaultSpec>,
     /// Worker threads (default: every core).
     #[arg(long)]
     threads: Option<usize>,
@@ -102,10 +118,11 @@ pub fn run(a: Args) -> Result<()> {
         Some(Sub::Merge { dirs, out, json }) => run_merge(&dirs, out.as_deref(), json.as_deref()),
         None => {
             let a = a.run;
-            match (&a.sweep, &a.study) {
-                (Some(spec), _) => run_sweep_cmd(&a, spec),
-                (None, Some(spec)) => run_study_cmd(&a, spec),
-                (None, None) => run_one(&a),
+            match (&a.sweep, &a.study, &a.faults_ladder) {
+                (Some(spec), _, _) => run_sweep_cmd(&a, spec),
+                (None, Some(spec), _) => run_study_cmd(&a, spec),
+                (None, None, Some(spec)) => run_faults_cmd(&a, spec),
+                (None, None, None) => run_one(&a),
             }
         }
     }
@@ -113,7 +130,8 @@ pub fn run(a: Args) -> Result<()> {
 
 fn config_from(a: &RunArgs, default_episodes: usize) -> BenchConfig {
     let methods = if a.methods.is_empty() { Method::BENCH.to_vec() } else { a.methods.clone() };
-    let run = a.camera.apply(a.episode.run_config(&a.memory));
+    let mut run = a.camera.apply(a.episode.run_config(&a.memory));
+    run.faults = a.faults.faults();
     BenchConfig {
         scenes: a.scenes.0.clone(),
         episodes_per_scene: if a.full { 100 } else { a.episodes.map_or(default_episodes, |e| e as usize) },
@@ -227,6 +245,18 @@ fn write_folder_and_json(
         write_json(path, json)?;
     }
     Ok(())
+}
+
+fn run_faults_cmd(a: &RunArgs, spec: &FaultSpec) -> Result<()> {
+    let base = config_from(a, 10);
+    base.validate()?;
+    let total = base.scenes.len() * base.episodes_per_scene * spec.faults.len();
+    let (ladder, timing, words) =
+        timed(&pool(a.threads)?, total, |progress| run_faults(&base, spec, progress))?;
+    print!("{}", ladder.table());
+    println!("{words}");
+    let json = ladder.to_json(timing)?;
+    write_folder_and_json(a, &json, |dir| ladder.write(dir, &json))
 }
 
 fn run_study_cmd(a: &RunArgs, spec: &StudySpec) -> Result<()> {

@@ -1,6 +1,6 @@
 //! `tlo2m dataset`: datasets for the learned networks.
 
-use crate::args::{DetectorArg, Scenes, positive};
+use crate::args::{DatasetMasksArg, Scenes, positive};
 use crate::util::{create_dir, progress};
 use anyhow::Result;
 use std::path::PathBuf;
@@ -36,8 +36,8 @@ pub enum Command {
         #[arg(long, default_value_t = 128)]
         shard_size: usize,
         /// Object masks.
-        #[arg(long, value_enum, default_value_t = DetectorArg::Default)]
-        detector: DetectorArg,
+        #[arg(long, value_enum, default_value_t = DatasetMasksArg::Default)]
+        detector: DatasetMasksArg,
         /// Softmax temperature of eq. 1 on the normalised scores.
         #[arg(long, default_value_t = ScoringConfig::default().temperature, value_parser = positive::<f32>)]
         temperature: f32,

@@ -52,6 +52,7 @@ pub fn write_figures(dir: &Path, report: &BenchReport) -> Result<(), EvalError> 
         y: (0.0, 1.0),
         series,
         x_marks: vec![],
+        x_ticks: vec![],
     };
     write_png(&dir.join("success_vs_length.png"), &chart.draw())?;
     // Final distance: the fraction of episodes ending within d, for d up to 3 m.
@@ -79,6 +80,7 @@ pub fn write_figures(dir: &Path, report: &BenchReport) -> Result<(), EvalError> 
         y: (0.0, 1.0),
         series,
         x_marks: vec![(SUCCESS_RADIUS_M, "0.36 m".into())],
+        x_ticks: vec![],
     };
     write_png(&dir.join("final_distance.png"), &chart.draw())?;
     // One episode's map.

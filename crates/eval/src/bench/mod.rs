@@ -7,7 +7,9 @@
 //! the one report a single run would have given (the same `results` up to the timings).
 
 use crate::EvalError;
-use crate::homing::{EpisodeResult, HomingError, HomingRunConfig, judge_for, outbound, run_method};
+use crate::homing::{
+    EpisodeResult, HomingError, HomingRunConfig, homing_world, judge_for, outbound, run_method,
+};
 pub use crate::shard::{Shard, ShardError};
 use crate::stats::quantile_sorted;
 use rayon::prelude::*;
@@ -18,6 +20,7 @@ use tlo2m_nav::Method;
 use tlo2m_sim::World;
 
 mod compare;
+mod faults;
 mod figures;
 mod merge;
 mod output;
@@ -26,6 +29,7 @@ mod sweep;
 mod table;
 
 pub use compare::{Paired, Rate, Rates};
+pub use faults::{Fault, FaultReport, FaultSpec, FaultSpecError, run_faults};
 pub use figures::write_figures;
 pub use merge::{MergeError, Merged, merge, merge_dirs, read_shard};
 pub use output::{episodes_jsonl, write_json, write_outputs};
@@ -54,6 +58,7 @@ pub struct BenchConfig {
 impl BenchConfig {
     /// Checks that the benchmark can run: scenes, methods and episodes, no method twice.
     pub fn validate(&self) -> Result<(), EvalError> {
+        self.run.faults.validate().map_err(EvalError::Invalid)?;
         if self.scenes.is_empty() || self.methods.is_empty() || self.episodes_per_scene == 0 {
             return Err(EvalError::Invalid(format!(
                 "{} scenes, {} methods, {} episodes a scene: expected at least one of each",
@@ -68,6 +73,19 @@ impl BenchConfig {
             Some(m) => Err(EvalError::Invalid(format!("method {m} is given twice"))),
             None => Ok(()),
         }
+    }
+}
+
+/// A benchmark of one scene `s` with default settings, for the unit tests of reports.
+#[cfg(test)]
+pub(crate) fn test_config(episodes_per_scene: usize, methods: Vec<Method>) -> BenchConfig {
+    BenchConfig {
+        scenes: vec!["s".into()],
+        episodes_per_scene,
+        methods,
+        seed: 0,
+        run: Default::default(),
+        shard: Default::default(),
     }
 }
 
@@ -268,6 +286,12 @@ pub fn run_bench(
                 .ok_or_else(|| EvalError::Failed(format!("{}: not loaded", config.scenes[s])))?;
             let seed = episode_seed(config.seed, s, e);
             let out = outbound(world, &config.run, seed)?;
+            // One changed world per job: every method comes back to the same changes.
+            let changed = homing_world(world, &out, &config.run)?;
+            let (home_in, changes) = match &changed {
+                Some((w, c)) => (w, c.as_slice()),
+                None => (world, &[][..]),
+            };
             let mut results = Vec::with_capacity(config.methods.len());
             for &m in &config.methods {
                 let fail = |err: tlo2m_nav::NavError| HomingError {
@@ -277,9 +301,10 @@ pub fn run_bench(
                 };
                 let mut judge = judge_for(m, &config.run).map_err(fail)?;
                 let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
-                let (mut r, _) = run_method(world, &out, m, &config.run, judge)?;
+                let (mut r, _) = run_method(home_in, &out, m, &config.run, judge)?;
                 r.scene_index = s;
                 r.episode = e;
+                r.changes = changes.to_vec();
                 results.push(r);
             }
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -313,7 +338,10 @@ pub fn rerun_episode(
         failure: e.into(),
     })?;
     let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
-    let (mut r, memory) = run_method(&world, &out, method, &config.run, judge)?;
+    let changed = homing_world(&world, &out, &config.run)?;
+    let home_in = changed.as_ref().map_or(&world, |(w, _)| w);
+    let (mut r, memory) = run_method(home_in, &out, method, &config.run, judge)?;
+    r.changes = changed.map(|(_, c)| c).unwrap_or_default();
     r.scene_index = scene_index;
     r.episode = episode;
     Ok((r, memory))

@@ -44,3 +44,33 @@ pub fn write_outputs(dir: &Path, report: &BenchReport, results: &serde_json::Val
     tlo2m_sequence::write_atomically(&dir.join("episodes.jsonl"), &lines)?;
     Ok(())
 }
+
+/// Writes a multi-run report's folder: `json` as `file` and every episode of every row tagged
+/// with `key: tag(row)` (`episodes.jsonl`), into `dir` (made if missing).
+pub(crate) fn write_rows<T>(
+    dir: &Path,
+    file: &str,
+    json: &serde_json::Value,
+    rows: &[(T, BenchReport)],
+    key: &str,
+    tag: impl Fn(&T) -> serde_json::Value,
+) -> Result<(), EvalError> {
+    std::fs::create_dir_all(dir).map_err(EvalError::io(dir))?;
+    write_json(&dir.join(file), json)?;
+    let lines =
+        episodes_jsonl(rows.iter().flat_map(|(t, r)| r.episodes.iter().map(|e| (e, Some((key, tag(t)))))));
+    tlo2m_sequence::write_atomically(&dir.join("episodes.jsonl"), &lines)?;
+    Ok(())
+}
+
+/// The items of a comma-separated list of `all`'s names, in the order given; the first name
+/// that is none of them is the error.
+pub(crate) fn parse_names<T: Copy>(
+    list: &str,
+    all: &[T],
+    name: impl Fn(T) -> &'static str,
+) -> Result<Vec<T>, String> {
+    list.split(',')
+        .map(|n| all.iter().copied().find(|&t| name(t) == n.trim()).ok_or_else(|| n.to_string()))
+        .collect()
+}

@@ -7,7 +7,7 @@
 //! more actuation noise, perfect masks, fewer wall returns, a lower camera, and the paper's
 //! integration at dead-reckoned poses.
 
-use super::output::{episodes_jsonl, write_json};
+use super::output::{parse_names, write_rows};
 use super::{BenchConfig, BenchReport, Paired, run_each};
 use crate::EvalError;
 use crate::homing::EpisodeResult;
@@ -113,13 +113,8 @@ impl std::str::FromStr for StudySpec {
             return Err(StudySpecError::Kind(spec.to_string()));
         }
         let Some(names) = names else { return Ok(StudySpec { conditions: Condition::ALL.to_vec() }) };
-        let conditions = names
-            .split(',')
-            .map(|n| {
-                Condition::from_name(n.trim())
-                    .ok_or_else(|| StudySpecError::Condition { spec: spec.to_string(), name: n.to_string() })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let conditions = parse_names(names, &Condition::ALL, Condition::name)
+            .map_err(|name| StudySpecError::Condition { spec: spec.to_string(), name })?;
         Ok(StudySpec { conditions })
     }
 }
@@ -296,13 +291,7 @@ impl StudyReport {
     /// Writes `study.json` (`study`, from [`StudyReport::to_json`]) and every episode of every
     /// condition tagged with its `condition` (`episodes.jsonl`) into `dir`.
     pub fn write(&self, dir: &Path, study: &serde_json::Value) -> Result<(), EvalError> {
-        std::fs::create_dir_all(dir).map_err(EvalError::io(dir))?;
-        write_json(&dir.join("study.json"), study)?;
-        let lines = episodes_jsonl(self.rows.iter().flat_map(|(c, r)| {
-            r.episodes.iter().map(move |e| (e, Some(("condition", serde_json::json!(c.name())))))
-        }));
-        tlo2m_sequence::write_atomically(&dir.join("episodes.jsonl"), &lines)?;
-        Ok(())
+        write_rows(dir, "study.json", study, &self.rows, "condition", |c| serde_json::json!(c.name()))
     }
 }
 
@@ -327,14 +316,7 @@ mod tests {
 
     #[test]
     fn each_condition_changes_its_own_setting_and_nothing_else() {
-        let base = BenchConfig {
-            scenes: vec!["s".into()],
-            episodes_per_scene: 1,
-            methods: vec![],
-            seed: 0,
-            run: Default::default(),
-            shard: Default::default(),
-        };
+        let base = super::super::test_config(1, vec![]);
         assert_eq!(Condition::Default.apply(&base), base);
         let changed: Vec<BenchConfig> = Condition::ALL.iter().map(|c| c.apply(&base)).collect();
         for (i, a) in changed.iter().enumerate() {
@@ -408,14 +390,7 @@ mod tests {
     fn the_table_names_the_conditions_significant_over_all_of_them() {
         use tlo2m_nav::Method;
         let (a, b) = (Method::Tlo2mNoClass, Method::Tlo2m);
-        let base = BenchConfig {
-            scenes: vec!["s".into()],
-            episodes_per_scene: 12,
-            methods: vec![a, b],
-            seed: 0,
-            run: Default::default(),
-            shard: Default::default(),
-        };
+        let base = super::super::test_config(12, vec![a, b]);
         // Under the first condition only `b` comes home (12 discordant episodes: p = 2⁻¹¹),
         // under the second both always do.
         let report = |b_only: bool| {

@@ -1,7 +1,7 @@
 //! Sweeps beyond the paper: the benchmark run again at several outbound lengths or actuation-noise
 //! multipliers, one report per point.
 
-use super::output::{episodes_jsonl, write_json};
+use super::output::write_rows;
 use super::{BenchConfig, BenchReport, MethodSummary, run_each};
 use crate::EvalError;
 use crate::chart::{Chart, Series};
@@ -223,12 +223,7 @@ impl SweepReport {
     /// tagged with its `sweep_value` (`episodes.jsonl`, for looking into the failures) and the
     /// plot `sweep_<kind>.png` into `dir`.
     pub fn write(&self, dir: &Path, sweep: &serde_json::Value) -> Result<(), EvalError> {
-        std::fs::create_dir_all(dir).map_err(EvalError::io(dir))?;
-        write_json(&dir.join("sweep.json"), sweep)?;
-        let lines = episodes_jsonl(self.rows.iter().flat_map(|(v, r)| {
-            r.episodes.iter().map(move |e| (e, Some(("sweep_value", serde_json::json!(v)))))
-        }));
-        tlo2m_sequence::write_atomically(&dir.join("episodes.jsonl"), &lines)?;
+        write_rows(dir, "sweep.json", sweep, &self.rows, "sweep_value", |v| serde_json::json!(v))?;
         let series = self
             .base
             .methods
@@ -257,6 +252,7 @@ impl SweepReport {
             y: (0.0, 1.0),
             series,
             x_marks: vec![],
+            x_ticks: vec![],
         };
         super::figures::write_png(&dir.join(format!("sweep_{}.png", self.spec.kind.name())), &chart.draw())
     }

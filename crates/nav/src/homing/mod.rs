@@ -384,12 +384,26 @@ pub enum View<'a> {
     Panorama(&'a Observation),
     /// One image per camera of the rig.
     Pinhole(&'a [PinholeObservation]),
+    /// No frame this step (the camera dropped it, or it came too late): the agent acts on what
+    /// it remembers — dead reckoning, its node maps, the frames it saw lately.
+    Dropped,
 }
 
 /// A panorama captured already.
 impl Sensor for &Observation {
     fn observe(&mut self) -> Result<View<'_>> {
         Ok(View::Panorama(self))
+    }
+}
+
+/// A camera that gave nothing this step ([`View::Dropped`]): `homer.act_with(&mut NoFrame,
+/// bumped)` when a frame is lost.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoFrame;
+
+impl Sensor for NoFrame {
+    fn observe(&mut self) -> Result<View<'_>> {
+        Ok(View::Dropped)
     }
 }
 

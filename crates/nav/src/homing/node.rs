@@ -384,7 +384,9 @@ impl<'m> NodeHoming<'m> {
         self.lost = false;
     }
 
-    fn localize_any(&mut self, query: &[Vec<f32>]) -> Result<bool> {
+    /// Localises against the target, else the node last reached; `None`: no frame to match.
+    fn localize_any(&mut self, query: Option<&[Vec<f32>]>) -> Result<bool> {
+        let Some(query) = query else { return Ok(false) };
         let (sigma_fix, yaw_var_fix) = (self.config.sigma_fix_m, self.config.yaw_sigma_fix_rad.powi(2));
         if let Some(p) = self.localize(query, false)? {
             self.localized_on_target = true;
@@ -442,8 +444,9 @@ impl<'m> NodeHoming<'m> {
 
     /// The planning grid on `g` (target frame, centred on the target's centre): the target's
     /// map — on any grid but its own, over the previous node's map placed through their edge —
-    /// overlaid with the current map at the belief, what the robot saw lately and the bump marks.
-    fn planning_cells(&self, g: &LocalGrid, current: &O2m) -> Vec<CellState> {
+    /// overlaid with the current map at the belief (if any), what the robot saw lately and the
+    /// bump marks.
+    fn planning_cells(&self, g: &LocalGrid, current: Option<&O2m>) -> Vec<CellState> {
         let thr = self.config.occupied_log_odds;
         let state = |l: f32| {
             if l > thr {
@@ -491,7 +494,9 @@ impl<'m> NodeHoming<'m> {
             paint(&self.target.map, &Se2::IDENTITY, &|_, _| true);
         }
         // What the agent sees now is fresher than the node's memory.
-        paint(current, &self.belief, &|s, was| s == CellState::Occupied || was == CellState::Unknown);
+        if let Some(current) = current {
+            paint(current, &self.belief, &|s, was| s == CellState::Occupied || was == CellState::Unknown);
+        }
         // What it saw lately, where it saw it.
         let seen = self.clearance.obstacles_in(&self.belief);
         for [x, z] in seen.chain(self.bumps.iter().map(|&(x, z)| [x, z])) {
@@ -572,15 +577,16 @@ impl<'m> NodeHoming<'m> {
     }
 
     /// Takes this step's frame (once a step): its own O2M, its obstacles remembered, and for a
-    /// rig the frame kept for fusing.
-    fn see(&mut self, view: View<'_>) -> Result<Arc<O2m>> {
+    /// rig the frame kept for fusing; `None` when the step has no frame ([`View::Dropped`]).
+    fn see(&mut self, view: View<'_>) -> Result<Option<Arc<O2m>>> {
         if let Some((step, map)) = &self.seen
             && *step == self.steps
         {
-            return Ok(Arc::clone(map));
+            return Ok(Some(Arc::clone(map)));
         }
         let config = self.memory.config.o2m;
         let own = match (view, &self.rig) {
+            (View::Dropped, _) => return Ok(None),
             (View::Panorama(obs), None) => {
                 let view =
                     PanoramaView::from_observation(obs, &self.memory.camera).map_err(NavError::mapping)?;
@@ -613,7 +619,7 @@ impl<'m> NodeHoming<'m> {
         self.clearance.observed(&own, self.config.occupied_log_odds);
         let own = Arc::new(own);
         self.seen = Some((self.steps, Arc::clone(&own)));
-        Ok(own)
+        Ok(Some(own))
     }
 
     /// Registers the map of this step's rig frame against the last frame's (visual odometry)
@@ -658,14 +664,15 @@ impl<'m> NodeHoming<'m> {
     }
 
     /// The O2M the agent localises and plans with at this step (built once a step): the frame's
-    /// own, or for a rig its last frames ([`fused_frames`]) fused along their registered chain.
-    fn look(&mut self, view: View<'_>) -> Result<Arc<O2m>> {
+    /// own, or for a rig its last frames ([`fused_frames`]) fused along their registered chain;
+    /// `None` when the step has no frame.
+    fn look(&mut self, view: View<'_>) -> Result<Option<Arc<O2m>>> {
         if let Some((step, map)) = &self.looked
             && *step == self.steps
         {
-            return Ok(Arc::clone(map));
+            return Ok(Some(Arc::clone(map)));
         }
-        let own = self.see(view)?;
+        let Some(own) = self.see(view)? else { return Ok(None) };
         let current = match &self.rig {
             None => own,
             Some(rig) => {
@@ -682,14 +689,16 @@ impl<'m> NodeHoming<'m> {
             }
         };
         self.looked = Some((self.steps, Arc::clone(&current)));
-        Ok(current)
+        Ok(Some(current))
     }
 
-    /// One localise–decide–plan cycle; returns the first action of the new plan.
+    /// One localise–decide–plan cycle; returns the first action of the new plan. Without a
+    /// frame it decides and plans on dead reckoning and its maps alone.
     fn cycle(&mut self, view: View<'_>) -> Result<Action> {
         let current = self.look(view)?;
-        let (query, _) = occupancy_planes(&current, self.features);
-        self.localize_any(&query)?;
+        let query = current.as_deref().map(|c| occupancy_planes(c, self.features).0);
+        let query = query.as_deref();
+        self.localize_any(query)?;
         // Reached nodes (several at once with dense nodes), the start last.
         loop {
             let goal = self.current_goal();
@@ -703,7 +712,7 @@ impl<'m> NodeHoming<'m> {
                     s.pop_front();
                 }
                 if self.search.as_ref().is_some_and(VecDeque::is_empty) {
-                    self.end_search(&query)?;
+                    self.end_search(query)?;
                 }
                 continue;
             }
@@ -738,7 +747,7 @@ impl<'m> NodeHoming<'m> {
                 }));
             }
             self.advance_target()?;
-            self.localize_any(&query)?;
+            self.localize_any(query)?;
         }
         self.cycles_on_target += 1;
         if self.cycles_on_target > self.config.max_cycles_per_node {
@@ -752,13 +761,13 @@ impl<'m> NodeHoming<'m> {
             self.search = None;
             self.give_up_target()?;
         }
-        self.replan(&current)
+        self.replan(current.as_deref())
     }
 
-    /// Plans from the belief to the current goal on the target's map overlaid with `current`,
-    /// what was seen lately and the bump marks; queues the plan's first actions and returns the
-    /// first.
-    fn replan(&mut self, current: &O2m) -> Result<Action> {
+    /// Plans from the belief to the current goal on the target's map overlaid with `current`
+    /// (when the step has a frame), what was seen lately and the bump marks; queues the plan's
+    /// first actions and returns the first.
+    fn replan(&mut self, current: Option<&O2m>) -> Result<Action> {
         if self.clearance.config().enabled {
             self.map_obstacles_near();
         }
@@ -901,8 +910,8 @@ impl<'m> NodeHoming<'m> {
             let current = self.looked.as_ref().map(|(_, m)| Arc::clone(m));
             if let Some(current) = current {
                 let (query, _) = occupancy_planes(&current, self.features);
-                self.localize_any(&query)?;
-                return self.replan(&current);
+                self.localize_any(Some(&query))?;
+                return self.replan(Some(&current));
             }
             return Ok(Action::MoveForward);
         }
@@ -913,7 +922,7 @@ impl<'m> NodeHoming<'m> {
     }
 
     /// A search ended without a fix: the node is given up.
-    fn end_search(&mut self, query: &[Vec<f32>]) -> Result<()> {
+    fn end_search(&mut self, query: Option<&[Vec<f32>]>) -> Result<()> {
         self.search = None;
         self.events.push(HomingEvent::GaveUp { step: self.steps, node: self.target.node });
         self.give_up_target()?;

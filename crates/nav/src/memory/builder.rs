@@ -210,6 +210,9 @@ pub struct MemoryBuilder<'j> {
     /// The deviations of the last odometry increment (`None` after an action): the step the
     /// registration against the previous observation allows.
     last_step_sigma: Option<PoseSigma>,
+    /// Poses without a frame since the last observation ([`MemoryBuilder::missing_frame`]): the
+    /// step from the previous observation is that many actions longer.
+    missed_since_previous: usize,
     /// The registration's matcher (made on first use).
     matcher: Option<Matcher>,
     previous: Option<PreviousObservation>,
@@ -258,6 +261,7 @@ impl<'j> MemoryBuilder<'j> {
             bumped: Vec::new(),
             odometry_moves: 0,
             last_step_sigma: None,
+            missed_since_previous: 0,
             matcher: None,
             previous: None,
             registered: 0,
@@ -330,6 +334,9 @@ impl<'j> MemoryBuilder<'j> {
             ),
             |s| (s.position_m, s.heading_rad),
         );
+        // Frames missed in between: as many steps more (positions add up, headings in quadrature).
+        let steps = (1 + self.missed_since_previous) as f64;
+        let step = (step.0 * steps, step.1 * steps.sqrt());
         let in_prev = prev.pose.inverse().compose(&pose);
         if let Some(found) = try_register(matcher, &prev.features, &qs, in_prev, step, &cfg)? {
             let PoseSigma { position_m: s0, heading_rad: y0 } = prev.uncertainty;
@@ -472,6 +479,7 @@ impl<'j> MemoryBuilder<'j> {
         }
         let pose = self.selector.pose();
         self.last_dropped = None;
+        self.missed_since_previous = 0;
         if let Some(features) = own_features {
             self.previous = Some(PreviousObservation { pose, uncertainty: PoseSigma::default(), features });
         }
@@ -489,6 +497,8 @@ impl<'j> MemoryBuilder<'j> {
                 frame.integrate_into(&mut self.builder, map, node_from_body)?;
                 node.observations += 1;
             }
+            // The selector gives this only for `missing_frame`, never for an observation.
+            Assignment::Missing => {}
             Assignment::Dropped => {
                 self.last_dropped = Some(match own {
                     Some(m) => m,
@@ -523,6 +533,17 @@ impl<'j> MemoryBuilder<'j> {
         let node = Node { pose, frame, observations: 1, map: QuantizedO2m::from_o2m(&map) };
         self.nodes.push((node, map));
         Ok(())
+    }
+
+    /// No frame arrived at the current pose (the camera dropped it, or it came too late): the
+    /// walk goes on by dead reckoning (call [`MemoryBuilder::moved`] as after any pose). The pose
+    /// keeps its index, so that nodes still name the frame of the walk they opened at; a walk
+    /// whose first frame is missing has its start node where the first frame arrived.
+    pub fn missing_frame(&mut self) {
+        if self.method.uses_maps() {
+            self.selector.missing();
+            self.missed_since_previous += 1;
+        }
     }
 
     /// The action commanded after the last observation, and whether the bumper fired on it.
