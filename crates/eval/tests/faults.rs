@@ -55,6 +55,19 @@ fn a_lost_frame_reaches_the_memory_and_the_agent_as_no_frame() {
             );
         }
     }
+    // Dense nodes pass by faster than lost frames let them be matched: a node reached while the
+    // agent tracks is not searched for (only the start always is), and the run comes home.
+    let (dense, _) = run_method(&world, &out, Method::O2mDense, &cfg, None).unwrap();
+    for e in &dense.events {
+        if let HomingEvent::Search { step, node } = e {
+            let state = dense.steps[*step].localization.name();
+            assert!(
+                *node == 0 || state != "tracking",
+                "node {node} searched for at step {step} while {state}"
+            );
+        }
+    }
+    assert!(dense.success, "{dense}");
     // Frames rendered and frames lost are the steps the agent asked on.
     let cfg_clean = config(Faults::default());
     let (clean, _) =
@@ -85,7 +98,7 @@ fn a_kidnapped_robot_starts_homing_where_it_was_put_and_changes_are_the_same_for
         changes: SceneChanges { moved: 2, removed: 1, added: 2 },
         ..Default::default()
     };
-    let report = run_bench(&bench(faults, vec![Method::O2mDense, Method::Tlo2m], 2), &|_, _| {}).unwrap();
+    let report = run_bench(&bench(faults, vec![Method::O2mDense, Method::Tlo2m], 3), &|_, _| {}).unwrap();
     for pair in report.episodes.chunks(2) {
         let (a, b) = (&pair[0], &pair[1]);
         assert_eq!(a.changes, b.changes, "two methods of one job came back to different changes");
@@ -96,6 +109,25 @@ fn a_kidnapped_robot_starts_homing_where_it_was_put_and_changes_are_the_same_for
         assert!((end.distance_to(&to) - 1.0).abs() < 1e-9);
         assert_eq!(a.steps[0].true_pose, to, "homing began elsewhere");
     }
+    // The agent finds itself again by confident matches that agree, against its belief, and
+    // those are mostly right (the truth in the node's frame: the node's true pose, then the
+    // step's). A consistent wrong peak can win now and then (3 of 104 relocalisations over the
+    // training runs that chose the setting), so not every one need be.
+    let (mut relocalised, mut right) = (0, 0);
+    for e in &report.episodes {
+        for ev in &e.events {
+            if let HomingEvent::Match { step, node, pose, relocalised: true, .. } = ev {
+                let truth = e.node_true_poses[*node].inverse().compose(&e.steps[*step].true_pose);
+                relocalised += 1;
+                right += usize::from(pose.distance_to(&truth) < 0.3);
+            }
+        }
+    }
+    assert!(relocalised > 0, "no relocalisation after a kidnap");
+    assert!(
+        4 * right >= 3 * relocalised,
+        "{right} of {relocalised} relocalisations within 0.3 m of the truth"
+    );
     // The changed world is the one the methods homed in: it is drawn again the same.
     let world = World::load("house:train/3").unwrap();
     let cfg = config(faults);

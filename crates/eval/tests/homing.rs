@@ -173,6 +173,8 @@ fn matches_that_agree_from_different_places_localise_an_agent_whose_single_match
     cfg.homing.weak_confidence = 2.0;
     cfg.homing.min_confidence = 2.0;
     cfg.homing.strong_confidence = 2.0;
+    // Nor a relocalisation, which takes agreeing matches of confidence 0.1 against the belief.
+    cfg.homing.relocalise_matches = 0;
     let mut off = cfg.clone();
     off.homing.consensus_matches = 0;
     let mut fixes = 0;

@@ -20,20 +20,26 @@ pub struct Kidnap {
 impl Kidnap {
     /// Where the robot standing at `from` is put down: `distance_m` away in the first of
     /// [`DIRECTIONS`] directions (in an order drawn from `rng`) where it can stand in the main
-    /// navigable region, turned by `turn_rad` one way or the other; `None` when no direction has
-    /// such a spot (the distance is larger than the scene).
+    /// navigable region and the way there is open floor (carried across the room, not through a
+    /// wall), else in the first where it can stand at all; turned by `turn_rad` one way or the
+    /// other. `None` when no direction has a spot (the distance is larger than the scene).
     pub fn place(&self, nav: &NavGrid, from: Se2, rng: &mut Rng) -> Option<Se2> {
         let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
         let mut order: Vec<usize> = (0..DIRECTIONS).collect();
         rng.shuffle(&mut order);
-        order.into_iter().find_map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / DIRECTIONS as f64;
-            let to = Se2::new(
-                from.x + self.distance_m * a.cos(),
-                from.z + self.distance_m * a.sin(),
-                tlo2m_core::wrap_angle(from.yaw + sign * self.turn_rad),
-            );
-            nav.check_pose(&to).is_ok().then_some(to)
-        })
+        let spots: Vec<Se2> = order
+            .into_iter()
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / DIRECTIONS as f64;
+                Se2::new(
+                    from.x + self.distance_m * a.cos(),
+                    from.z + self.distance_m * a.sin(),
+                    tlo2m_core::wrap_angle(from.yaw + sign * self.turn_rad),
+                )
+            })
+            .filter(|to| nav.check_pose(to).is_ok())
+            .collect();
+        let open = |to: &&Se2| nav.segment_is_free((from.x, from.z), (to.x, to.z));
+        spots.iter().find(open).or(spots.first()).copied()
     }
 }

@@ -27,9 +27,16 @@
 //!   belief): the consensus that finds an agent again in a big, sparse room, where every single
 //!   match is weak (frames from different places are independent evidence: an ambiguous map's
 //!   wrong peak moves about as the robot moves, its right one stays put);
+//! - **relocalisation**: a match of confidence 0.1 or more that the gates refuse, however far
+//!   from the belief in position and heading, is taken when two others like it, made at least
+//!   0.2 m away in the last 24 actions and carried to now by odometry, give the same pose within
+//!   0.1 m and 5°: the belief is wrong outright (the robot was carried off, or slipped), and
+//!   every confident match then disagrees with it the same way;
 //! - a **node that is not found** — its centre reached by belief without a single accepted match
-//!   since it became the target — is searched for around its expected position (a ring of
-//!   sub-goals), then given up: the agent moves on to the next node by dead reckoning;
+//!   since it became the target, while the agent does not track (no match taken in its last 10
+//!   actions) — is searched for around its expected position (a ring of sub-goals), then given
+//!   up: the agent moves on to the next node by dead reckoning; the start is searched for
+//!   whenever it was not matched;
 //! - the **budget**: the agent ends the run on its last allowed action (giving up: `lost`, or
 //!   `budget` while still tracking), and gives up a node after `max_cycles_per_node` plan cycles;
 //! - **safety**: every forward step is checked, before it is taken, against what the robot saw
@@ -107,6 +114,15 @@ pub struct HomingConfig {
     pub consensus_yaw_rad: f64,
     /// Matches older than this many actions take no part in a consensus.
     pub consensus_actions: usize,
+    /// A confident match that the gates refuse — of at least `relocalise_confidence`, however far
+    /// from the belief in position and heading — is accepted when at least this many such
+    /// matches of earlier steps, made from places `consensus_baseline_m` apart and carried to now
+    /// by odometry, agree with it within `consensus_m` and `consensus_yaw_rad` (0: never). The
+    /// belief may be wrong outright (the robot was carried off, or slipped), and then every
+    /// confident match disagrees with it the same way: relocalisation, not tracking.
+    pub relocalise_matches: usize,
+    /// See `relocalise_matches`.
+    pub relocalise_confidence: f32,
     /// Standard deviation of the belief after an accepted match, metres.
     pub sigma_fix_m: f64,
     /// Growth of the standard deviation per forward step walked blind, metres.
@@ -157,7 +173,12 @@ impl Default for HomingConfig {
     /// matches on the start, 0.01–0.03 m off, refused one by one for want of confidence): over
     /// the 700 episodes of seeds 11 (×5), 12, 13 and 100 (×10) it took success from 0.990 to
     /// 0.994; its 0.75 m gate keeps out the consistent wrong matches of another house's maps
-    /// (the test of an agent handed them) and of repeated rooms (a consensus 1.2 m off).
+    /// (the test of an agent handed them) and of repeated rooms (a consensus 1.2 m off). The
+    /// relocalisation came from robots carried 1 m and turned 45° before homing (`--kidnap 1,45
+    /// --scenes train --episodes 3 --seed 11`): 0.667 success without it, 0.867 with two agreeing
+    /// matches of confidence 0.1 (its right matches lie mostly between 0.1 and 0.25, the strong
+    /// tier); without the kidnap it took no match on those 60 episodes (the same steps in every
+    /// one).
     fn default() -> Self {
         Self {
             reach_m: 0.3,
@@ -178,6 +199,8 @@ impl Default for HomingConfig {
             consensus_baseline_m: 0.2,
             consensus_yaw_rad: 5f64.to_radians(),
             consensus_actions: 24,
+            relocalise_matches: 2,
+            relocalise_confidence: 0.1,
             sigma_fix_m: 0.1,
             sigma_per_step_m: 0.05,
             yaw_gate_rad: 10f64.to_radians(),
@@ -221,6 +244,10 @@ pub enum HomingEvent {
         /// Accepted because earlier matches agree with it (`HomingConfig::consensus_matches`).
         #[serde(default)]
         consensus: bool,
+        /// Accepted against the belief because earlier confident matches agree with it
+        /// (`HomingConfig::relocalise_matches`): the belief was wrong.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        relocalised: bool,
     },
     /// A node's centre was reached (by belief).
     Reached {

@@ -139,6 +139,8 @@ pub struct NodeHoming<'m> {
     bumps: Vec<(f64, f64)>,
     /// Matches no tier accepted, for a consensus.
     recent: VecDeque<RecentMatch>,
+    /// Confident matches the gates refused, for a relocalisation.
+    confident: VecDeque<RecentMatch>,
     /// What the robot saw lately, and the safety checks against it.
     clearance: Clearance,
     /// Turns away from an unsafe step since the last forward step.
@@ -168,6 +170,20 @@ pub struct NodeHoming<'m> {
     last_free_yaw: f64,
     steps: usize,
     events: Vec<HomingEvent>,
+}
+
+/// How many of `matches`, made `consensus_baseline_m` or more from where the odometry is now and
+/// carried to now by it, give `pose` within `consensus_m` and `consensus_yaw_rad`.
+fn agreeing(matches: &VecDeque<RecentMatch>, pose: Se2, odometry: Se2, config: &HomingConfig) -> usize {
+    matches
+        .iter()
+        .filter(|c| c.odometry.distance_to(&odometry) >= config.consensus_baseline_m)
+        .filter(|c| {
+            let carried = c.pose.compose(&c.odometry.inverse().compose(&odometry));
+            carried.distance_to(&pose) <= config.consensus_m
+                && wrap_angle(carried.yaw - pose.yaw).abs() <= config.consensus_yaw_rad
+        })
+        .count()
 }
 
 fn occupancy_planes(map: &O2m, mode: FeatureMode) -> (Vec<Vec<f32>>, Vec<f32>) {
@@ -225,6 +241,7 @@ impl<'m> NodeHoming<'m> {
             search: None,
             bumps: Vec::new(),
             recent: VecDeque::new(),
+            confident: VecDeque::new(),
             clearance: Clearance::new(config.safety, config.planner.agent_radius_m),
             safety_turns: 0,
             rig,
@@ -335,7 +352,13 @@ impl<'m> NodeHoming<'m> {
             && m.confidence >= self.config.consensus_confidence
             && innovation <= self.config.consensus_gate_m
             && self.agrees_with_recent(pose_in_target);
-        let accepted = accepted || consensus;
+        let relocalised = !accepted
+            && !consensus
+            && m.score > 0.0
+            && self.config.relocalise_matches > 0
+            && m.confidence >= self.config.relocalise_confidence
+            && self.agrees_with_confident(pose_in_target);
+        let accepted = accepted || consensus || relocalised;
         self.events.push(HomingEvent::Match {
             step: self.steps,
             node,
@@ -346,8 +369,21 @@ impl<'m> NodeHoming<'m> {
             innovation_m: innovation,
             accepted,
             consensus,
+            relocalised,
         });
         Ok(accepted.then_some(pose_in_target))
+    }
+
+    /// Whether at least `relocalise_matches` confident matches the gates refused, made
+    /// `consensus_baseline_m` or more away and carried to now by the odometry, agree with
+    /// `pose` (target frame); `pose` joins them.
+    fn agrees_with_confident(&mut self, pose: Se2) -> bool {
+        let odometry = self.clearance.odometry();
+        let oldest = self.steps.saturating_sub(self.config.consensus_actions);
+        self.confident.retain(|c| c.step >= oldest);
+        let agree = agreeing(&self.confident, pose, odometry, &self.config);
+        self.confident.push_back(RecentMatch { pose, odometry, step: self.steps });
+        agree >= self.config.relocalise_matches
     }
 
     /// Whether at least `consensus_matches` matches made `consensus_baseline_m` or more away,
@@ -359,16 +395,7 @@ impl<'m> NodeHoming<'m> {
         let odometry = self.clearance.odometry();
         let oldest = self.steps.saturating_sub(self.config.consensus_actions);
         self.recent.retain(|c| c.step >= oldest);
-        let agree = self
-            .recent
-            .iter()
-            .filter(|c| c.odometry.distance_to(&odometry) >= self.config.consensus_baseline_m)
-            .filter(|c| {
-                let carried = c.pose.compose(&c.odometry.inverse().compose(&odometry));
-                carried.distance_to(&pose) <= self.config.consensus_m
-                    && wrap_angle(carried.yaw - pose.yaw).abs() <= self.config.consensus_yaw_rad
-            })
-            .count();
+        let agree = agreeing(&self.recent, pose, odometry, &self.config);
         self.recent.push_back(RecentMatch { pose, odometry, step: self.steps });
         agree >= self.config.consensus_matches
     }
@@ -432,7 +459,7 @@ impl<'m> NodeHoming<'m> {
                 (p[0], p[1])
             })
             .collect();
-        for m in &mut self.recent {
+        for m in self.recent.iter_mut().chain(self.confident.iter_mut()) {
             m.pose = t_from.compose(&m.pose);
         }
         self.previous = Some(std::mem::replace(&mut self.target, next));
@@ -720,7 +747,13 @@ impl<'m> NodeHoming<'m> {
                 break;
             }
             let searched = self.target.node == 0 && self.searched_home;
-            if !self.localized_on_target && !searched && self.config.search_radius_m > 0.0 {
+            // A node reached while the agent tracks (a match taken lately, on it or the node
+            // before) needs no search: the belief is good, the node merely gave no match of its
+            // own (no frame came, or dense nodes pass by faster than frames are matched). The
+            // start, where the agent stops, is always looked for.
+            let tracking =
+                self.target.node != 0 && matches!(self.localization(), Localization::Tracking { .. });
+            if !self.localized_on_target && !searched && !tracking && self.config.search_radius_m > 0.0 {
                 let r = self.config.search_radius_m;
                 let ring: VecDeque<(f64, f64)> = (0..4)
                     .map(|k| {
