@@ -19,7 +19,7 @@ pub struct Kidnap {
 
 impl Kidnap {
     /// Where the robot standing at `from` is put down: `distance_m` away in the first of
-    /// [`DIRECTIONS`] directions (in an order drawn from `rng`) where it can stand in the main
+    /// 72 directions (in an order drawn from `rng`) where it can stand in the main
     /// navigable region and the way there is open floor (carried across the room, not through a
     /// wall), else in the first where it can stand at all; turned by `turn_rad` one way or the
     /// other. `None` when no direction has a spot (the distance is larger than the scene).
