@@ -93,10 +93,17 @@ impl HomingRunConfig {
     }
 
     /// These settings with `rig` as the agent's sensor; the memory then registers the walk's
-    /// frames with [`tlo2m_nav::RegistrationConfig::for_partial_views`].
+    /// frames with [`tlo2m_nav::RegistrationConfig::for_partial_views`], and an agent with one
+    /// camera does not relocalise (`HomingConfig::relocalise_matches` 0): a forward camera's
+    /// partial views give wrong peaks that agree, and on training houses (`--scenes train
+    /// --episodes 3 --seed 11 --camera pinhole`) relocalising took success from 0.417 to 0.367
+    /// and false stops from 1 to 3 of 60; front and back cameras homed the same either way.
     pub fn with_rig(mut self, rig: Option<PinholeRig>) -> Self {
-        if rig.is_some() {
+        if let Some(r) = &rig {
             self.memory.registration = tlo2m_nav::RegistrationConfig::for_partial_views();
+            if r.len() == 1 {
+                self.homing.relocalise_matches = 0;
+            }
         }
         self.rig = rig;
         self
@@ -668,7 +675,7 @@ pub fn home_recorded(
         )));
     }
     let world = World::load(&episode.scene)?;
-    let config = HomingRunConfig { rig: memory.rig(), ..config.clone() };
+    let config = config.clone().with_rig(memory.rig());
     let out = Outbound {
         episode,
         observations: Vec::new(),

@@ -90,6 +90,11 @@ fn a_rig_walk_homes_and_its_memory_names_the_rig() {
     let rig = PinholeRig::at_yaws(cam, vec![0.0, std::f32::consts::PI]);
     let config = HomingRunConfig::default().with_rig(Some(rig.clone()));
     assert_eq!(config.memory.registration, tlo2m_nav::RegistrationConfig::for_partial_views());
+    // Front and back relocalise as the panorama does; one forward camera does not.
+    let defaults = HomingRunConfig::default().homing;
+    assert_eq!(config.homing.relocalise_matches, defaults.relocalise_matches);
+    let one = HomingRunConfig::default().with_rig(Some(PinholeRig::at_yaws(cam, vec![0.0])));
+    assert_eq!(one.homing.relocalise_matches, 0);
     let out = outbound(&world, &config, 1).unwrap();
     assert!(out.observations.is_empty());
     assert_eq!(out.rig_frames.len(), out.episode.poses.len());
