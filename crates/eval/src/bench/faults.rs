@@ -5,7 +5,7 @@
 //! false stops per fault and method. What each fault does: [`crate::faults`].
 
 use super::output::{parse_names, write_rows};
-use super::{BenchConfig, BenchReport, run_each};
+use super::{BenchConfig, BenchReport, run_rows};
 use crate::EvalError;
 use crate::chart::{Chart, Series};
 use std::fmt::Write;
@@ -158,8 +158,7 @@ pub fn run_faults(
     spec: &FaultSpec,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<FaultReport, EvalError> {
-    let configs: Vec<BenchConfig> = spec.faults.iter().map(|f| f.apply(base)).collect();
-    let rows = spec.faults.iter().copied().zip(run_each(&configs, progress)?).collect();
+    let rows = run_rows(base, &spec.faults, Fault::apply, progress)?;
     Ok(FaultReport { base: base.clone(), rows })
 }
 

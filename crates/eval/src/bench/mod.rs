@@ -262,6 +262,18 @@ pub(crate) fn run_each(
     Ok(reports)
 }
 
+/// Runs `base` changed by `apply` for each of `items`, in order, each item with its report (a
+/// sweep's points, a study's conditions, the fault ladder's rungs); `progress` as [`run_each`].
+pub(crate) fn run_rows<T: Copy>(
+    base: &BenchConfig,
+    items: &[T],
+    apply: impl Fn(T, &BenchConfig) -> BenchConfig,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<(T, BenchReport)>, EvalError> {
+    let configs: Vec<BenchConfig> = items.iter().map(|&t| apply(t, base)).collect();
+    Ok(items.iter().copied().zip(run_each(&configs, progress)?).collect())
+}
+
 /// Runs the benchmark (the jobs of its shard); `progress(done, total)` after each job.
 pub fn run_bench(
     config: &BenchConfig,

@@ -8,7 +8,7 @@
 //! integration at dead-reckoned poses.
 
 use super::output::{parse_names, write_rows};
-use super::{BenchConfig, BenchReport, Paired, run_each};
+use super::{BenchConfig, BenchReport, Paired, run_rows};
 use crate::EvalError;
 use crate::homing::EpisodeResult;
 use serde::Serialize;
@@ -172,8 +172,7 @@ pub fn run_study(
     if base.methods.len() < 2 {
         return Err(EvalError::Invalid("a study compares two methods: give at least two".into()));
     }
-    let configs: Vec<BenchConfig> = spec.conditions.iter().map(|c| c.apply(base)).collect();
-    let rows = spec.conditions.iter().copied().zip(run_each(&configs, progress)?).collect();
+    let rows = run_rows(base, &spec.conditions, Condition::apply, progress)?;
     Ok(StudyReport { base: base.clone(), rows })
 }
 

@@ -2,7 +2,7 @@
 //! multipliers, one report per point.
 
 use super::output::write_rows;
-use super::{BenchConfig, BenchReport, MethodSummary, run_each};
+use super::{BenchConfig, BenchReport, MethodSummary, run_rows};
 use crate::EvalError;
 use crate::chart::{Chart, Series};
 use serde::{Deserialize, Serialize};
@@ -163,8 +163,7 @@ pub fn run_sweep(
     spec: &SweepSpec,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<SweepReport, EvalError> {
-    let configs: Vec<BenchConfig> = spec.points.iter().map(|&v| spec.kind.at(base, v)).collect();
-    let rows = spec.points.iter().copied().zip(run_each(&configs, progress)?).collect();
+    let rows = run_rows(base, &spec.points, |v, b| spec.kind.at(b, v), progress)?;
     Ok(SweepReport { spec: spec.clone(), base: base.clone(), rows })
 }
 

@@ -186,6 +186,22 @@ fn agreeing(matches: &VecDeque<RecentMatch>, pose: Se2, odometry: Se2, config: &
         .count()
 }
 
+/// Forgets the `matches` older than `consensus_actions`, counts those that agree with `pose`
+/// ([`agreeing`]), and keeps `pose` among them; returns the count.
+fn remember_agreeing(
+    matches: &mut VecDeque<RecentMatch>,
+    pose: Se2,
+    odometry: Se2,
+    step: usize,
+    config: &HomingConfig,
+) -> usize {
+    let oldest = step.saturating_sub(config.consensus_actions);
+    matches.retain(|c| c.step >= oldest);
+    let agree = agreeing(matches, pose, odometry, config);
+    matches.push_back(RecentMatch { pose, odometry, step });
+    agree
+}
+
 fn occupancy_planes(map: &O2m, mode: FeatureMode) -> (Vec<Vec<f32>>, Vec<f32>) {
     let f = map.matching_channels(mode);
     (f.channels, f.weights)
@@ -378,12 +394,9 @@ impl<'m> NodeHoming<'m> {
     /// `consensus_baseline_m` or more away and carried to now by the odometry, agree with
     /// `pose` (target frame); `pose` joins them.
     fn agrees_with_confident(&mut self, pose: Se2) -> bool {
-        let odometry = self.clearance.odometry();
-        let oldest = self.steps.saturating_sub(self.config.consensus_actions);
-        self.confident.retain(|c| c.step >= oldest);
-        let agree = agreeing(&self.confident, pose, odometry, &self.config);
-        self.confident.push_back(RecentMatch { pose, odometry, step: self.steps });
-        agree >= self.config.relocalise_matches
+        let (odometry, step) = (self.clearance.odometry(), self.steps);
+        remember_agreeing(&mut self.confident, pose, odometry, step, &self.config)
+            >= self.config.relocalise_matches
     }
 
     /// Whether at least `consensus_matches` matches made `consensus_baseline_m` or more away,
@@ -392,12 +405,9 @@ impl<'m> NodeHoming<'m> {
         if self.config.consensus_matches == 0 {
             return false;
         }
-        let odometry = self.clearance.odometry();
-        let oldest = self.steps.saturating_sub(self.config.consensus_actions);
-        self.recent.retain(|c| c.step >= oldest);
-        let agree = agreeing(&self.recent, pose, odometry, &self.config);
-        self.recent.push_back(RecentMatch { pose, odometry, step: self.steps });
-        agree >= self.config.consensus_matches
+        let (odometry, step) = (self.clearance.odometry(), self.steps);
+        remember_agreeing(&mut self.recent, pose, odometry, step, &self.config)
+            >= self.config.consensus_matches
     }
 
     /// Searched for a node and did not find it, or too uncertain, since the last fix.
