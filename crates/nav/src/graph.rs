@@ -95,9 +95,10 @@ impl Default for SelectionConfig {
             th_sim: 0.85,
             max_gap_m: 3.0,
             edge_sigma_per_m: 0.1,
-            // The `rpf` noise of docs/protocol.md: 3° per forward step and per turn (the robot's
-            // odometry model, as a real robot's would be calibrated).
-            yaw_sigma_per_action_rad: 3f64.to_radians(),
+            // Twice the `rpf` noise of docs/protocol.md (3° per forward step and per turn): an
+            // odometry model that covers a robot whose wheels slip twice as much as calibrated.
+            // Chosen with the homing agent's on training houses (HomingConfig's default).
+            yaw_sigma_per_action_rad: 6f64.to_radians(),
         }
     }
 }

@@ -178,7 +178,12 @@ impl Default for HomingConfig {
     /// --scenes train --episodes 3 --seed 11`): 0.667 success without it, 0.867 with two agreeing
     /// matches of confidence 0.1 (its right matches lie mostly between 0.1 and 0.25, the strong
     /// tier); without the kidnap it took no match on those 60 episodes (the same steps in every
-    /// one).
+    /// one). The heading's growth, 6° an action (here and in the memory's registration,
+    /// `SelectionConfig`), is twice the protocol's noise: under twice the actuation noise
+    /// (`--noise-multiplier 2`, seeds 11 × 3, 12 × 5 and 13 × 5 episodes, 260 in all) the
+    /// protocol's 3° lost 13 runs — gates that refuse the right matches once the heading has
+    /// drifted 30° in a few turns — and 4°, 5°, 6°, 8° lost 5, 4, 2 and 3; at the protocol's
+    /// noise 6° fails the very episodes 3° fails on seeds 11, 12 and 13 (2 of 260).
     fn default() -> Self {
         Self {
             reach_m: 0.3,
@@ -205,7 +210,7 @@ impl Default for HomingConfig {
             sigma_per_step_m: 0.05,
             yaw_gate_rad: 10f64.to_radians(),
             yaw_sigma_fix_rad: 2f64.to_radians(),
-            yaw_sigma_per_action_rad: 3f64.to_radians(),
+            yaw_sigma_per_action_rad: 6f64.to_radians(),
             search_radius_m: 0.5,
             max_cycles_per_node: 12,
             budget_actions: 0,
