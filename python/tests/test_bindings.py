@@ -1,6 +1,7 @@
 """The bindings: scenes and renders, motion, episodes, the memory and its map file, the agent,
 the benchmark, and the errors that cross the boundary as exceptions."""
 
+import json
 import math
 
 import numpy as np
@@ -179,6 +180,24 @@ def test_bench_is_the_cli_s_and_deterministic(tmp_path):
     assert (tmp_path / "results.json").exists() and (tmp_path / "episodes.jsonl").exists()
     with pytest.raises(ValueError, match="no method"):
         tlo2m.bench(methods=["nope"])
+
+
+def test_bench_takes_the_cli_s_faults(tmp_path):
+    r = tlo2m.bench(
+        scenes="house:test/0", episodes=1, methods=["tlo2m"], moved=2, kidnap=(1.0, 45.0), bumper=False,
+        out=str(tmp_path),
+    )
+    faults = r["config"]["run"]["faults"]
+    assert faults["changes"]["moved"] == 2 and faults["bumper_off"] is True
+    assert faults["kidnap"]["distance_m"] == 1.0
+    episode = json.loads((tmp_path / "episodes.jsonl").read_text().splitlines()[0])
+    assert len(episode["changes"]) == 2 and episode["kidnapped_to"] is not None
+    plain = tlo2m.bench(scenes="house:test/0", episodes=1, methods=["tlo2m"])
+    assert "faults" not in plain["config"]["run"] and plain["digest"] != r["digest"]
+    with pytest.raises(ValueError, match="at most 50"):
+        tlo2m.bench(scenes="house:test/0", episodes=1, removed=51)
+    with pytest.raises(ValueError, match="probability"):
+        tlo2m.bench(scenes="house:test/0", episodes=1, dropped=1.5)
 
 
 def test_pinhole_views_are_rendered_not_cut_out(scene):

@@ -52,6 +52,12 @@ def bench(
     threads: Optional[int] = None,
     out: Optional[_StrPath] = None,
     print_table: bool = False,
+    moved: int = 0,
+    removed: int = 0,
+    added: int = 0,
+    dropped: float = 0.0,
+    kidnap: Optional[tuple[float, float]] = None,
+    bumper: bool = True,
 ) -> dict[str, Any]:
     """Runs ``tlo2m bench``; returns its results.json as a dict (with ``out``, writes its folder)."""
 

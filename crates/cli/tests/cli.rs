@@ -615,6 +615,25 @@ fn a_map_built_from_a_tum_export_homes_with_its_pinhole_camera() {
 }
 
 #[test]
+fn home_takes_the_fault_flags_of_bench() {
+    let out = tmp("home-faults");
+    let o = out.to_str().unwrap();
+    let args = ["home", "--scene", "house:test/0", "--seed", "1", "--moved", "2", "--dropped", "0.3"];
+    let (code, _, err) = tlo2m(&[&args[..], &["--bumper", "off", "--out", o]].concat());
+    assert_eq!(code, 0, "{err}");
+    let episode: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("episode.json")).unwrap()).unwrap();
+    let (config, result) = (&episode["config"], &episode["result"]);
+    assert_eq!(config["faults"]["changes"]["moved"], 2);
+    assert_eq!(config["faults"]["bumper_off"], true);
+    assert_eq!(result["changes"].as_array().map(Vec::len), Some(2), "{}", result["changes"]);
+    let lost = result["outbound_frames_dropped"].as_u64().unwrap()
+        + result["homing_frames_dropped"].as_u64().unwrap();
+    assert!(lost > 0, "three frames in ten lost: {lost}");
+    assert!(out.join("home.png").is_file() && out.join("map.tlo2m").is_file());
+}
+
+#[test]
 fn a_saved_map_homes_later_from_where_its_recording_ended() {
     let dir = tmp("home-later");
     let (rec, other) = (dir.join("rec"), dir.join("other"));
@@ -633,6 +652,21 @@ fn a_saved_map_homes_later_from_where_its_recording_ended() {
     assert!(out.starts_with("house:test/0 tlo2m seed 1: SUCCESS (stopped: home)"), "{out}");
     assert!(home.join("episode.json").is_file() && home.join("home.png").is_file());
     assert!(!home.join("map.tlo2m").exists(), "the map is an input, not written again");
+    // The fault flags of `bench` apply to a saved map's return too.
+    let changed = dir.join("changed");
+    let args = ["home", "--map", m, "--recording", r, "--removed", "1", "--kidnap", "1,45"];
+    let (code, _, err) = tlo2m(&[&args[..], &["--out", changed.to_str().unwrap()]].concat());
+    assert_eq!(code, 0, "{err}");
+    let episode: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(changed.join("episode.json")).unwrap()).unwrap();
+    assert_eq!(episode["config"]["faults"]["changes"]["removed"], 1);
+    assert_eq!(
+        episode["result"]["changes"].as_array().map(Vec::len),
+        Some(1),
+        "{}",
+        episode["result"]["changes"]
+    );
+    assert!(episode["result"]["kidnapped_to"].is_object());
     // A map of another walk, a recording without its episode, and the flags alone.
     let x = dir.join("x");
     let x = x.to_str().unwrap();
@@ -647,6 +681,7 @@ fn a_saved_map_homes_later_from_where_its_recording_ended() {
         &["episode.json"],
     );
     assert_usage_error(&["home", "--map", m, "--out", x], &["--recording"]);
+    assert_usage_error(&["home", "--scene", "house:test/0", "--moved", "51", "--out", x], &["--moved"]);
     assert_usage_error(
         &["home", "--map", m, "--recording", r, "--scene", "house:test/0", "--out", x],
         &["--scene"],

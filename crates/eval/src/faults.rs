@@ -28,6 +28,9 @@ pub(crate) const CHANGE_STREAM: u64 = 0x4348_414e;
 /// Stream tag of the kidnap.
 pub(crate) const KIDNAP_STREAM: u64 = 0x4b49_444e;
 
+/// The most objects one change (moved, removed, added) may touch: a house has a few dozen.
+pub const MAX_CHANGES: usize = 50;
+
 /// The faults of an episode; the default is none. Each field is left out of the resolved config
 /// while it has its default, so a run without faults has the config (and digest) it had before
 /// faults existed.
@@ -57,8 +60,16 @@ impl Faults {
         *self == Self::default()
     }
 
-    /// Checks the settings: a probability in [0, 1), a finite distance ≥ 0 and turn.
+    /// Checks the settings: at most [`MAX_CHANGES`] objects of each change, a probability in
+    /// [0, 1), a finite distance ≥ 0 and turn.
     pub fn validate(&self) -> Result<(), String> {
+        let c = &self.changes;
+        if c.moved.max(c.removed).max(c.added) > MAX_CHANGES {
+            return Err(format!(
+                "moved {}, removed {}, added {}: at most {MAX_CHANGES} objects of each",
+                c.moved, c.removed, c.added
+            ));
+        }
         if !(0.0..1.0).contains(&self.dropped) {
             return Err(format!("dropped = {}: expected a probability in [0, 1)", self.dropped));
         }

@@ -651,8 +651,10 @@ pub fn home(
 /// be of that walk (`tlo2m map build --seq RECORDING`), which its actions and its node frames
 /// are checked against. The agent homes with the camera its map was built from: the panorama,
 /// or the map's pinhole camera or rig ([`Memory::rig`]: a map built from a TUM folder homes
-/// with that folder's camera, rendered at its own resolution). Returns the world, the run and
-/// the settings it ran with (`config` with the map's sensor).
+/// with that folder's camera, rendered at its own resolution). The faults of `config` apply to
+/// the return (scene changes drawn from the recording's seed, kidnap, lost frames, bumper).
+/// Returns the world homed in (the changed one, when anything changed), the run and the
+/// settings it ran with (`config` with the map's sensor).
 pub fn home_recorded(
     recording: &std::path::Path,
     memory: &Memory,
@@ -684,8 +686,13 @@ pub fn home_recorded(
         dropped: Vec::new(),
         bumper_off: false,
     };
-    let result = home(&world, &out, memory, &config, 0.0)?;
-    Ok((world, result, config))
+    let Some((changed, changes)) = homing_world(&world, &out, &config)? else {
+        let result = home(&world, &out, memory, &config, 0.0)?;
+        return Ok((world, result, config));
+    };
+    let mut result = home(&changed, &out, memory, &config, 0.0)?;
+    result.changes = changes;
+    Ok((changed, result, config))
 }
 
 /// An episode's plan view, `m_per_px` metres a pixel: the outbound walk in grey, the true homing

@@ -7,6 +7,7 @@ use crate::settings;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use tlo2m_eval::bench::{BenchConfig, Shard, run_bench, table, write_outputs};
+use tlo2m_eval::faults::Faults;
 use tlo2m_nav::Method;
 
 /// Runs the homing benchmark: `episodes` seeded episodes in each scene of `scenes` (`test`,
@@ -14,11 +15,14 @@ use tlo2m_nav::Method;
 /// `tlo2m bench`'s five) homing on each. Returns `results.json` as a dict (its `digest` is
 /// `tlo2m bench`'s for the same arguments); with `out`, writes the folder `tlo2m bench --out`
 /// writes (results.json, episodes.jsonl, config.json; no figures). `threads`: worker threads
-/// (default: every core); the results do not depend on it.
+/// (default: every core); the results do not depend on it. The faults are `tlo2m bench`'s flags
+/// of the same names: `moved`, `removed`, `added` objects, `dropped` (a frame's probability of
+/// being lost), `kidnap` (metres, degrees) and `bumper` (false: it never fires).
 #[pyfunction]
 #[pyo3(signature = (
     scenes = "test", episodes = 10, seed = 0, methods = None, noise = "rpf", noise_multiplier = 1.0,
     detector = "default", use_models = true, threads = None, out = None, print_table = false,
+    moved = 0, removed = 0, added = 0, dropped = 0.0, kidnap = None, bumper = true,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn bench<'py>(
@@ -34,17 +38,30 @@ pub fn bench<'py>(
     threads: Option<usize>,
     out: Option<PathBuf>,
     print_table: bool,
+    moved: usize,
+    removed: usize,
+    added: usize,
+    dropped: f64,
+    kidnap: Option<(f64, f64)>,
+    bumper: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let methods: Vec<Method> = match methods {
         Some(names) => names.iter().map(|m| settings::method(m)).collect::<PyResult<_>>()?,
         None => Method::BENCH.to_vec(),
+    };
+    let mut run = settings::run_config(noise, noise_multiplier, detector, use_models)?;
+    run.faults = Faults {
+        changes: tlo2m_sim::SceneChanges { moved, removed, added },
+        dropped,
+        kidnap: kidnap.map(|(d, t)| tlo2m_sim::Kidnap { distance_m: d, turn_rad: t.to_radians() }),
+        bumper_off: !bumper,
     };
     let config = BenchConfig {
         scenes: tlo2m_sim::scene_list(scenes).input()?,
         episodes_per_scene: episodes,
         methods,
         seed,
-        run: settings::run_config(noise, noise_multiplier, detector, use_models)?,
+        run,
         shard: Shard::default(),
     };
     config.validate().input()?;

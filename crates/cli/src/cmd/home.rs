@@ -1,10 +1,10 @@
 //! `tlo2m home`: one outbound walk and its homing, with the episode log and a plan view.
 
-use crate::args::{CameraArg, CameraArgs, EpisodeArgs, MemoryArgs};
+use crate::args::{CameraArg, CameraArgs, EpisodeArgs, FaultArgs, MemoryArgs};
 use crate::util::{create_dir, write_json};
 use anyhow::{Result, bail};
 use std::path::PathBuf;
-use tlo2m_eval::homing::{episode_plan, home_recorded, judge_for, outbound, run_method};
+use tlo2m_eval::homing::{episode_plan, home_recorded, homing_world, judge_for, outbound, run_method};
 use tlo2m_nav::Method;
 use tlo2m_sequence::write_png_rgb8;
 
@@ -20,10 +20,15 @@ use tlo2m_sequence::write_png_rgb8;
 /// in DIR (`tlo2m record`) ended; the agent reads only the map, and homes with the camera the
 /// map was built from (a map of a TUM folder: that folder's pinhole camera).
 ///
+/// The fault flags of `bench` (`--moved`, `--removed`, `--added`, `--dropped`, `--kidnap`,
+/// `--bumper off`, `--detector off|degraded`) apply here too, drawn from the episode's seed as
+/// the benchmark draws them; `episode.json` says what changed and where the robot was put.
+///
 /// Examples:
 ///   tlo2m home --scene house:test/0 --seed 1 --method tlo2m --out out/home
 ///   tlo2m home --scene house:test/0 --seed 1 --camera pinhole --out out/home-pinhole
 ///   tlo2m home --map out/seq.tlo2m --recording out/seq --out out/home-later
+///   tlo2m home --scene house:test/0 --seed 1 --moved 3 --kidnap 1,45 --out out/home-changed
 #[derive(clap::Args)]
 pub struct Args {
     /// Scene name or file.
@@ -51,10 +56,14 @@ pub struct Args {
     camera: CameraArgs,
     #[command(flatten)]
     memory: MemoryArgs,
+    #[command(flatten)]
+    faults: FaultArgs,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let config = a.camera.apply(a.episode.run_config(&a.memory));
+    let mut config = a.camera.apply(a.episode.run_config(&a.memory));
+    config.faults = a.faults.faults();
+    config.faults.validate().map_err(anyhow::Error::msg)?;
     let (world, result, memory, config) = match (&a.map, &a.recording, &a.scene) {
         (Some(map), Some(recording), _) => {
             if a.camera.camera != CameraArg::Panorama {
@@ -69,7 +78,19 @@ pub fn run(a: Args) -> Result<()> {
             let out = outbound(&world, &config, a.seed)?;
             let mut judge = judge_for(a.method, &config)?;
             let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
-            let (result, memory) = run_method(&world, &out, a.method, &config, judge)?;
+            // The changed world the robot comes back to (the memory is built from the walk's
+            // frames, taken in the world as it was).
+            let changed = homing_world(&world, &out, &config)?;
+            let home_in = changed.as_ref().map_or(&world, |(w, _)| w);
+            let (mut result, memory) = run_method(home_in, &out, a.method, &config, judge)?;
+            // The plan view shows the world the robot came back to.
+            let world = match changed {
+                Some((changed, changes)) => {
+                    result.changes = changes;
+                    changed
+                }
+                None => world,
+            };
             (world, result, memory, config)
         }
         _ => bail!("give --scene, or --map with --recording"),
