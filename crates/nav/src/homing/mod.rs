@@ -123,6 +123,11 @@ pub struct HomingConfig {
     pub relocalise_matches: usize,
     /// See `relocalise_matches`.
     pub relocalise_confidence: f32,
+    /// No relocalisation while at least this many matches accepted over the last
+    /// `consensus_actions` actions (by a tier or a consensus) confirm the belief: three
+    /// agreeing matches against it do not outweigh more for it (a repeated room's consistent
+    /// wrong peak, seen from a belief that is right). 0: relocalise whatever confirms the belief.
+    pub relocalise_unless_confirmed: usize,
     /// Standard deviation of the belief after an accepted match, metres.
     pub sigma_fix_m: f64,
     /// Growth of the standard deviation per forward step walked blind, metres.
@@ -178,7 +183,15 @@ impl Default for HomingConfig {
     /// --scenes train --episodes 3 --seed 11`): 0.667 success without it, 0.867 with two agreeing
     /// matches of confidence 0.1 (its right matches lie mostly between 0.1 and 0.25, the strong
     /// tier); without the kidnap it took no match on those 60 episodes (the same steps in every
-    /// one). The heading's growth, 6° an action (here and in the memory's registration,
+    /// one). A belief that 4 or more matches accepted over the last 24 actions confirm is not
+    /// relocalised: of 138 relocalisations over training runs (seeds 11 and 12 × 5 with the
+    /// kidnap, three methods; fault-free seed 13; seeds 11 and 13 under twice the noise) the 10
+    /// wrong ones came 4 from a belief that 8–15 such matches confirmed (every one a failed
+    /// run), 6 from one that none did; of the 128 right ones 123 came from a belief with no
+    /// accepted match over that window, 3 with one, 1 with three, 1 with seven (a belief already
+    /// 0.19 m from the truth). With the rule the kidnapped seed 12 gained one run for `tlo2m`,
+    /// two for `tlo2m_no_class`, seed 11 homed the same, and the fault-free seed 13 gained its
+    /// one failure (0.990 → 1.000). The heading's growth, 6° an action (here and in the memory's registration,
     /// `SelectionConfig`), is twice the protocol's noise: under twice the actuation noise
     /// (`--noise-multiplier 2`, seeds 11 × 3, 12 × 5 and 13 × 5 episodes, 260 in all) the
     /// protocol's 3° lost 13 runs — gates that refuse the right matches once the heading has
@@ -206,6 +219,7 @@ impl Default for HomingConfig {
             consensus_actions: 24,
             relocalise_matches: 2,
             relocalise_confidence: 0.1,
+            relocalise_unless_confirmed: 4,
             sigma_fix_m: 0.1,
             sigma_per_step_m: 0.05,
             yaw_gate_rad: 10f64.to_radians(),

@@ -141,6 +141,9 @@ pub struct NodeHoming<'m> {
     recent: VecDeque<RecentMatch>,
     /// Confident matches the gates refused, for a relocalisation.
     confident: VecDeque<RecentMatch>,
+    /// Steps of the matches accepted by a tier or a consensus over the last `consensus_actions`
+    /// actions: how well the belief is confirmed, against a relocalisation.
+    confirmations: VecDeque<usize>,
     /// What the robot saw lately, and the safety checks against it.
     clearance: Clearance,
     /// Turns away from an unsafe step since the last forward step.
@@ -258,6 +261,7 @@ impl<'m> NodeHoming<'m> {
             bumps: Vec::new(),
             recent: VecDeque::new(),
             confident: VecDeque::new(),
+            confirmations: VecDeque::new(),
             clearance: Clearance::new(config.safety, config.planner.agent_radius_m),
             safety_turns: 0,
             rig,
@@ -373,7 +377,11 @@ impl<'m> NodeHoming<'m> {
             && m.score > 0.0
             && self.config.relocalise_matches > 0
             && m.confidence >= self.config.relocalise_confidence
-            && self.agrees_with_confident(pose_in_target);
+            && self.agrees_with_confident(pose_in_target)
+            && !self.confirmed();
+        if accepted || consensus {
+            self.confirmations.push_back(self.steps);
+        }
         let accepted = accepted || consensus || relocalised;
         self.events.push(HomingEvent::Match {
             step: self.steps,
@@ -397,6 +405,17 @@ impl<'m> NodeHoming<'m> {
         let (odometry, step) = (self.clearance.odometry(), self.steps);
         remember_agreeing(&mut self.confident, pose, odometry, step, &self.config)
             >= self.config.relocalise_matches
+    }
+
+    /// Whether `relocalise_unless_confirmed` or more matches a tier or a consensus accepted
+    /// over the last `consensus_actions` actions confirm the belief (forgetting older ones).
+    fn confirmed(&mut self) -> bool {
+        let oldest = self.steps.saturating_sub(self.config.consensus_actions);
+        while self.confirmations.front().is_some_and(|&s| s < oldest) {
+            self.confirmations.pop_front();
+        }
+        let n = self.config.relocalise_unless_confirmed;
+        n > 0 && self.confirmations.len() >= n
     }
 
     /// Whether at least `consensus_matches` matches made `consensus_baseline_m` or more away,
