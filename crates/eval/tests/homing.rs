@@ -1,6 +1,8 @@
 //! Homing episodes end to end in the two-room scene: outbound walk, memory, homing, metrics.
 
-use tlo2m_eval::homing::{EpisodeResult, HomingRunConfig, home, homing_view_seed, outbound, run_method};
+use tlo2m_eval::homing::{
+    EpisodeResult, HomingRunConfig, home, homing_view_seed, judge_for, outbound, run_method,
+};
 use tlo2m_nav::{HomingEvent, Memory, Method, StopReason, homer_for};
 use tlo2m_sim::{EpisodeConfig, NavGridConfig, NoiseModel, Observer, World, two_rooms};
 
@@ -200,4 +202,37 @@ fn matches_that_agree_from_different_places_localise_an_agent_whose_single_match
         assert!(!r.false_stop, "seed {seed}");
     }
     assert!(fixes > 0, "no consensus in three episodes");
+}
+
+#[test]
+fn a_belief_that_recent_matches_confirm_is_not_relocalised_onto_a_peak_that_stays_put() {
+    // Training house 3, episode 3 of `tlo2m bench --scenes train --episodes 5 --seed 13`: the
+    // agent tracks its node, and confident matches from three places agree on a pose 2.4 m
+    // from the truth (a consistent wrong peak). Taken, it ends lost; refused, the agent homes.
+    let world = World::load("house:train/3").unwrap();
+    let cfg = HomingRunConfig::with_settings(NoiseModel::default(), tlo2m_sim::Detector::default(), true);
+    let out = outbound(&world, &cfg, tlo2m_eval::bench::episode_seed(13, 3, 3)).unwrap();
+    let wrong_relocalisations = |r: &EpisodeResult| {
+        r.events
+            .iter()
+            .filter(|e| match e {
+                HomingEvent::Match { step, node, pose, relocalised: true, .. } => {
+                    truth_in_node(r, *step, *node).distance_to(pose) > 1.0
+                }
+                _ => false,
+            })
+            .count()
+    };
+    let mut unguarded = cfg.clone();
+    unguarded.homing.relocalise_unless_confirmed = 0;
+    let mut results = Vec::new();
+    for c in [&unguarded, &cfg] {
+        let mut judge = judge_for(Method::Tlo2m, c).unwrap();
+        let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
+        results.push(run_method(&world, &out, Method::Tlo2m, c, judge).unwrap().0);
+    }
+    assert!(wrong_relocalisations(&results[0]) > 0, "the episode no longer offers the wrong peak");
+    assert!(!results[0].success, "taking the wrong peak no longer costs the run");
+    assert_eq!(wrong_relocalisations(&results[1]), 0, "a confirmed belief was relocalised");
+    assert!(results[1].success, "refusing the peak, the agent did not come home");
 }
