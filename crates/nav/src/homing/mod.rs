@@ -31,7 +31,9 @@
 //!   from the belief in position and heading, is taken when two others like it, made at least
 //!   0.2 m away in the last 24 actions and carried to now by odometry, give the same pose within
 //!   0.1 m and 5°: the belief is wrong outright (the robot was carried off, or slipped), and
-//!   every confident match then disagrees with it the same way;
+//!   every confident match then disagrees with it the same way — unless four or more matches
+//!   accepted over those 24 actions confirm the belief (a repeated room's peak that stays put
+//!   does not outweigh them);
 //! - a **node that is not found** — its centre reached by belief without a single accepted match
 //!   since it became the target, while the agent does not track (no match taken in its last 10
 //!   actions) — is searched for around its expected position (a ring of sub-goals), then given
