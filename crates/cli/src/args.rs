@@ -85,13 +85,13 @@ pub enum BumperArg {
 pub struct FaultArgs {
     /// Movable objects (chairs, couches, plants, tables, …, boxes) moved 0.3–1.0 m and turned
     /// between the walk and the return.
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=tlo2m_eval::faults::MAX_CHANGES as i64))]
+    #[arg(long, default_value_t = 0, value_parser = object_count())]
     pub moved: u16,
     /// Movable objects taken away between the walk and the return.
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=tlo2m_eval::faults::MAX_CHANGES as i64))]
+    #[arg(long, default_value_t = 0, value_parser = object_count())]
     pub removed: u16,
     /// Unlabelled boxes put down off the walked path between the walk and the return.
-    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=tlo2m_eval::faults::MAX_CHANGES as i64))]
+    #[arg(long, default_value_t = 0, value_parser = object_count())]
     pub added: u16,
     /// Probability that a camera frame is lost, out and home (the walk's first always arrives).
     #[arg(long, default_value_t = 0.0, value_parser = probability)]
@@ -118,6 +118,11 @@ impl FaultArgs {
             bumper_off: self.bumper == BumperArg::Off,
         }
     }
+}
+
+/// A count of objects changed: 0 to `MAX_CHANGES`.
+fn object_count() -> clap::builder::RangedI64ValueParser<u16> {
+    clap::value_parser!(u16).range(0..=tlo2m_eval::faults::MAX_CHANGES as i64)
 }
 
 /// A probability in [0, 1).

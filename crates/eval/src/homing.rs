@@ -409,6 +409,26 @@ pub fn homing_world(
         .map_err(|e| fail(e.into()))
 }
 
+/// Homes (`run`) in the world the robot comes back to — `world`, or `world` with the scene
+/// changes of `config.faults` ([`homing_world`]) — and names the changes in the result. Returns
+/// what `run` gave, and the changed world when anything changed.
+pub fn in_homing_world<T>(
+    world: &World,
+    out: &Outbound,
+    config: &HomingRunConfig,
+    run: impl FnOnce(&World) -> Result<(EpisodeResult, T), HomingError>,
+) -> Result<(EpisodeResult, T, Option<World>), HomingError> {
+    let changed = homing_world(world, out, config)?;
+    let (mut result, extra) = run(changed.as_ref().map_or(world, |(w, _)| w))?;
+    Ok(match changed {
+        Some((changed, changes)) => {
+            result.changes = changes;
+            (result, extra, Some(changed))
+        }
+        None => (result, extra, None),
+    })
+}
+
 /// The simulated camera of one homing step: renders the agent's view when the agent asks for it,
 /// with the step's own detector seed (so which steps render does not change any frame), or
 /// gives nothing on a step whose frame is lost.
@@ -686,13 +706,9 @@ pub fn home_recorded(
         dropped: Vec::new(),
         bumper_off: false,
     };
-    let Some((changed, changes)) = homing_world(&world, &out, &config)? else {
-        let result = home(&world, &out, memory, &config, 0.0)?;
-        return Ok((world, result, config));
-    };
-    let mut result = home(&changed, &out, memory, &config, 0.0)?;
-    result.changes = changes;
-    Ok((changed, result, config))
+    let (result, (), changed) =
+        in_homing_world(&world, &out, &config, |w| Ok((home(w, &out, memory, &config, 0.0)?, ())))?;
+    Ok((changed.unwrap_or(world), result, config))
 }
 
 /// An episode's plan view, `m_per_px` metres a pixel: the outbound walk in grey, the true homing

@@ -4,7 +4,7 @@ use crate::args::{CameraArg, CameraArgs, EpisodeArgs, FaultArgs, MemoryArgs};
 use crate::util::{create_dir, write_json};
 use anyhow::{Result, bail};
 use std::path::PathBuf;
-use tlo2m_eval::homing::{episode_plan, home_recorded, homing_world, judge_for, outbound, run_method};
+use tlo2m_eval::homing::{episode_plan, home_recorded, in_homing_world, judge_for, outbound, run_method};
 use tlo2m_nav::Method;
 use tlo2m_sequence::write_png_rgb8;
 
@@ -78,20 +78,11 @@ pub fn run(a: Args) -> Result<()> {
             let out = outbound(&world, &config, a.seed)?;
             let mut judge = judge_for(a.method, &config)?;
             let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
-            // The changed world the robot comes back to (the memory is built from the walk's
-            // frames, taken in the world as it was).
-            let changed = homing_world(&world, &out, &config)?;
-            let home_in = changed.as_ref().map_or(&world, |(w, _)| w);
-            let (mut result, memory) = run_method(home_in, &out, a.method, &config, judge)?;
-            // The plan view shows the world the robot came back to.
-            let world = match changed {
-                Some((changed, changes)) => {
-                    result.changes = changes;
-                    changed
-                }
-                None => world,
-            };
-            (world, result, memory, config)
+            // Home in the changed world (the memory is built from the walk's frames, taken in
+            // the world as it was); the plan view shows the world the robot came back to.
+            let (result, memory, changed) =
+                in_homing_world(&world, &out, &config, |w| run_method(w, &out, a.method, &config, judge))?;
+            (changed.unwrap_or(world), result, memory, config)
         }
         _ => bail!("give --scene, or --map with --recording"),
     };

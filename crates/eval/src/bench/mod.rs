@@ -8,7 +8,8 @@
 
 use crate::EvalError;
 use crate::homing::{
-    EpisodeResult, HomingError, HomingRunConfig, homing_world, judge_for, outbound, run_method,
+    EpisodeResult, HomingError, HomingRunConfig, homing_world, in_homing_world, judge_for, outbound,
+    run_method,
 };
 pub use crate::shard::{Shard, ShardError};
 use crate::stats::quantile_sorted;
@@ -350,10 +351,8 @@ pub fn rerun_episode(
         failure: e.into(),
     })?;
     let judge = judge.as_mut().map(|j| j as &mut dyn tlo2m_nav::PlaceJudge);
-    let changed = homing_world(&world, &out, &config.run)?;
-    let home_in = changed.as_ref().map_or(&world, |(w, _)| w);
-    let (mut r, memory) = run_method(home_in, &out, method, &config.run, judge)?;
-    r.changes = changed.map(|(_, c)| c).unwrap_or_default();
+    let (mut r, memory, _) =
+        in_homing_world(&world, &out, &config.run, |w| run_method(w, &out, method, &config.run, judge))?;
     r.scene_index = scene_index;
     r.episode = episode;
     Ok((r, memory))

@@ -193,8 +193,9 @@ impl Default for HomingConfig {
     /// accepted match over that window, 3 with one, 1 with three, 1 with seven (a belief already
     /// 0.19 m from the truth). With the rule the kidnapped seed 12 gained one run for `tlo2m`,
     /// two for `tlo2m_no_class`, seed 11 homed the same, and the fault-free seed 13 gained its
-    /// one failure (0.990 → 1.000). The heading's growth, 6° an action (here and in the memory's registration,
-    /// `SelectionConfig`), is twice the protocol's noise: under twice the actuation noise
+    /// one failure (0.990 → 1.000). The heading's growth, 6° an action (here and in the
+    /// memory's registration, `SelectionConfig`), is twice the protocol's noise: under twice
+    /// the actuation noise
     /// (`--noise-multiplier 2`, seeds 11 × 3, 12 × 5 and 13 × 5 episodes, 260 in all) the
     /// protocol's 3° lost 13 runs — gates that refuse the right matches once the heading has
     /// drifted 30° in a few turns — and 4°, 5°, 6°, 8° lost 5, 4, 2 and 3; at the protocol's
